@@ -1,0 +1,306 @@
+//! Commands into the executive and events out of it.
+//!
+//! Commands enter through a bounded lock-free queue (crossbeam `ArrayQueue`)
+//! from any thread and take effect at a tick boundary. Every command that
+//! takes effect is stamped with its tick: the list of [`StampedCommand`]s
+//! (plus dropped ticks) is the run log that makes a run reproducible.
+//!
+//! Order at one tick: commands due at the same tick apply sorted by
+//! `(kind, id)` — `Reset` before `Abort` before `Fire`, then by the sender's
+//! id — so the result does not depend on which thread sent first. An `Abort`
+//! or `Reset` cancels every pending fire, including one due at the same tick
+//! (abort wins).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use crossbeam::queue::ArrayQueue;
+
+use crate::model::ModelRefusal;
+
+/// What a command does. The declaration order is the application order of
+/// commands due at the same tick.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum CommandKind {
+    /// Return the model to rest and cancel every pending fire.
+    Reset,
+    /// Stop launch programs and cancel every pending fire.
+    Abort,
+    /// Launch.
+    Fire,
+}
+
+impl std::fmt::Display for CommandKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Reset => "reset",
+            Self::Abort => "abort",
+            Self::Fire => "fire",
+        })
+    }
+}
+
+/// When a command is to take effect.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum When {
+    /// At the next tick boundary the executive reaches.
+    Now,
+    /// At this tick (sim time `tick * dt_ns`).
+    AtTick(u64),
+}
+
+/// A command as sent.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Command {
+    /// What to do.
+    pub kind: CommandKind,
+    /// When.
+    pub when: When,
+    /// Sender-chosen id, echoed in the events about this command.
+    pub id: u64,
+}
+
+/// A command as it took effect: the unit of the reproducible run log.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct StampedCommand {
+    /// Tick at which it took effect.
+    pub tick: u64,
+    /// What it did.
+    pub kind: CommandKind,
+    /// The sender's id.
+    pub id: u64,
+}
+
+/// Why the executive did not accept a command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RejectReason {
+    /// The requested tick has already been executed.
+    InThePast {
+        /// Requested tick.
+        requested: u64,
+        /// The tick being executed when the command arrived.
+        now: u64,
+    },
+    /// The requested tick lies beyond the end of this run.
+    BeyondEnd {
+        /// Requested tick.
+        requested: u64,
+        /// Last tick of the run.
+        last: u64,
+    },
+    /// The fixed-size table of scheduled commands is full.
+    PendingFull {
+        /// Its capacity.
+        capacity: usize,
+    },
+    /// The model refused it at its tick.
+    Model(ModelRefusal),
+}
+
+impl std::fmt::Display for RejectReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::InThePast { requested, now } => {
+                write!(
+                    f,
+                    "requested tick {requested} is in the past (now at tick {now})"
+                )
+            }
+            Self::BeyondEnd { requested, last } => {
+                write!(
+                    f,
+                    "requested tick {requested} is after the run's last tick {last}"
+                )
+            }
+            Self::PendingFull { capacity } => {
+                write!(f, "{capacity} commands are already scheduled")
+            }
+            Self::Model(r) => write!(f, "model refused: {r}"),
+        }
+    }
+}
+
+/// A non-finite value caught at a tick boundary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FaultKind {
+    /// The model's output had a NaN or infinity.
+    NonFiniteOutput,
+    /// The model's state had a NaN or infinity.
+    NonFiniteState,
+}
+
+/// What the executive reports, through the bounded event handoff.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Event {
+    /// A command took effect.
+    Applied(StampedCommand),
+    /// A command was rejected.
+    Rejected {
+        /// Tick at which it was rejected.
+        tick: u64,
+        /// The command.
+        command: Command,
+        /// Why.
+        reason: RejectReason,
+    },
+    /// A scheduled fire was cancelled by an abort or reset.
+    Cancelled {
+        /// Tick of the cancelling command.
+        tick: u64,
+        /// The cancelled command.
+        command: Command,
+    },
+    /// A non-finite value was caught; the model was reset to rest.
+    Fault {
+        /// Tick.
+        tick: u64,
+        /// What was non-finite.
+        kind: FaultKind,
+    },
+    /// Ticks `first ..= first + count - 1` were dropped.
+    Dropped {
+        /// First dropped tick.
+        first: u64,
+        /// How many.
+        count: u64,
+    },
+}
+
+/// Sending side of the command queue; cheap to clone, usable from any thread.
+#[derive(Clone)]
+pub struct CommandSender {
+    queue: Arc<ArrayQueue<Command>>,
+    overflows: Arc<AtomicU64>,
+}
+
+/// Receiving side, owned by the executive.
+pub struct CommandReceiver {
+    queue: Arc<ArrayQueue<Command>>,
+    overflows: Arc<AtomicU64>,
+}
+
+/// The queue was full; the command was not sent (and was counted).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("command queue full: the driver is not draining commands as fast as they arrive")]
+pub struct QueueFull(pub Command);
+
+/// A bounded lock-free command queue of `capacity` commands.
+pub fn command_queue(capacity: usize) -> (CommandSender, CommandReceiver) {
+    let queue = Arc::new(ArrayQueue::new(capacity.max(1)));
+    let overflows = Arc::new(AtomicU64::new(0));
+    (
+        CommandSender {
+            queue: queue.clone(),
+            overflows: overflows.clone(),
+        },
+        CommandReceiver { queue, overflows },
+    )
+}
+
+impl CommandSender {
+    /// Sends without blocking; a full queue returns the command and counts an overflow.
+    pub fn send(&self, command: Command) -> Result<(), QueueFull> {
+        self.queue.push(command).map_err(|c| {
+            self.overflows.fetch_add(1, Ordering::Relaxed);
+            QueueFull(c)
+        })
+    }
+}
+
+impl CommandReceiver {
+    /// Takes one command, if any. Lock-free, no allocation.
+    #[inline]
+    pub fn pop(&self) -> Option<Command> {
+        self.queue.pop()
+    }
+
+    /// Commands refused because the queue was full.
+    pub fn overflows(&self) -> u64 {
+        self.overflows.load(Ordering::Relaxed)
+    }
+}
+
+/// A bounded lock-free handoff of `T` from the loop thread to a slow consumer,
+/// counting what it could not take.
+pub struct Handoff<T> {
+    queue: ArrayQueue<T>,
+    overflows: AtomicU64,
+}
+
+impl<T> Handoff<T> {
+    /// A handoff holding at most `capacity` items.
+    pub fn new(capacity: usize) -> Arc<Self> {
+        Arc::new(Self {
+            queue: ArrayQueue::new(capacity.max(1)),
+            overflows: AtomicU64::new(0),
+        })
+    }
+
+    /// Pushes without blocking; when full the item is dropped and counted.
+    #[inline]
+    pub fn push(&self, item: T) -> bool {
+        match self.queue.push(item) {
+            Ok(()) => true,
+            Err(_) => {
+                self.overflows.fetch_add(1, Ordering::Relaxed);
+                false
+            }
+        }
+    }
+
+    /// Takes the oldest item, if any.
+    #[inline]
+    pub fn pop(&self) -> Option<T> {
+        self.queue.pop()
+    }
+
+    /// Items dropped because the handoff was full.
+    pub fn overflows(&self) -> u64 {
+        self.overflows.load(Ordering::Relaxed)
+    }
+
+    /// Items waiting.
+    pub fn len(&self) -> usize {
+        self.queue.len()
+    }
+
+    /// Nothing waiting.
+    pub fn is_empty(&self) -> bool {
+        self.queue.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_queue_refuses_and_counts() {
+        let (tx, rx) = command_queue(2);
+        let c = Command {
+            kind: CommandKind::Fire,
+            when: When::Now,
+            id: 1,
+        };
+        assert!(tx.send(c).is_ok());
+        assert!(tx.send(c).is_ok());
+        assert_eq!(tx.send(c), Err(QueueFull(c)));
+        assert_eq!(rx.overflows(), 1);
+        assert_eq!(rx.pop(), Some(c));
+    }
+
+    #[test]
+    fn reset_sorts_before_abort_before_fire() {
+        assert!(CommandKind::Reset < CommandKind::Abort);
+        assert!(CommandKind::Abort < CommandKind::Fire);
+    }
+
+    #[test]
+    fn a_full_handoff_drops_and_counts() {
+        let h = Handoff::new(1);
+        assert!(h.push(1u32));
+        assert!(!h.push(2));
+        assert_eq!(h.overflows(), 1);
+        assert_eq!(h.pop(), Some(1));
+    }
+}

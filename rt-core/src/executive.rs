@@ -1,0 +1,399 @@
+//! The executive: one tick = apply due commands → `model.step` → check →
+//! frame → sink. The same code runs paced ([`crate::pacing`]) and offline
+//! ([`Executive::run_offline`]); only the clock that calls [`Executive::tick`]
+//! differs, so for the same run log both give the same frames bit for bit.
+
+use std::sync::Arc;
+
+use crate::command::{
+    Command, CommandKind, CommandReceiver, Event, FaultKind, Handoff, RejectReason, StampedCommand,
+    When,
+};
+use crate::frame::{MOTION_FRAME_VERSION, MotionFrame, flags};
+use crate::model::{Model, ModelOutput};
+use crate::stats::LoopStats;
+
+/// Capacity of the table of scheduled (future) commands.
+pub const PENDING_CAPACITY: usize = 64;
+/// At most this many commands are taken off the intake queue per tick, so a
+/// flood of commands cannot stretch a tick; the rest wait in the queue.
+pub const MAX_INTAKE_PER_TICK: usize = 32;
+
+/// Where frames go. Implementations on the real-time path must not block or
+/// allocate; returning `false` counts an overflow.
+pub trait FrameSink {
+    /// Takes one frame.
+    fn publish(&mut self, frame: &MotionFrame) -> bool;
+}
+
+impl FrameSink for Vec<MotionFrame> {
+    fn publish(&mut self, frame: &MotionFrame) -> bool {
+        self.push(*frame);
+        true
+    }
+}
+
+impl FrameSink for Arc<Handoff<MotionFrame>> {
+    #[inline]
+    fn publish(&mut self, frame: &MotionFrame) -> bool {
+        self.push(*frame)
+    }
+}
+
+/// A sink that keeps nothing (benchmarks, `--no-output`).
+pub struct NullSink;
+
+impl FrameSink for NullSink {
+    fn publish(&mut self, frame: &MotionFrame) -> bool {
+        std::hint::black_box(frame);
+        true
+    }
+}
+
+/// Several sinks in turn.
+impl<A: FrameSink, B: FrameSink> FrameSink for (A, B) {
+    fn publish(&mut self, frame: &MotionFrame) -> bool {
+        let a = self.0.publish(frame);
+        let b = self.1.publish(frame);
+        a && b
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Pending {
+    tick: u64,
+    command: Command,
+}
+
+/// The real-time executive around one model.
+pub struct Executive<M: Model> {
+    model: M,
+    dt_ns: u64,
+    last_tick: u64,
+    current: u64,
+    pending: [Option<Pending>; PENDING_CAPACITY],
+    intake: Option<CommandReceiver>,
+    events: Arc<Handoff<Event>>,
+    out: ModelOutput,
+    stats: LoopStats,
+}
+
+impl<M: Model> Executive<M> {
+    /// An executive for `model` whose run ends at `last_tick` (commands
+    /// scheduled after it are rejected). `events` receives every event.
+    pub fn new(
+        model: M,
+        last_tick: u64,
+        intake: Option<CommandReceiver>,
+        events: Arc<Handoff<Event>>,
+    ) -> Self {
+        Self {
+            dt_ns: model.dt_ns(),
+            model,
+            last_tick,
+            current: 0,
+            pending: [None; PENDING_CAPACITY],
+            intake,
+            events,
+            out: ModelOutput::default(),
+            stats: LoopStats::default(),
+        }
+    }
+
+    /// The tick length, ns.
+    pub fn dt_ns(&self) -> u64 {
+        self.dt_ns
+    }
+
+    /// The run's last tick.
+    pub fn last_tick(&self) -> u64 {
+        self.last_tick
+    }
+
+    /// The model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// Counters so far (histograms are filled by the pacing layer).
+    pub fn stats(&self) -> &LoopStats {
+        &self.stats
+    }
+
+    /// Mutable counters, for the pacing layer.
+    pub fn stats_mut(&mut self) -> &mut LoopStats {
+        &mut self.stats
+    }
+
+    fn emit(&mut self, e: Event) {
+        if !self.events.push(e) {
+            self.stats.event_overflows += 1;
+        }
+    }
+
+    fn reject(&mut self, command: Command, reason: RejectReason) {
+        self.stats.rejected_commands += 1;
+        let tick = self.current;
+        self.emit(Event::Rejected {
+            tick,
+            command,
+            reason,
+        });
+    }
+
+    /// Schedules a command directly (offline scripts; intake uses the same path).
+    pub fn schedule(&mut self, command: Command) {
+        let tick = match command.when {
+            When::Now => self.current,
+            When::AtTick(t) => t,
+        };
+        if tick < self.current {
+            self.reject(
+                command,
+                RejectReason::InThePast {
+                    requested: tick,
+                    now: self.current,
+                },
+            );
+            return;
+        }
+        if tick > self.last_tick {
+            self.reject(
+                command,
+                RejectReason::BeyondEnd {
+                    requested: tick,
+                    last: self.last_tick,
+                },
+            );
+            return;
+        }
+        match self.pending.iter_mut().find(|p| p.is_none()) {
+            Some(slot) => *slot = Some(Pending { tick, command }),
+            None => self.reject(
+                command,
+                RejectReason::PendingFull {
+                    capacity: PENDING_CAPACITY,
+                },
+            ),
+        }
+    }
+
+    fn take_intake(&mut self) {
+        for _ in 0..MAX_INTAKE_PER_TICK {
+            let Some(c) = self.intake.as_ref().and_then(|q| q.pop()) else {
+                break;
+            };
+            self.schedule(c);
+        }
+    }
+
+    /// The next due command in (tick, kind, id) order, removed from the table.
+    fn next_due(&mut self) -> Option<Command> {
+        let now = self.current;
+        let mut best: Option<usize> = None;
+        for (i, p) in self.pending.iter().enumerate() {
+            let Some(p) = p else { continue };
+            if p.tick > now {
+                continue;
+            }
+            let better = match best.and_then(|b| self.pending[b]) {
+                None => true,
+                Some(b) => {
+                    (p.tick, p.command.kind, p.command.id) < (b.tick, b.command.kind, b.command.id)
+                }
+            };
+            if better {
+                best = Some(i);
+            }
+        }
+        best.and_then(|i| self.pending[i].take()).map(|p| p.command)
+    }
+
+    fn cancel_pending_fires(&mut self) {
+        let tick = self.current;
+        for i in 0..PENDING_CAPACITY {
+            if let Some(p) = self.pending[i]
+                && p.command.kind == CommandKind::Fire
+            {
+                self.pending[i] = None;
+                self.emit(Event::Cancelled {
+                    tick,
+                    command: p.command,
+                });
+            }
+        }
+    }
+
+    /// Applies one command now, as recorded in a run log.
+    fn apply(&mut self, command: Command) {
+        let tick = self.current;
+        let applied = match command.kind {
+            CommandKind::Reset => {
+                self.cancel_pending_fires();
+                self.model.reset();
+                true
+            }
+            CommandKind::Abort => {
+                self.cancel_pending_fires();
+                self.model.abort();
+                true
+            }
+            CommandKind::Fire => match self.model.fire() {
+                Ok(()) => true,
+                Err(r) => {
+                    self.reject(command, RejectReason::Model(r));
+                    false
+                }
+            },
+        };
+        if applied {
+            self.emit(Event::Applied(StampedCommand {
+                tick,
+                kind: command.kind,
+                id: command.id,
+            }));
+        }
+    }
+
+    /// Records that ticks `self.current ..= next - 1` were not executed and
+    /// moves on to `next` (skip policy). Reproduced offline from the log.
+    pub fn drop_until(&mut self, next: u64) {
+        if next > self.current {
+            let count = next - self.current;
+            self.stats.dropped += count;
+            let first = self.current;
+            self.emit(Event::Dropped { first, count });
+            self.current = next;
+        }
+    }
+
+    /// The tick the executive will execute next.
+    pub fn next_tick(&self) -> u64 {
+        self.current
+    }
+
+    /// Executes the next tick: takes new commands, applies the due ones in
+    /// order, steps the model, catches non-finite values, publishes the frame.
+    /// `wall_time_ns` is stamped into the frame; `pacing_flags` are
+    /// [`flags::LATE`] / [`flags::AFTER_DROP`] from the pacing layer.
+    /// No allocation, no lock, no I/O.
+    pub fn tick<S: FrameSink>(&mut self, wall_time_ns: i64, pacing_flags: u32, sink: &mut S) {
+        self.take_intake();
+        while let Some(c) = self.next_due() {
+            self.apply(c);
+        }
+        self.step_and_publish(wall_time_ns, pacing_flags, sink);
+    }
+
+    /// Executes the next tick with the commands of a run log instead of the
+    /// intake: `script` entries for this tick are applied in log order.
+    fn tick_scripted<S: FrameSink>(
+        &mut self,
+        script: &[StampedCommand],
+        cursor: &mut usize,
+        wall_time_ns: i64,
+        sink: &mut S,
+    ) {
+        while let Some(s) = script.get(*cursor).filter(|s| s.tick <= self.current) {
+            *cursor += 1;
+            self.apply(Command {
+                kind: s.kind,
+                when: When::Now,
+                id: s.id,
+            });
+        }
+        self.step_and_publish(wall_time_ns, 0, sink);
+    }
+
+    fn step_and_publish<S: FrameSink>(
+        &mut self,
+        wall_time_ns: i64,
+        pacing_flags: u32,
+        sink: &mut S,
+    ) {
+        let tick = self.current;
+        self.model.step(&mut self.out);
+        let mut frame_flags = pacing_flags;
+        let out_ok = self.out.is_finite();
+        if !out_ok || !self.model.state_is_finite() {
+            let kind = if out_ok {
+                FaultKind::NonFiniteState
+            } else {
+                FaultKind::NonFiniteOutput
+            };
+            self.stats.faults += 1;
+            self.emit(Event::Fault { tick, kind });
+            self.model.reset();
+            self.out = ModelOutput {
+                shot_index: self.out.shot_index,
+                ..ModelOutput::default()
+            };
+            frame_flags |= flags::FAULT;
+        }
+        if self.out.firing_phase != 0 {
+            frame_flags |= flags::LAUNCH_ACTIVE;
+        }
+        let frame = MotionFrame {
+            version: MOTION_FRAME_VERSION,
+            flags: frame_flags,
+            tick,
+            sim_time_ns: tick * self.dt_ns,
+            wall_time_ns,
+            shot_index: self.out.shot_index,
+            firing_phase: self.out.firing_phase,
+            truck: self.out.truck,
+            launcher: self.out.launcher,
+        };
+        if !sink.publish(&frame) {
+            self.stats.sink_overflows += 1;
+        }
+        self.stats.ticks += 1;
+        self.current += 1;
+    }
+
+    /// Runs ticks up to and including `last_tick` on a virtual clock as fast
+    /// as the CPU allows, taking commands from the intake queue.
+    /// `wall_time_ns` of frame k is `wall_origin_ns + k * dt_ns`.
+    pub fn run_offline<S: FrameSink>(&mut self, wall_origin_ns: i64, sink: &mut S) {
+        while self.current <= self.last_tick {
+            let w = wall_origin_ns + (self.current * self.dt_ns) as i64;
+            self.tick(w, 0, sink);
+        }
+    }
+
+    /// Re-simulates a run log: its commands at their stamped ticks and its
+    /// dropped ticks skipped, on a virtual clock. Gives the frames of the
+    /// original run bit for bit (except `wall_time_ns` and pacing flags).
+    pub fn replay_log<S: FrameSink>(&mut self, log: &RunLog, wall_origin_ns: i64, sink: &mut S) {
+        let mut cursor = 0;
+        while self.current <= self.last_tick {
+            if let Some(&(_, count)) = log.drops.iter().find(|d| d.0 == self.current) {
+                self.drop_until(self.current + count);
+                continue;
+            }
+            let w = wall_origin_ns + (self.current * self.dt_ns) as i64;
+            self.tick_scripted(&log.commands, &mut cursor, w, sink);
+        }
+    }
+}
+
+/// What makes a run reproducible: the commands as they took effect and the
+/// ticks that were dropped.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RunLog {
+    /// Applied commands in application order.
+    pub commands: Vec<StampedCommand>,
+    /// Dropped tick ranges as (first, count).
+    pub drops: Vec<(u64, u64)>,
+}
+
+impl RunLog {
+    /// Adds an event to the log if it belongs there.
+    pub fn note(&mut self, e: &Event) {
+        match *e {
+            Event::Applied(s) => self.commands.push(s),
+            Event::Dropped { first, count } => self.drops.push((first, count)),
+            _ => {}
+        }
+    }
+}

@@ -1,0 +1,210 @@
+//! `MotionFrame`: what the executive produces every tick.
+//!
+//! Plain `#[repr(C)]` data of fixed size, so that later bridges can publish it
+//! zero-copy and a C or Python twin can map it. Layout, field by field
+//! (offsets in bytes, all little-endian on the supported targets):
+//!
+//! | offset | field | type | meaning |
+//! | --- | --- | --- | --- |
+//! | 0 | `version` | u32 | layout version, [`MOTION_FRAME_VERSION`] |
+//! | 4 | `flags` | u32 | [`flags`] bits |
+//! | 8 | `tick` | u64 | tick index k; sim time is k·dt |
+//! | 16 | `sim_time_ns` | u64 | k·dt in ns |
+//! | 24 | `wall_time_ns` | i64 | system clock (CLOCK_REALTIME) when the tick ran, ns since the Unix epoch; in offline runs a virtual clock |
+//! | 32 | `shot_index` | u32 | launches since the last reset |
+//! | 36 | `firing_phase` | u32 | model-defined phase code, 0 = no launch force acting |
+//! | 40 | `truck` | [`BodyKinematics`] | truck body, at its centre of mass |
+//! | 216 | `launcher` | [`BodyKinematics`] | launcher |
+//!
+//! Total 392 bytes, alignment 8. Frames follow ROS REP-103: the vehicle frame
+//! is fixed at the static equilibrium of the vehicle, x forward, y left, z up;
+//! each body frame is FLU and coincides with the vehicle frame at equilibrium.
+
+/// Layout version of [`MotionFrame`]; bump on any change of fields.
+pub const MOTION_FRAME_VERSION: u32 = 1;
+
+/// Bits of [`MotionFrame::flags`].
+pub mod flags {
+    /// A launch force is acting on the model during this tick.
+    pub const LAUNCH_ACTIVE: u32 = 1 << 0;
+    /// The model produced a non-finite value; it was reset to rest and the
+    /// frame carries the rest state.
+    pub const FAULT: u32 = 1 << 1;
+    /// This tick ran after its deadline had passed (catch-up).
+    pub const LATE: u32 = 1 << 2;
+    /// One or more ticks right before this one were dropped.
+    pub const AFTER_DROP: u32 = 1 << 3;
+}
+
+/// Kinematics of one rigid body. Linear quantities are of the body's
+/// reference point in the vehicle frame; angular rates and the specific
+/// force are in the body frame (what a strapdown IMU on the body reads).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BodyKinematics {
+    /// Displacement from static equilibrium, vehicle frame, m.
+    pub position_m: [f64; 3],
+    /// Orientation of the body frame in the vehicle frame, unit quaternion (x, y, z, w).
+    pub orientation_xyzw: [f64; 4],
+    /// Velocity, vehicle frame, m/s.
+    pub velocity_m_per_s: [f64; 3],
+    /// Angular velocity, body frame, rad/s.
+    pub angular_velocity_rad_per_s: [f64; 3],
+    /// Acceleration, vehicle frame, m/s².
+    pub acceleration_m_per_s2: [f64; 3],
+    /// Angular acceleration, body frame, rad/s².
+    pub angular_acceleration_rad_per_s2: [f64; 3],
+    /// Specific force (acceleration minus gravity), body frame, m/s²:
+    /// (0, 0, +g) at rest.
+    pub specific_force_m_per_s2: [f64; 3],
+}
+
+/// One tick's output. See the module documentation for the layout.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionFrame {
+    /// Layout version, [`MOTION_FRAME_VERSION`].
+    pub version: u32,
+    /// [`flags`] bits.
+    pub flags: u32,
+    /// Tick index.
+    pub tick: u64,
+    /// Sim time, `tick * dt_ns`, ns.
+    pub sim_time_ns: u64,
+    /// System clock when the tick ran, ns since the Unix epoch (virtual in offline runs).
+    pub wall_time_ns: i64,
+    /// Launches since the last reset.
+    pub shot_index: u32,
+    /// Model-defined firing phase, 0 = no launch force acting.
+    pub firing_phase: u32,
+    /// Truck body at its centre of mass.
+    pub truck: BodyKinematics,
+    /// Launcher.
+    pub launcher: BodyKinematics,
+}
+
+impl Default for MotionFrame {
+    fn default() -> Self {
+        Self {
+            version: MOTION_FRAME_VERSION,
+            flags: 0,
+            tick: 0,
+            sim_time_ns: 0,
+            wall_time_ns: 0,
+            shot_index: 0,
+            firing_phase: 0,
+            truck: BodyKinematics::at_rest(),
+            launcher: BodyKinematics::at_rest(),
+        }
+    }
+}
+
+/// Standard gravity, m/s² (ISO 80000-3).
+pub const STANDARD_GRAVITY_M_PER_S2: f64 = 9.80665;
+
+impl BodyKinematics {
+    /// The body at rest at equilibrium: identity orientation, specific force (0, 0, g).
+    pub fn at_rest() -> Self {
+        Self {
+            orientation_xyzw: [0.0, 0.0, 0.0, 1.0],
+            specific_force_m_per_s2: [0.0, 0.0, STANDARD_GRAVITY_M_PER_S2],
+            ..Self::default()
+        }
+    }
+
+    /// Kinematics of a body that heaves along z and pitches about y only (a
+    /// planar half-car model): heave `z`, pitch `theta` (REP-103, positive
+    /// nose down) and their first and second derivatives.
+    pub fn from_heave_pitch(z: [f64; 3], theta: [f64; 3]) -> Self {
+        let [z, zd, zdd] = z;
+        let [th, thd, thdd] = theta;
+        let (s, c) = th.sin_cos();
+        let (sh, ch) = (0.5 * th).sin_cos();
+        let up = zdd + STANDARD_GRAVITY_M_PER_S2;
+        Self {
+            position_m: [0.0, 0.0, z],
+            orientation_xyzw: [0.0, sh, 0.0, ch],
+            velocity_m_per_s: [0.0, 0.0, zd],
+            angular_velocity_rad_per_s: [0.0, thd, 0.0],
+            acceleration_m_per_s2: [0.0, 0.0, zdd],
+            angular_acceleration_rad_per_s2: [0.0, thdd, 0.0],
+            // R_y(θ)ᵀ · (a − g) with a = (0, 0, zdd), g = (0, 0, −g0).
+            specific_force_m_per_s2: [-s * up, 0.0, c * up],
+        }
+    }
+
+    /// Every value finite.
+    pub fn is_finite(&self) -> bool {
+        self.position_m.iter().all(|v| v.is_finite())
+            && self.orientation_xyzw.iter().all(|v| v.is_finite())
+            && self.velocity_m_per_s.iter().all(|v| v.is_finite())
+            && self
+                .angular_velocity_rad_per_s
+                .iter()
+                .all(|v| v.is_finite())
+            && self.acceleration_m_per_s2.iter().all(|v| v.is_finite())
+            && self
+                .angular_acceleration_rad_per_s2
+                .iter()
+                .all(|v| v.is_finite())
+            && self.specific_force_m_per_s2.iter().all(|v| v.is_finite())
+    }
+
+    /// Pitch angle about y recovered from the quaternion, rad.
+    pub fn pitch_rad(&self) -> f64 {
+        let [_, y, _, w] = self.orientation_xyzw;
+        2.0 * y.atan2(w)
+    }
+}
+
+impl MotionFrame {
+    /// The frame's bytes with `wall_time_ns` zeroed: what must be equal, bit
+    /// for bit, between a paced run and its offline re-simulation.
+    pub fn deterministic_bytes(&self) -> [u8; std::mem::size_of::<MotionFrame>()] {
+        let mut f = *self;
+        f.wall_time_ns = 0;
+        // Only the model's output, the tick header and the LATE/AFTER_DROP
+        // pacing flags differ in meaning between runs; pacing flags are
+        // masked because they describe when the tick ran, not what it computed.
+        f.flags &= !(flags::LATE | flags::AFTER_DROP);
+        // SAFETY: MotionFrame is repr(C), Copy, made only of u32/u64/i64/f64
+        // fields laid out without padding (checked by a test), so every byte
+        // is initialised.
+        unsafe { std::mem::transmute::<MotionFrame, [u8; std::mem::size_of::<MotionFrame>()]>(f) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{align_of, offset_of, size_of};
+
+    #[test]
+    fn layout_matches_the_documented_table() {
+        assert_eq!(size_of::<BodyKinematics>(), 176);
+        assert_eq!(offset_of!(MotionFrame, version), 0);
+        assert_eq!(offset_of!(MotionFrame, flags), 4);
+        assert_eq!(offset_of!(MotionFrame, tick), 8);
+        assert_eq!(offset_of!(MotionFrame, sim_time_ns), 16);
+        assert_eq!(offset_of!(MotionFrame, wall_time_ns), 24);
+        assert_eq!(offset_of!(MotionFrame, shot_index), 32);
+        assert_eq!(offset_of!(MotionFrame, firing_phase), 36);
+        assert_eq!(offset_of!(MotionFrame, truck), 40);
+        assert_eq!(offset_of!(MotionFrame, launcher), 216);
+        assert_eq!(size_of::<MotionFrame>(), 392);
+        assert_eq!(align_of::<MotionFrame>(), 8);
+    }
+
+    #[test]
+    fn rest_reads_plus_one_g_upwards() {
+        let b = BodyKinematics::from_heave_pitch([0.0; 3], [0.0; 3]);
+        assert_eq!(b, BodyKinematics::at_rest());
+    }
+
+    #[test]
+    fn pitched_body_sees_gravity_along_minus_x_for_nose_down() {
+        let b = BodyKinematics::from_heave_pitch([0.0; 3], [0.1, 0.0, 0.0]);
+        assert!(b.specific_force_m_per_s2[0] < 0.0);
+        assert!((b.pitch_rad() - 0.1).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,145 @@
+//! Paced execution: absolute deadlines on CLOCK_MONOTONIC with
+//! `clock_nanosleep(TIMER_ABSTIME)`, the overrun policy, and the loop
+//! statistics.
+//!
+//! Tick k is released at `t0 + k·dt` and its deadline is the next release.
+//! - *late*: a tick that starts after its deadline (run back to back by catch-up);
+//! - *overrun*: a tick that finishes after its deadline;
+//! - *dropped*: a tick that is never executed; the executive logs the range so
+//!   that an offline re-simulation drops the same ticks.
+//!
+//! Wake-up latency is the start of each executed tick minus its release.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::executive::{Executive, FrameSink};
+use crate::frame::flags;
+use crate::model::Model;
+use crate::rt_setup::{self, RtConfig, RtReport};
+
+/// What to do when ticks fall behind wall time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OverrunPolicy {
+    /// Run missed ticks back to back, at most `max_late` in a row, then drop
+    /// to the current slot.
+    CatchUp {
+        /// Late ticks allowed in a row.
+        max_late: u32,
+    },
+    /// Drop missed ticks; sim time stays locked to wall time.
+    Skip,
+}
+
+impl Default for OverrunPolicy {
+    fn default() -> Self {
+        Self::CatchUp { max_late: 10 }
+    }
+}
+
+/// CLOCK_MONOTONIC, ns.
+#[inline]
+pub fn monotonic_ns() -> u64 {
+    clock_ns(libc::CLOCK_MONOTONIC) as u64
+}
+
+/// CLOCK_REALTIME (the system clock), ns since the Unix epoch.
+#[inline]
+pub fn realtime_ns() -> i64 {
+    clock_ns(libc::CLOCK_REALTIME)
+}
+
+#[inline]
+fn clock_ns(id: libc::clockid_t) -> i64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: valid clock id and a valid out-pointer; vDSO, no I/O.
+    unsafe { libc::clock_gettime(id, &mut ts) };
+    ts.tv_sec * 1_000_000_000 + ts.tv_nsec
+}
+
+/// Sleeps until CLOCK_MONOTONIC reaches `abs_ns` (absolute, TIMER_ABSTIME),
+/// resuming after signals.
+#[inline]
+pub fn sleep_until_ns(abs_ns: u64) {
+    let ts = libc::timespec {
+        tv_sec: (abs_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (abs_ns % 1_000_000_000) as libc::c_long,
+    };
+    loop {
+        // SAFETY: valid timespec; remaining-time pointer unused with TIMER_ABSTIME.
+        let rc = unsafe {
+            libc::clock_nanosleep(
+                libc::CLOCK_MONOTONIC,
+                libc::TIMER_ABSTIME,
+                &ts,
+                std::ptr::null_mut(),
+            )
+        };
+        if rc != libc::EINTR {
+            break;
+        }
+    }
+}
+
+/// Runs the executive paced until its last tick or until `stop` is set.
+/// Call on the thread meant to be the loop thread: it applies `rt` first.
+pub fn run_paced<M: Model, S: FrameSink>(
+    exec: &mut Executive<M>,
+    sink: &mut S,
+    policy: OverrunPolicy,
+    rt: &RtConfig,
+    stop: &AtomicBool,
+) -> RtReport {
+    let report = rt_setup::apply(rt);
+    let period = exec.dt_ns();
+    let max_late = match policy {
+        OverrunPolicy::CatchUp { max_late } => max_late,
+        OverrunPolicy::Skip => 0,
+    };
+    let t0 = monotonic_ns() + 2 * period - exec.next_tick() * period;
+    let mut late_in_a_row = 0u32;
+    let mut after_drop = false;
+    while exec.next_tick() <= exec.last_tick() && !stop.load(Ordering::Relaxed) {
+        let k = exec.next_tick();
+        let release = t0 + k * period;
+        let deadline = release + period;
+        let mut start = monotonic_ns();
+        let mut pacing_flags = 0;
+        if start < release {
+            sleep_until_ns(release);
+            start = monotonic_ns();
+            late_in_a_row = 0;
+        } else if start >= deadline {
+            if late_in_a_row < max_late {
+                late_in_a_row += 1;
+                exec.stats_mut().late += 1;
+                pacing_flags |= flags::LATE;
+            } else {
+                let slot = ((start - t0) / period).min(exec.last_tick() + 1);
+                exec.drop_until(slot);
+                late_in_a_row = 0;
+                after_drop = true;
+                continue;
+            }
+        } else {
+            late_in_a_row = 0;
+        }
+        if after_drop {
+            pacing_flags |= flags::AFTER_DROP;
+            after_drop = false;
+        }
+        exec.stats_mut()
+            .wake_latency_ns
+            .record(start.saturating_sub(release));
+        exec.tick(realtime_ns(), pacing_flags, sink);
+        let done = monotonic_ns();
+        let stats = exec.stats_mut();
+        stats.compute_ns.record(done - start);
+        if done > deadline {
+            stats.overruns += 1;
+        }
+    }
+    report
+}

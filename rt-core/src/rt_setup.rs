@@ -1,0 +1,160 @@
+//! Real-time setup of the loop thread: SCHED_FIFO, `mlockall`, CPU affinity,
+//! stack prefault. Whatever is not granted is reported in one warning line
+//! naming it, and the loop runs on without it.
+
+/// What to ask for.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RtConfig {
+    /// SCHED_FIFO priority 1..=99; `None` keeps the default scheduler.
+    pub fifo_priority: Option<i32>,
+    /// Lock current and future memory (`mlockall(MCL_CURRENT | MCL_FUTURE)`).
+    pub lock_memory: bool,
+    /// Pin the loop thread to this CPU.
+    pub cpu: Option<usize>,
+    /// Touch this many bytes of stack up front so that the loop never faults a stack page in.
+    pub prefault_stack_bytes: usize,
+}
+
+impl Default for RtConfig {
+    fn default() -> Self {
+        Self {
+            fifo_priority: Some(80),
+            lock_memory: true,
+            cpu: None,
+            prefault_stack_bytes: 256 * 1024,
+        }
+    }
+}
+
+impl RtConfig {
+    /// No real-time measures at all (tests, offline runs).
+    pub fn none() -> Self {
+        Self {
+            fifo_priority: None,
+            lock_memory: false,
+            cpu: None,
+            prefault_stack_bytes: 0,
+        }
+    }
+}
+
+/// What was granted and what was not.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RtReport {
+    /// Granted measures, human readable.
+    pub granted: Vec<String>,
+    /// Measures asked for and not granted, with the OS's reason.
+    pub not_granted: Vec<String>,
+}
+
+impl RtReport {
+    /// One warning line naming everything not granted, or `None`.
+    pub fn warning(&self) -> Option<String> {
+        if self.not_granted.is_empty() {
+            None
+        } else {
+            Some(format!(
+                "warning: real-time setup incomplete, running on without: {}",
+                self.not_granted.join("; ")
+            ))
+        }
+    }
+}
+
+fn errno_text() -> String {
+    std::io::Error::last_os_error().to_string()
+}
+
+#[inline(never)]
+fn prefault(bytes: usize) {
+    // 16 KiB at a time, recursively, so that the compiler cannot fold it.
+    const CHUNK: usize = 16 * 1024;
+    let mut buf = [0u8; CHUNK];
+    std::hint::black_box(&mut buf);
+    if bytes > CHUNK {
+        prefault(bytes - CHUNK);
+    }
+}
+
+/// Applies `cfg` to the calling thread. Call it on the loop thread before the loop.
+pub fn apply(cfg: &RtConfig) -> RtReport {
+    let mut r = RtReport::default();
+    if cfg.lock_memory {
+        // SAFETY: plain syscall with constant flags.
+        let rc = unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) };
+        if rc == 0 {
+            r.granted.push("mlockall".into());
+        } else {
+            r.not_granted.push(format!("mlockall ({})", errno_text()));
+        }
+    }
+    if let Some(cpu) = cfg.cpu {
+        // SAFETY: cpu_set_t is plain data; CPU_SET bounds are checked below.
+        let rc = unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            if cpu >= libc::CPU_SETSIZE as usize {
+                -1
+            } else {
+                libc::CPU_SET(cpu, &mut set);
+                libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set)
+            }
+        };
+        if rc == 0 {
+            r.granted.push(format!("affinity to CPU {cpu}"));
+        } else {
+            r.not_granted
+                .push(format!("affinity to CPU {cpu} ({})", errno_text()));
+        }
+    }
+    if let Some(prio) = cfg.fifo_priority {
+        let param = libc::sched_param {
+            sched_priority: prio,
+        };
+        // SAFETY: pthread_self is always valid; param is a valid struct.
+        let rc =
+            unsafe { libc::pthread_setschedparam(libc::pthread_self(), libc::SCHED_FIFO, &param) };
+        if rc == 0 {
+            r.granted.push(format!("SCHED_FIFO priority {prio}"));
+        } else {
+            r.not_granted.push(format!(
+                "SCHED_FIFO priority {prio} ({})",
+                std::io::Error::from_raw_os_error(rc)
+            ));
+        }
+    }
+    if cfg.prefault_stack_bytes > 0 {
+        prefault(cfg.prefault_stack_bytes);
+        r.granted.push(format!(
+            "stack prefault {} KiB",
+            cfg.prefault_stack_bytes / 1024
+        ));
+    }
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_impossible_cpu_is_reported_not_fatal() {
+        let cfg = RtConfig {
+            cpu: Some(100_000),
+            ..RtConfig::none()
+        };
+        let r = std::thread::spawn(move || apply(&cfg))
+            .join()
+            .expect("thread");
+        assert_eq!(r.not_granted.len(), 1);
+        assert!(
+            r.warning()
+                .expect("warning")
+                .contains("affinity to CPU 100000")
+        );
+    }
+
+    #[test]
+    fn nothing_asked_nothing_warned() {
+        assert_eq!(apply(&RtConfig::none()).warning(), None);
+    }
+}

@@ -1,0 +1,213 @@
+//! Loop statistics: fixed-size log-linear histograms (no allocation after
+//! construction) for wake-up latency and tick compute time, plus counters.
+
+use std::fmt;
+
+const SUB_BITS: u32 = 6;
+const SUB: usize = 1 << SUB_BITS; // 64 sub-buckets per octave: ≤ 1.6 % bucket width
+const BUCKETS: usize = SUB + (64 - SUB_BITS as usize) * SUB;
+
+/// Histogram of nanosecond values. Values below 64 ns are exact; above, each
+/// power of two is split into 64 buckets (relative resolution better than
+/// 1.6 %). Percentiles report the upper edge of their bucket; `max` is exact.
+#[derive(Clone)]
+pub struct Histogram {
+    counts: Box<[u64; BUCKETS]>,
+    total: u64,
+    max: u64,
+    sum: u128,
+}
+
+impl Default for Histogram {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl fmt::Debug for Histogram {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Histogram({})", self.summary())
+    }
+}
+
+fn index_of(v: u64) -> usize {
+    if v < SUB as u64 {
+        v as usize
+    } else {
+        let e = 63 - v.leading_zeros(); // ≥ SUB_BITS
+        let m = (v >> (e - SUB_BITS)) as usize; // in [SUB, 2·SUB)
+        SUB + (e - SUB_BITS) as usize * SUB + (m - SUB)
+    }
+}
+
+fn upper_edge(i: usize) -> u64 {
+    if i < SUB {
+        i as u64
+    } else {
+        let e = ((i - SUB) / SUB) as u32 + SUB_BITS;
+        let m = ((i - SUB) % SUB + SUB) as u64;
+        // Bucket covers [m << s, (m + 1) << s) with s = e − SUB_BITS.
+        ((((m + 1) as u128) << (e - SUB_BITS)) - 1).min(u64::MAX as u128) as u64
+    }
+}
+
+impl Histogram {
+    /// An empty histogram (allocates its buckets once, here).
+    pub fn new() -> Self {
+        Self {
+            counts: Box::new([0; BUCKETS]),
+            total: 0,
+            max: 0,
+            sum: 0,
+        }
+    }
+
+    /// Records one value, ns. Does not allocate.
+    #[inline]
+    pub fn record(&mut self, v: u64) {
+        self.counts[index_of(v)] += 1;
+        self.total += 1;
+        self.sum += v as u128;
+        if v > self.max {
+            self.max = v;
+        }
+    }
+
+    /// Number of recorded values.
+    pub fn count(&self) -> u64 {
+        self.total
+    }
+
+    /// Largest recorded value, ns (exact).
+    pub fn max(&self) -> u64 {
+        self.max
+    }
+
+    /// Mean, ns.
+    pub fn mean(&self) -> f64 {
+        if self.total == 0 {
+            0.0
+        } else {
+            self.sum as f64 / self.total as f64
+        }
+    }
+
+    /// The value at quantile `q` in [0, 1], ns: the upper edge of the bucket
+    /// holding the ⌈q·n⌉-th smallest value, capped at the exact maximum.
+    pub fn quantile(&self, q: f64) -> u64 {
+        if self.total == 0 {
+            return 0;
+        }
+        let rank = ((q.clamp(0.0, 1.0) * self.total as f64).ceil() as u64).max(1);
+        let mut seen = 0;
+        for (i, c) in self.counts.iter().enumerate() {
+            seen += c;
+            if seen >= rank {
+                return upper_edge(i).min(self.max);
+            }
+        }
+        self.max
+    }
+
+    /// Adds another histogram's counts into this one.
+    pub fn merge(&mut self, other: &Histogram) {
+        for (a, b) in self.counts.iter_mut().zip(other.counts.iter()) {
+            *a += b;
+        }
+        self.total += other.total;
+        self.sum += other.sum;
+        self.max = self.max.max(other.max);
+    }
+
+    /// `p50 … p99 … p99.9 … max` in µs.
+    pub fn summary(&self) -> String {
+        format!(
+            "n={} p50={:.1}µs p99={:.1}µs p99.9={:.1}µs max={:.1}µs",
+            self.total,
+            self.quantile(0.50) as f64 / 1e3,
+            self.quantile(0.99) as f64 / 1e3,
+            self.quantile(0.999) as f64 / 1e3,
+            self.max as f64 / 1e3
+        )
+    }
+}
+
+/// Statistics of one run of the executive.
+#[derive(Clone, Debug, Default)]
+pub struct LoopStats {
+    /// Actual start of each executed tick minus its release time, ns.
+    pub wake_latency_ns: Histogram,
+    /// Compute time of each tick (commands, model step, publish), ns.
+    pub compute_ns: Histogram,
+    /// Ticks executed.
+    pub ticks: u64,
+    /// Ticks that started after their deadline (run back to back in catch-up).
+    pub late: u64,
+    /// Ticks that finished after their deadline.
+    pub overruns: u64,
+    /// Ticks never executed (skip policy, or catch-up past its limit).
+    pub dropped: u64,
+    /// Frames the sink could not take (handoff full).
+    pub sink_overflows: u64,
+    /// Events the event handoff could not take.
+    pub event_overflows: u64,
+    /// Commands rejected.
+    pub rejected_commands: u64,
+    /// Non-finite model values caught.
+    pub faults: u64,
+}
+
+impl fmt::Display for LoopStats {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "ticks {}  late {}  overruns {}  dropped {}",
+            self.ticks, self.late, self.overruns, self.dropped
+        )?;
+        writeln!(f, "wake-up latency  {}", self.wake_latency_ns.summary())?;
+        writeln!(f, "tick compute     {}", self.compute_ns.summary())?;
+        write!(
+            f,
+            "faults {}  rejected commands {}  frame overflows {}  event overflows {}",
+            self.faults, self.rejected_commands, self.sink_overflows, self.event_overflows
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn buckets_cover_every_value_and_are_monotonic() {
+        let mut last = 0;
+        for v in (0..100_000u64).chain([u64::MAX / 3, u64::MAX]) {
+            let i = index_of(v);
+            assert!(i < BUCKETS);
+            assert!(i >= last || v > 100_000);
+            last = i;
+            assert!(upper_edge(i) >= v, "v={v} edge={}", upper_edge(i));
+        }
+    }
+
+    #[test]
+    fn quantiles_are_within_bucket_resolution() {
+        let mut h = Histogram::new();
+        for v in 1..=10_000u64 {
+            h.record(v * 100);
+        }
+        let p50 = h.quantile(0.5) as f64;
+        assert!((p50 - 500_000.0).abs() / 500_000.0 < 0.02, "{p50}");
+        let p99 = h.quantile(0.99) as f64;
+        assert!((p99 - 990_000.0).abs() / 990_000.0 < 0.02, "{p99}");
+        assert_eq!(h.max(), 1_000_000);
+        assert_eq!(h.quantile(1.0), 1_000_000);
+    }
+
+    #[test]
+    fn empty_histogram_reports_zero() {
+        let h = Histogram::new();
+        assert_eq!(h.quantile(0.99), 0);
+        assert_eq!(h.count(), 0);
+    }
+}
