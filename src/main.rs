@@ -1,1 +1,65 @@
-fn main() {}
+//! `launchsim`: the command line. Wiring only: physics lives in
+//! motion-profiles, the executive in rt-core, outputs in bridges/recordings.
+
+mod bench;
+mod modes;
+mod run;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Launch-dynamics motion driver for launcher-vehicle crew trainers.
+#[derive(Parser)]
+#[command(name = "launchsim", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Verb,
+}
+
+#[derive(Subcommand)]
+enum Verb {
+    /// Run paced in real time and print a summary (peaks, loop statistics).
+    Run(run::PacedArgs),
+    /// Run the same executive offline, as fast as the CPU allows.
+    Sim(run::SimArgs),
+    /// Print the linearised model's natural frequencies, damping and dominant coordinates.
+    Modes(modes::ModesArgs),
+    /// List the bundled profiles.
+    Profiles,
+    /// Benchmarks of the running executive.
+    Bench(bench::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Verb::Run(a) => run::paced(a),
+        Verb::Sim(a) => run::offline(a),
+        Verb::Modes(a) => modes::print(a),
+        Verb::Profiles => {
+            for (name, text) in motion_profiles::BUNDLED {
+                let desc = motion_profiles::profile::from_text(name, text)
+                    .map(|p| match p.model {
+                        motion_profiles::ModelProfile::Mfu(m) => m.description,
+                    })
+                    .unwrap_or_else(|e| format!("(does not load: {e})"));
+                let default = if *name == motion_profiles::DEFAULT_PROFILE {
+                    " (default)"
+                } else {
+                    ""
+                };
+                println!("{name}{default}\t{desc}");
+            }
+            Ok(())
+        }
+        Verb::Bench(a) => bench::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("launchsim: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

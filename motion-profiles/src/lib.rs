@@ -6,3 +6,33 @@ pub mod profile;
 pub mod pulse;
 
 pub use profile::{BUNDLED, DEFAULT_PROFILE, ModelProfile, Profile, ProfileError, load};
+
+use rt_core::Model;
+
+/// Something done with whichever model a profile describes (the models are
+/// distinct types; the executive is generic over them).
+pub trait ModelVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Called with the built model.
+    fn visit<M: Model + 'static>(self, model: M) -> Self::Output;
+}
+
+/// The model of a profile could not be built.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum BuildError {
+    /// MFU.
+    #[error(transparent)]
+    Mfu(#[from] mfu::MfuBuildError),
+}
+
+/// Builds the profile's model for ticks of `dt_ns` and hands it to `visitor`.
+pub fn build<V: ModelVisitor>(
+    profile: &Profile,
+    dt_ns: u64,
+    visitor: V,
+) -> Result<V::Output, BuildError> {
+    match &profile.model {
+        ModelProfile::Mfu(p) => Ok(visitor.visit(mfu::MfuModel::new(p, dt_ns)?)),
+    }
+}

@@ -10,10 +10,12 @@ pub mod command;
 pub mod discrete;
 pub mod executive;
 pub mod frame;
+pub mod modal;
 pub mod model;
 pub mod pacing;
 pub mod rt_setup;
 pub mod stats;
+pub mod summary;
 pub mod time;
 
 pub use command::{

@@ -1,0 +1,125 @@
+//! MotionFrames as CSV: one header line naming every field with its unit,
+//! one line per frame, floats printed with Rust's shortest round-trip format
+//! (parsing a value gives back the same bits).
+
+use std::io::{self, Write};
+
+use rt_core::frame::{BodyKinematics, MotionFrame};
+
+const BODY_FIELDS: [(&str, usize); 7] = [
+    ("position_m", 3),
+    ("orientation", 4),
+    ("velocity_m_per_s", 3),
+    ("angular_velocity_rad_per_s", 3),
+    ("acceleration_m_per_s2", 3),
+    ("angular_acceleration_rad_per_s2", 3),
+    ("specific_force_m_per_s2", 3),
+];
+
+/// The header line (without newline).
+pub fn header() -> String {
+    let mut cols: Vec<String> = [
+        "tick",
+        "sim_time_ns",
+        "wall_time_ns",
+        "flags",
+        "shot_index",
+        "firing_phase",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for body in ["truck", "launcher"] {
+        for (name, n) in BODY_FIELDS {
+            let axes: &[&str] = if n == 4 {
+                &["x", "y", "z", "w"]
+            } else {
+                &["x", "y", "z"]
+            };
+            for a in axes {
+                cols.push(format!("{body}_{name}_{a}"));
+            }
+        }
+    }
+    cols.join(",")
+}
+
+fn body_values(b: &BodyKinematics) -> impl Iterator<Item = f64> + '_ {
+    b.position_m
+        .iter()
+        .chain(&b.orientation_xyzw)
+        .chain(&b.velocity_m_per_s)
+        .chain(&b.angular_velocity_rad_per_s)
+        .chain(&b.acceleration_m_per_s2)
+        .chain(&b.angular_acceleration_rad_per_s2)
+        .chain(&b.specific_force_m_per_s2)
+        .copied()
+}
+
+/// Writes frames as CSV to `W`.
+pub struct CsvWriter<W: Write> {
+    out: W,
+    line: String,
+}
+
+impl<W: Write> CsvWriter<W> {
+    /// Writes the header.
+    pub fn new(mut out: W) -> io::Result<Self> {
+        writeln!(out, "{}", header())?;
+        Ok(Self {
+            out,
+            line: String::with_capacity(1024),
+        })
+    }
+
+    /// Writes one frame.
+    pub fn write(&mut self, f: &MotionFrame) -> io::Result<()> {
+        use std::fmt::Write as _;
+        self.line.clear();
+        let _ = write!(
+            self.line,
+            "{},{},{},{},{},{}",
+            f.tick, f.sim_time_ns, f.wall_time_ns, f.flags, f.shot_index, f.firing_phase
+        );
+        for v in body_values(&f.truck).chain(body_values(&f.launcher)) {
+            let _ = write!(self.line, ",{v:?}");
+        }
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes())
+    }
+
+    /// Flushes and returns the writer.
+    pub fn finish(mut self) -> io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_row_has_as_many_columns_as_the_header_and_round_trips_floats() {
+        let mut f = MotionFrame::default();
+        f.launcher.orientation_xyzw[1] = 0.1 + 0.2;
+        let mut w = CsvWriter::new(Vec::new()).expect("header");
+        w.write(&f).expect("row");
+        let text = String::from_utf8(w.finish().expect("flush")).expect("utf8");
+        let lines: Vec<&str> = text.lines().collect();
+        let cols = lines[0].split(',').count();
+        assert_eq!(cols, 6 + 2 * 22);
+        assert_eq!(lines[1].split(',').count(), cols);
+        let idx = lines[0]
+            .split(',')
+            .position(|c| c == "launcher_orientation_y")
+            .expect("column");
+        let v: f64 = lines[1]
+            .split(',')
+            .nth(idx)
+            .expect("value")
+            .parse()
+            .expect("float");
+        assert_eq!(v.to_bits(), (0.1f64 + 0.2).to_bits());
+    }
+}

@@ -1,0 +1,134 @@
+//! `launchsim bench loop`: the paced loop's wake-up latency, measured the
+//! way cyclictest measures the machine's timer latency, so that the two can
+//! be compared side by side (bench/loop-vs-cyclictest.sh).
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand};
+
+use motion_profiles::ModelVisitor;
+use rt_core::command::{Command, CommandKind, Event, Handoff, When, command_queue};
+use rt_core::executive::{Executive, NullSink};
+use rt_core::pacing::{self, OverrunPolicy};
+use rt_core::time::{NS_PER_S, parse_duration_ns};
+use rt_core::{LoopStats, Model};
+
+use crate::run::RtArgs;
+
+/// `launchsim bench`.
+#[derive(Args, Clone, Debug)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub what: BenchWhat,
+}
+
+/// Which benchmark.
+#[derive(Subcommand, Clone, Debug)]
+pub enum BenchWhat {
+    /// Wake-up latency and tick compute time of the paced loop.
+    Loop(LoopArgs),
+}
+
+/// `launchsim bench loop`.
+#[derive(Args, Clone, Debug)]
+pub struct LoopArgs {
+    /// Bundled profile name or path.
+    #[arg(long, default_value = motion_profiles::DEFAULT_PROFILE)]
+    pub profile: String,
+    /// How long to measure.
+    #[arg(long, default_value = "20s")]
+    pub duration: String,
+    /// Tick rate.
+    #[arg(long, default_value_t = 1000)]
+    pub rate_hz: u64,
+    /// Fire a launch this often, so that the measured ticks include launches.
+    #[arg(long, default_value = "2s")]
+    pub fire_every: String,
+    #[command(flatten)]
+    pub rt: RtArgs,
+}
+
+struct Job {
+    ticks: u64,
+    fire_every_ticks: u64,
+    rt: rt_core::rt_setup::RtConfig,
+}
+
+impl ModelVisitor for Job {
+    type Output = Result<(LoopStats, rt_core::rt_setup::RtReport)>;
+
+    fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
+        let events = Handoff::<Event>::new(1024);
+        let (tx, rx) = command_queue(1024);
+        let mut t = self.fire_every_ticks;
+        let mut id = 0;
+        while t < self.ticks && self.fire_every_ticks > 0 {
+            id += 1;
+            tx.send(Command {
+                kind: CommandKind::Fire,
+                when: When::AtTick(t),
+                id,
+            })
+            .context("scheduling launches")?;
+            t += self.fire_every_ticks;
+        }
+        let mut exec = Executive::new(model, self.ticks - 1, Some(rx), events);
+        crate::run::install_stop_signal();
+        let rt = self.rt;
+        let h = std::thread::Builder::new()
+            .name("launchsim-loop".into())
+            .stack_size(8 << 20)
+            .spawn(move || {
+                let r = pacing::run_paced(
+                    &mut exec,
+                    &mut NullSink,
+                    OverrunPolicy::CatchUp { max_late: 10 },
+                    &rt,
+                    crate::run::stop_flag(),
+                );
+                (exec.stats().clone(), r)
+            })?;
+        h.join()
+            .map_err(|_| anyhow::anyhow!("loop thread panicked"))
+    }
+}
+
+pub fn run(a: BenchArgs) -> Result<()> {
+    let BenchWhat::Loop(a) = a.what;
+    if a.rate_hz == 0 || NS_PER_S % a.rate_hz != 0 {
+        bail!(
+            "--rate-hz {}: 1 s must divide into whole-ns ticks",
+            a.rate_hz
+        );
+    }
+    let dt_ns = NS_PER_S / a.rate_hz;
+    let profile = motion_profiles::load(&a.profile)?;
+    let ticks = parse_duration_ns(&a.duration).context("--duration")? / dt_ns;
+    if ticks == 0 {
+        bail!("--duration {}: shorter than one tick", a.duration);
+    }
+    let fire_every_ticks = parse_duration_ns(&a.fire_every).context("--fire-every")? / dt_ns;
+    let job = Job {
+        ticks,
+        fire_every_ticks,
+        rt: a.rt.config(),
+    };
+    let (stats, report) = motion_profiles::build(&profile, dt_ns, job)??;
+    if let Some(w) = report.warning() {
+        eprintln!("launchsim: {w}");
+    }
+    println!("real-time: {}", report.granted.join(", "));
+    println!("{stats}");
+    let w = &stats.wake_latency_ns;
+    println!(
+        "RESULT wake_latency_us p50={:.1} p99={:.1} p99.9={:.1} max={:.1} ticks={} late={} overruns={} dropped={}",
+        w.quantile(0.5) as f64 / 1e3,
+        w.quantile(0.99) as f64 / 1e3,
+        w.quantile(0.999) as f64 / 1e3,
+        w.max() as f64 / 1e3,
+        stats.ticks,
+        stats.late,
+        stats.overruns,
+        stats.dropped
+    );
+    Ok(())
+}

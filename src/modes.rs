@@ -1,0 +1,73 @@
+//! `launchsim modes`: eigen-analysis of the profile's linearised model.
+
+use anyhow::{Result, bail};
+use clap::Args;
+
+use motion_profiles::{ModelProfile, ModelVisitor};
+use rt_core::Model;
+
+/// `launchsim modes`.
+#[derive(Args, Clone, Debug)]
+pub struct ModesArgs {
+    /// Bundled profile name or path to a profile TOML.
+    #[arg(long, default_value = motion_profiles::DEFAULT_PROFILE)]
+    pub profile: String,
+    /// Override the launcher's attack angle α0, degrees (MFU).
+    #[arg(long)]
+    pub attack_angle_deg: Option<f64>,
+}
+
+struct Linearise;
+
+impl ModelVisitor for Linearise {
+    type Output = rt_core::LinearisedModel;
+    fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
+        model.linearised()
+    }
+}
+
+pub fn print(a: ModesArgs) -> Result<()> {
+    let mut profile = motion_profiles::load(&a.profile)?;
+    if let Some(deg) = a.attack_angle_deg {
+        if !(0.0..=90.0).contains(&deg) {
+            bail!("--attack-angle-deg {deg}: must lie in [0, 90]");
+        }
+        match &mut profile.model {
+            ModelProfile::Mfu(p) => p.geometry.attack_angle_deg = deg,
+        }
+    }
+    let angle = match &profile.model {
+        ModelProfile::Mfu(p) => p.geometry.attack_angle_deg,
+    };
+    let lin = motion_profiles::build(&profile, profile.dt_ns(), Linearise)?;
+    let modes = rt_core::modal::modes(&lin)?;
+    println!(
+        "profile {} (model {}), attack angle {angle}°",
+        profile.source,
+        profile.model_name()
+    );
+    println!(
+        " #  f_n [Hz]   zeta     kind          tau [s]   dominant coordinate (share of modal kinetic energy)"
+    );
+    for (i, m) in modes.iter().enumerate() {
+        let kind = if m.oscillatory {
+            "oscillatory"
+        } else {
+            "overdamped"
+        };
+        let tau = if m.eigenvalue.re < 0.0 {
+            -1.0 / m.eigenvalue.re
+        } else {
+            f64::INFINITY
+        };
+        println!(
+            "{:2}  {:8.3}  {:7.4}  {kind:<12}  {tau:8.4}   {} ({:.0} %)",
+            i + 1,
+            m.natural_frequency_hz,
+            m.damping_ratio,
+            lin.coordinates[m.dominant],
+            m.dominant_share * 100.0
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,422 @@
+//! `launchsim run` (paced) and `launchsim sim` (offline): the same executive,
+//! the same commands, a different clock.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+
+use bridges::drain::{self, Consumer};
+use motion_profiles::{ModelVisitor, Profile};
+use recordings::csv::CsvWriter;
+use rt_core::command::{Command, CommandKind, Event, Handoff, When, command_queue};
+use rt_core::executive::{Executive, RunLog};
+use rt_core::pacing::{self, OverrunPolicy};
+use rt_core::rt_setup::RtConfig;
+use rt_core::summary::Peaks;
+use rt_core::time::{NS_PER_S, format_ns_as_s, parse_duration_ns, tick_at_or_after};
+use rt_core::{LoopStats, Model, MotionFrame};
+
+/// Options shared by `run` and `sim`.
+#[derive(Args, Clone, Debug)]
+pub struct CommonArgs {
+    /// Bundled profile name or path to a profile TOML.
+    #[arg(long, default_value = motion_profiles::DEFAULT_PROFILE)]
+    pub profile: String,
+    /// How long to run (5s, 1500ms, ...).
+    #[arg(long, default_value = "5s")]
+    pub duration: String,
+    /// Fire a launch at this sim time (repeatable).
+    #[arg(long = "fire-at", value_name = "TIME")]
+    pub fire_at: Vec<String>,
+    /// Tick rate, overriding the profile's dt_ns (must divide 1 s into whole ns).
+    #[arg(long)]
+    pub rate_hz: Option<u64>,
+    /// Write every frame to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+}
+
+/// `launchsim sim`.
+#[derive(Args, Clone, Debug)]
+pub struct SimArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+/// What to do when ticks fall behind.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Overrun {
+    /// Run missed ticks back to back (at most --max-late in a row), then skip.
+    CatchUp,
+    /// Drop missed ticks; sim time stays locked to wall time.
+    Skip,
+}
+
+/// Real-time options of the loop thread.
+#[derive(Args, Clone, Debug)]
+pub struct RtArgs {
+    /// SCHED_FIFO priority of the loop thread (1-99).
+    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(i32).range(1..=99))]
+    pub rt_priority: i32,
+    /// Pin the loop thread to this CPU (default: the last CPU).
+    #[arg(long)]
+    pub cpu: Option<usize>,
+    /// Ask for no real-time measures at all (no SCHED_FIFO, mlockall, affinity).
+    #[arg(long)]
+    pub no_rt: bool,
+}
+
+impl RtArgs {
+    pub fn config(&self) -> RtConfig {
+        if self.no_rt {
+            return RtConfig::none();
+        }
+        let last_cpu = std::thread::available_parallelism().map_or(0, |n| n.get() - 1);
+        RtConfig {
+            fifo_priority: Some(self.rt_priority),
+            cpu: Some(self.cpu.unwrap_or(last_cpu)),
+            ..RtConfig::default()
+        }
+    }
+}
+
+/// `launchsim run`.
+#[derive(Args, Clone, Debug)]
+pub struct PacedArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Overrun policy.
+    #[arg(long, value_enum, default_value_t = Overrun::CatchUp)]
+    pub overrun: Overrun,
+    /// Late ticks run back to back before catch-up gives up and skips.
+    #[arg(long, default_value_t = 10)]
+    pub max_late: u32,
+    #[command(flatten)]
+    pub rt: RtArgs,
+}
+
+/// A run, resolved from the command line.
+pub struct Plan {
+    pub profile: Profile,
+    pub dt_ns: u64,
+    pub ticks: u64,
+    pub fire_ticks: Vec<u64>,
+}
+
+pub fn plan(a: &CommonArgs) -> Result<Plan> {
+    let profile = motion_profiles::load(&a.profile)?;
+    let dt_ns = match a.rate_hz {
+        None => profile.dt_ns(),
+        Some(0) => bail!("--rate-hz 0: the rate must be positive"),
+        Some(r) if NS_PER_S % r != 0 => {
+            bail!(
+                "--rate-hz {r}: 1 s is not a whole number of ns ticks at this rate (dt must be an integer)"
+            )
+        }
+        Some(r) => NS_PER_S / r,
+    };
+    let (lo, hi) = (
+        motion_profiles::profile::MIN_DT_NS,
+        motion_profiles::profile::MAX_DT_NS,
+    );
+    if !(lo..=hi).contains(&dt_ns) {
+        bail!("tick of {dt_ns} ns is outside [{lo}, {hi}] ns");
+    }
+    let duration_ns = parse_duration_ns(&a.duration).context("--duration")?;
+    let ticks = tick_at_or_after(duration_ns, dt_ns);
+    if ticks == 0 {
+        bail!(
+            "--duration {}: must be at least one tick ({dt_ns} ns)",
+            a.duration
+        );
+    }
+    let mut fire_ticks = Vec::new();
+    for f in &a.fire_at {
+        let t = parse_duration_ns(f).with_context(|| format!("--fire-at {f}"))?;
+        if t >= duration_ns {
+            bail!(
+                "--fire-at {f} is at or beyond the end of the run (--duration {})",
+                a.duration
+            );
+        }
+        fire_ticks.push(tick_at_or_after(t, dt_ns));
+    }
+    Ok(Plan {
+        profile,
+        dt_ns,
+        ticks,
+        fire_ticks,
+    })
+}
+
+/// Collects what the drain thread sees.
+pub struct Collector {
+    pub peaks: Peaks,
+    pub log: RunLog,
+    pub csv: Option<CsvWriter<BufWriter<File>>>,
+    pub csv_error: Option<std::io::Error>,
+    pub notes: Vec<String>,
+    pub dt_ns: u64,
+}
+
+impl Collector {
+    pub fn new(csv: Option<&PathBuf>, dt_ns: u64) -> Result<Self> {
+        let csv = match csv {
+            None => None,
+            Some(p) => Some(
+                File::create(p)
+                    .and_then(|f| CsvWriter::new(BufWriter::new(f)))
+                    .with_context(|| format!("--csv {}", p.display()))?,
+            ),
+        };
+        Ok(Self {
+            peaks: Peaks::default(),
+            log: RunLog::default(),
+            csv,
+            csv_error: None,
+            notes: Vec::new(),
+            dt_ns,
+        })
+    }
+}
+
+impl Consumer for Collector {
+    fn frame(&mut self, f: &MotionFrame) {
+        self.peaks.note(f);
+        if let (Some(w), None) = (self.csv.as_mut(), self.csv_error.as_ref())
+            && let Err(e) = w.write(f)
+        {
+            self.csv_error = Some(e);
+        }
+    }
+
+    fn event(&mut self, e: &Event) {
+        self.log.note(e);
+        let t = |tick: u64| format_ns_as_s(tick * self.dt_ns);
+        match *e {
+            Event::Applied(s) => {
+                self.notes
+                    .push(format!("{} {} (tick {})", t(s.tick), s.kind, s.tick))
+            }
+            Event::Rejected {
+                tick,
+                command,
+                reason,
+            } => self.notes.push(format!(
+                "{} rejected {} #{}: {reason}",
+                t(tick),
+                command.kind,
+                command.id
+            )),
+            Event::Cancelled { tick, command } => self.notes.push(format!(
+                "{} cancelled {} #{}",
+                t(tick),
+                command.kind,
+                command.id
+            )),
+            Event::Fault { tick, kind } => self
+                .notes
+                .push(format!("{} FAULT {kind:?}: model reset to rest", t(tick))),
+            Event::Dropped { first, count } => self.notes.push(format!(
+                "{} dropped {count} tick(s) from tick {first}",
+                t(first)
+            )),
+        }
+    }
+}
+
+fn finish_report(
+    plan: &Plan,
+    mut c: Collector,
+    stats: &LoopStats,
+    event_overflow: u64,
+) -> Result<()> {
+    println!(
+        "profile {} (model {}), dt {} ns, {} ticks ({})",
+        plan.profile.source,
+        plan.profile.model_name(),
+        plan.dt_ns,
+        plan.ticks,
+        format_ns_as_s(plan.ticks * plan.dt_ns)
+    );
+    println!("events:");
+    if c.notes.is_empty() {
+        println!("  (none)");
+    }
+    for n in &c.notes {
+        println!("  {n}");
+    }
+    print!("{}", c.peaks);
+    println!("loop:");
+    for line in stats.to_string().lines() {
+        println!("  {line}");
+    }
+    if event_overflow > 0 {
+        println!("  event handoff overflows: {event_overflow}");
+    }
+    if let Some(e) = c.csv_error.take() {
+        bail!("writing CSV: {e}");
+    }
+    if let Some(w) = c.csv.take() {
+        w.finish().context("flushing CSV")?;
+    }
+    Ok(())
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_signal(_: libc::c_int) {
+    STOP.store(true, Ordering::Relaxed);
+}
+
+/// SIGINT and SIGTERM end a paced run cleanly at the next tick.
+pub fn install_stop_signal() {
+    let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
+}
+
+/// Set by SIGINT/SIGTERM.
+pub fn stop_flag() -> &'static AtomicBool {
+    &STOP
+}
+
+struct PacedJob {
+    plan_ticks: u64,
+    fire_ticks: Vec<u64>,
+    policy: OverrunPolicy,
+    rt: RtConfig,
+    collector: Collector,
+}
+
+impl ModelVisitor for PacedJob {
+    type Output = Result<(LoopStats, u64, Collector)>;
+
+    fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
+        let frames = Handoff::<MotionFrame>::new(8192);
+        let events = Handoff::<Event>::new(4096);
+        let (tx, rx) = command_queue(256);
+        for (i, &t) in self.fire_ticks.iter().enumerate() {
+            tx.send(Command {
+                kind: CommandKind::Fire,
+                when: When::AtTick(t),
+                id: i as u64 + 1,
+            })
+            .context("scheduling --fire-at")?;
+        }
+        let mut exec = Executive::new(model, self.plan_ticks - 1, Some(rx), events.clone());
+        let drain = drain::spawn(
+            frames.clone(),
+            events.clone(),
+            self.collector,
+            Duration::from_millis(2),
+        )?;
+        install_stop_signal();
+        let policy = self.policy;
+        let rt = self.rt;
+        let mut sink = frames.clone();
+        let loop_thread = std::thread::Builder::new()
+            .name("launchsim-loop".into())
+            .stack_size(8 << 20)
+            .spawn(move || {
+                let report = pacing::run_paced(&mut exec, &mut sink, policy, &rt, &STOP);
+                (exec, report)
+            })?;
+        let (exec, report) = loop_thread
+            .join()
+            .map_err(|_| anyhow::anyhow!("loop thread panicked"))?;
+        if let Some(w) = report.warning() {
+            eprintln!("launchsim: {w}");
+        }
+        if !report.granted.is_empty() {
+            println!("real-time: {}", report.granted.join(", "));
+        }
+        let collector = drain
+            .finish()
+            .map_err(|_| anyhow::anyhow!("drain thread panicked"))?;
+        let mut stats = exec.stats().clone();
+        stats.sink_overflows += frames.overflows();
+        drop(tx);
+        Ok((stats, events.overflows(), collector))
+    }
+}
+
+pub fn paced(a: PacedArgs) -> Result<()> {
+    let plan = plan(&a.common)?;
+    let job = PacedJob {
+        plan_ticks: plan.ticks,
+        fire_ticks: plan.fire_ticks.clone(),
+        policy: match a.overrun {
+            Overrun::CatchUp => OverrunPolicy::CatchUp {
+                max_late: a.max_late,
+            },
+            Overrun::Skip => OverrunPolicy::Skip,
+        },
+        rt: a.rt.config(),
+        collector: Collector::new(a.common.csv.as_ref(), plan.dt_ns)?,
+    };
+    let (stats, ev_overflow, collector) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
+    if STOP.load(Ordering::Relaxed) {
+        println!("stopped by signal at tick {}", stats.ticks + stats.dropped);
+    }
+    finish_report(&plan, collector, &stats, ev_overflow)
+}
+
+struct OfflineJob {
+    plan_ticks: u64,
+    fire_ticks: Vec<u64>,
+    collector: Collector,
+}
+
+impl ModelVisitor for OfflineJob {
+    type Output = Result<(LoopStats, u64, Collector)>;
+
+    fn visit<M: Model + 'static>(mut self, model: M) -> Self::Output {
+        let events = Handoff::<Event>::new(4096);
+        let (tx, rx) = command_queue(256);
+        for (i, &t) in self.fire_ticks.iter().enumerate() {
+            tx.send(Command {
+                kind: CommandKind::Fire,
+                when: When::AtTick(t),
+                id: i as u64 + 1,
+            })
+            .context("scheduling --fire-at")?;
+        }
+        let mut exec = Executive::new(model, self.plan_ticks - 1, Some(rx), events.clone());
+        let dt = exec.dt_ns() as i64;
+        struct Direct<'a>(&'a mut Collector);
+        impl rt_core::FrameSink for Direct<'_> {
+            fn publish(&mut self, f: &MotionFrame) -> bool {
+                self.0.frame(f);
+                true
+            }
+        }
+        while exec.next_tick() <= exec.last_tick() {
+            let wall = exec.next_tick() as i64 * dt;
+            exec.tick(wall, 0, &mut Direct(&mut self.collector));
+            while let Some(e) = events.pop() {
+                self.collector.event(&e);
+            }
+        }
+        Ok((exec.stats().clone(), events.overflows(), self.collector))
+    }
+}
+
+pub fn offline(a: SimArgs) -> Result<()> {
+    let plan = plan(&a.common)?;
+    let job = OfflineJob {
+        plan_ticks: plan.ticks,
+        fire_ticks: plan.fire_ticks.clone(),
+        collector: Collector::new(a.common.csv.as_ref(), plan.dt_ns)?,
+    };
+    let (stats, ev_overflow, collector) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
+    finish_report(&plan, collector, &stats, ev_overflow)
+}
