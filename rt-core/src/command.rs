@@ -8,8 +8,9 @@
 //! Order at one tick: commands due at the same tick apply sorted by
 //! `(kind, id)` — `Reset` before `Abort` before `Fire`, then by the sender's
 //! id — so the result does not depend on which thread sent first. An `Abort`
-//! or `Reset` cancels every pending fire, including one due at the same tick
-//! (abort wins).
+//! cancels every pending fire, including one due at the same tick (abort
+//! wins). A `Reset` cancels the fires scheduled for later ticks; fires due at
+//! its own tick apply after it, on the rested model.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -22,7 +23,7 @@ use crate::model::ModelRefusal;
 /// commands due at the same tick.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum CommandKind {
-    /// Return the model to rest and cancel every pending fire.
+    /// Return the model to rest and cancel fires scheduled for later ticks.
     Reset,
     /// Stop launch programs and cancel every pending fire.
     Abort,

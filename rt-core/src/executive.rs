@@ -209,11 +209,14 @@ impl<M: Model> Executive<M> {
         best.and_then(|i| self.pending[i].take()).map(|p| p.command)
     }
 
-    fn cancel_pending_fires(&mut self) {
+    /// Cancels pending fires due after this tick, and with `including_now`
+    /// those due at this tick too.
+    fn cancel_pending_fires(&mut self, including_now: bool) {
         let tick = self.current;
         for i in 0..PENDING_CAPACITY {
             if let Some(p) = self.pending[i]
                 && p.command.kind == CommandKind::Fire
+                && (including_now || p.tick > tick)
             {
                 self.pending[i] = None;
                 self.emit(Event::Cancelled {
@@ -229,12 +232,12 @@ impl<M: Model> Executive<M> {
         let tick = self.current;
         let applied = match command.kind {
             CommandKind::Reset => {
-                self.cancel_pending_fires();
+                self.cancel_pending_fires(false);
                 self.model.reset();
                 true
             }
             CommandKind::Abort => {
-                self.cancel_pending_fires();
+                self.cancel_pending_fires(true);
                 self.model.abort();
                 true
             }

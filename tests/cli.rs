@@ -1,0 +1,195 @@
+//! The command line as a user meets it: bad profiles and arguments exit
+//! non-zero with one message naming the file, the key and what was wrong;
+//! the verbs run and print what they promise.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn launchsim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_launchsim"))
+        .args(args)
+        .output()
+        .expect("launchsim runs")
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+const MFU: &str = include_str!("../motion-profiles/profiles/mfu.toml");
+
+fn temp_profile(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("launchsim-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("write profile");
+    p
+}
+
+/// Runs `sim` on an edited profile and returns stderr, asserting failure.
+fn sim_fails_with(name: &str, edited: &str) -> String {
+    assert_ne!(edited, MFU, "the edit did not apply");
+    let p = temp_profile(name, edited);
+    let o = launchsim(&[
+        "sim",
+        "--profile",
+        p.to_str().expect("utf8"),
+        "--duration",
+        "10ms",
+    ]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "stderr: {err}");
+    assert!(err.contains(name), "names the file: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "one message: {err}");
+    err
+}
+
+#[test]
+fn an_unknown_key_is_named() {
+    let err = sim_fails_with(
+        "unknown.toml",
+        &MFU.replace("[geometry]\n", "[geometry]\nwheelbase_m = 5.0\n"),
+    );
+    assert!(
+        err.contains("unknown field `wheelbase_m`") && err.contains("[geometry]"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_missing_key_is_named() {
+    let err = sim_fails_with("missing.toml", &MFU.replace("body_mass_kg = 3800.0", ""));
+    assert!(err.contains("missing field `body_mass_kg`"), "{err}");
+}
+
+#[test]
+fn a_negative_mass_is_named_with_its_value() {
+    let err = sim_fails_with(
+        "negative.toml",
+        &MFU.replace("body_mass_kg = 3800.0", "body_mass_kg = -3800.0"),
+    );
+    assert!(
+        err.contains("vehicle.body_mass_kg")
+            && err.contains("-3800")
+            && err.contains("greater than 0"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_non_finite_value_is_named() {
+    let err = sim_fails_with(
+        "nan.toml",
+        &MFU.replace(
+            "a5_launcher_stand_to_joint_m = 0.6",
+            "a5_launcher_stand_to_joint_m = nan",
+        ),
+    );
+    assert!(
+        err.contains("geometry.a5_launcher_stand_to_joint_m") && err.contains("finite"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_zero_tick_is_named() {
+    let err = sim_fails_with("dt0.toml", &MFU.replace("dt_ns = 1_000_000", "dt_ns = 0"));
+    assert!(err.contains("sim.dt_ns") && err.contains("= 0"), "{err}");
+}
+
+#[test]
+fn a_fire_time_beyond_the_duration_is_refused() {
+    let o = launchsim(&["sim", "--duration", "2s", "--fire-at", "2.5s"]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("--fire-at 2.5s") && err.contains("beyond"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_missing_profile_file_is_named() {
+    let o = launchsim(&["sim", "--profile", "/nonexistent/x.toml"]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(err.contains("/nonexistent/x.toml"), "{err}");
+}
+
+#[test]
+fn sim_writes_every_frame_to_csv_and_reports_the_drop() {
+    let dir = std::env::temp_dir().join(format!("launchsim-csv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let csv = dir.join("frames.csv");
+    let o = launchsim(&[
+        "sim",
+        "--duration",
+        "2s",
+        "--fire-at",
+        "0.5s",
+        "--csv",
+        csv.to_str().expect("utf8"),
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("500ms fire (tick 500)") || out.contains("0.5s fire (tick 500)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("launcher pitch") && out.contains("-0.065"),
+        "{out}"
+    );
+    let body = std::fs::read_to_string(&csv).expect("csv");
+    assert_eq!(body.lines().count(), 2001);
+}
+
+#[test]
+fn run_paces_a_launch_and_prints_loop_statistics() {
+    let o = launchsim(&[
+        "run",
+        "--duration",
+        "300ms",
+        "--fire-at",
+        "100ms",
+        "--no-rt",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("wake-up latency") && out.contains("p99.9="),
+        "{out}"
+    );
+    assert!(out.contains("0.1s fire (tick 100)"), "{out}");
+}
+
+#[test]
+fn modes_lists_the_mfu_modes_with_dominant_coordinates() {
+    let o = launchsim(&["modes", "--profile", "mfu", "--attack-angle-deg", "45"]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("attack angle 45°"), "{out}");
+    for c in ["q1 front unsprung", "phi2 launcher angle", "oscillatory"] {
+        assert!(out.contains(c), "{c} missing: {out}");
+    }
+}
+
+#[test]
+fn profiles_lists_the_default() {
+    let (out, _) = text(&launchsim(&["profiles"]));
+    assert!(out.starts_with("mfu (default)"), "{out}");
+}
+
+#[test]
+fn every_verb_has_help() {
+    for verb in ["run", "sim", "modes", "profiles", "bench"] {
+        let o = launchsim(&[verb, "--help"]);
+        assert!(o.status.success(), "{verb}");
+        assert!(text(&o).0.contains("Usage:"), "{verb}");
+    }
+    assert!(launchsim(&["bench", "loop", "--help"]).status.success());
+}

@@ -1,0 +1,129 @@
+//! A paced run and its offline re-simulation give the same frames bit for
+//! bit (all but the wall-clock stamp and the pacing flags), with commands
+//! scheduled ahead and sent live from another thread during the run.
+
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use motion_profiles::mfu::MfuModel;
+use motion_profiles::{ModelProfile, load};
+use rt_core::MotionFrame;
+use rt_core::command::{Command, CommandKind, Event, Handoff, When, command_queue};
+use rt_core::executive::{Executive, RunLog};
+use rt_core::pacing::{OverrunPolicy, run_paced};
+use rt_core::rt_setup::RtConfig;
+
+fn model() -> MfuModel {
+    let ModelProfile::Mfu(p) = load("mfu").expect("profile").model;
+    MfuModel::new(&p, 1_000_000).expect("model")
+}
+
+#[test]
+fn a_paced_run_and_its_offline_replay_give_identical_frames() {
+    let last = 799;
+    let frames = Handoff::<MotionFrame>::new(1024);
+    let events = Handoff::<Event>::new(256);
+    let (tx, rx) = command_queue(64);
+    tx.send(Command {
+        kind: CommandKind::Fire,
+        when: When::AtTick(100),
+        id: 1,
+    })
+    .expect("room");
+    let mut exec = Executive::new(model(), last, Some(rx), events.clone());
+    let stop = AtomicBool::new(false);
+    let mut sink = frames.clone();
+    let live = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(300));
+        tx.send(Command {
+            kind: CommandKind::Fire,
+            when: When::Now,
+            id: 2,
+        })
+        .expect("room");
+        std::thread::sleep(Duration::from_millis(100));
+        tx.send(Command {
+            kind: CommandKind::Abort,
+            when: When::Now,
+            id: 3,
+        })
+        .expect("room");
+    });
+    run_paced(
+        &mut exec,
+        &mut sink,
+        OverrunPolicy::Skip,
+        &RtConfig::none(),
+        &stop,
+    );
+    live.join().expect("sender");
+    let paced: Vec<MotionFrame> = std::iter::from_fn(|| frames.pop()).collect();
+    let mut log = RunLog::default();
+    for e in std::iter::from_fn(|| events.pop()) {
+        log.note(&e);
+    }
+    assert_eq!(log.commands.len(), 3, "{log:?}");
+    assert_eq!(log.commands[0].tick, 100);
+    assert!(log.commands[1].tick > 100);
+
+    let mut again = Executive::new(model(), last, None, Handoff::new(256));
+    let mut offline = Vec::new();
+    again.replay_log(&log, 0, &mut offline);
+    assert_eq!(paced.len() as u64 + exec.stats().dropped, 800);
+    assert_eq!(paced.len(), offline.len());
+    for (a, b) in paced.iter().zip(&offline) {
+        assert_eq!(
+            a.deterministic_bytes(),
+            b.deterministic_bytes(),
+            "tick {}",
+            a.tick
+        );
+    }
+    assert_eq!(paced.iter().map(|f| f.shot_index).max(), Some(2));
+}
+
+#[test]
+fn fire_at_commands_give_the_same_frames_paced_and_offline() {
+    let last = 499;
+    let send = |tx: &rt_core::CommandSender| {
+        for (t, id) in [(50, 1), (60, 2)] {
+            tx.send(Command {
+                kind: CommandKind::Fire,
+                when: When::AtTick(t),
+                id,
+            })
+            .expect("room");
+        }
+    };
+    let frames = Handoff::<MotionFrame>::new(1024);
+    let (tx, rx) = command_queue(8);
+    send(&tx);
+    let mut exec = Executive::new(model(), last, Some(rx), Handoff::new(64));
+    let mut sink = frames.clone();
+    run_paced(
+        &mut exec,
+        &mut sink,
+        OverrunPolicy::CatchUp { max_late: 1000 },
+        &RtConfig::none(),
+        &AtomicBool::new(false),
+    );
+    let paced: Vec<MotionFrame> = std::iter::from_fn(|| frames.pop()).collect();
+    let (tx, rx) = command_queue(8);
+    send(&tx);
+    let mut off = Executive::new(model(), last, Some(rx), Handoff::new(64));
+    let mut offline = Vec::new();
+    off.run_offline(0, &mut offline);
+    assert_eq!(
+        paced.len(),
+        500,
+        "catch-up with a large limit drops nothing"
+    );
+    for (a, b) in paced.iter().zip(&offline) {
+        assert_eq!(
+            a.deterministic_bytes(),
+            b.deterministic_bytes(),
+            "tick {}",
+            a.tick
+        );
+    }
+}
