@@ -63,7 +63,10 @@ fn an_unknown_key_is_named() {
 #[test]
 fn a_missing_key_is_named() {
     let err = sim_fails_with("missing.toml", &MFU.replace("body_mass_kg = 3800.0", ""));
-    assert!(err.contains("missing field `body_mass_kg`"), "{err}");
+    assert!(
+        err.contains("in [vehicle]: missing field `body_mass_kg`"),
+        "{err}"
+    );
 }
 
 #[test]

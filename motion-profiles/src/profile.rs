@@ -118,7 +118,9 @@ fn parse_error(file: &str, text: &str, e: toml::de::Error) -> ProfileError {
     let mut message = e.message().trim().to_string();
     if let Some(span) = e.span() {
         // Name the table the error is in, when toml did not.
-        let upto = &text[..span.start.min(text.len())];
+        let start = span.start.min(text.len());
+        let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+        let upto = &text[..line_end];
         if let Some(table) = upto.lines().rev().find(|l| l.trim_start().starts_with('[')) {
             message = format!("in {}: {message}", table.trim());
         }

@@ -1,5 +1,8 @@
 //! Real-time setup of the loop thread: SCHED_FIFO, `mlockall`, CPU affinity,
-//! stack prefault. Whatever is not granted is reported in one warning line
+//! stack prefault, and a zero CPU wake-up latency request through
+//! `/dev/cpu_dma_latency` (PM QoS; held while the report lives, as cyclictest
+//! does — without it an idle CPU may sit in a deep idle state, or under a
+//! hypervisor halt, and wake tens of microseconds late). Whatever is not granted is reported in one warning line
 //! naming it, and the loop runs on without it.
 
 /// What to ask for.
@@ -13,6 +16,8 @@ pub struct RtConfig {
     pub cpu: Option<usize>,
     /// Touch this many bytes of stack up front so that the loop never faults a stack page in.
     pub prefault_stack_bytes: usize,
+    /// Hold `/dev/cpu_dma_latency` at 0 µs for the run.
+    pub zero_wakeup_latency: bool,
 }
 
 impl Default for RtConfig {
@@ -22,6 +27,7 @@ impl Default for RtConfig {
             lock_memory: true,
             cpu: None,
             prefault_stack_bytes: 256 * 1024,
+            zero_wakeup_latency: true,
         }
     }
 }
@@ -34,17 +40,20 @@ impl RtConfig {
             lock_memory: false,
             cpu: None,
             prefault_stack_bytes: 0,
+            zero_wakeup_latency: false,
         }
     }
 }
 
-/// What was granted and what was not.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+/// What was granted and what was not. Keep it alive for the run: it holds
+/// the PM QoS request open.
+#[derive(Debug, Default)]
 pub struct RtReport {
     /// Granted measures, human readable.
     pub granted: Vec<String>,
     /// Measures asked for and not granted, with the OS's reason.
     pub not_granted: Vec<String>,
+    pm_qos: Option<std::fs::File>,
 }
 
 impl RtReport {
@@ -120,6 +129,20 @@ pub fn apply(cfg: &RtConfig) -> RtReport {
                 "SCHED_FIFO priority {prio} ({})",
                 std::io::Error::from_raw_os_error(rc)
             ));
+        }
+    }
+    if cfg.zero_wakeup_latency {
+        use std::io::Write;
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/cpu_dma_latency")
+            .and_then(|mut f| f.write_all(&0i32.to_ne_bytes()).map(|()| f))
+        {
+            Ok(f) => {
+                r.pm_qos = Some(f);
+                r.granted.push("cpu_dma_latency 0 µs".into());
+            }
+            Err(e) => r.not_granted.push(format!("cpu_dma_latency 0 µs ({e})")),
         }
     }
     if cfg.prefault_stack_bytes > 0 {
