@@ -289,6 +289,19 @@ pub fn stop_flag() -> &'static AtomicBool {
     &STOP
 }
 
+/// Queues one fire per `--fire-at` tick, with ids 1, 2, … in command-line order.
+fn schedule_fires(tx: &rt_core::CommandSender, ticks: &[u64]) -> Result<()> {
+    for (i, &t) in ticks.iter().enumerate() {
+        tx.send(Command {
+            kind: CommandKind::Fire,
+            when: When::AtTick(t),
+            id: i as u64 + 1,
+        })
+        .context("scheduling --fire-at")?;
+    }
+    Ok(())
+}
+
 struct PacedJob {
     plan_ticks: u64,
     fire_ticks: Vec<u64>,
@@ -304,14 +317,7 @@ impl ModelVisitor for PacedJob {
         let frames = Handoff::<MotionFrame>::new(8192);
         let events = Handoff::<Event>::new(4096);
         let (tx, rx) = command_queue(256);
-        for (i, &t) in self.fire_ticks.iter().enumerate() {
-            tx.send(Command {
-                kind: CommandKind::Fire,
-                when: When::AtTick(t),
-                id: i as u64 + 1,
-            })
-            .context("scheduling --fire-at")?;
-        }
+        schedule_fires(&tx, &self.fire_ticks)?;
         let mut exec = Executive::new(model, self.plan_ticks - 1, Some(rx), events.clone());
         let drain = drain::spawn(
             frames.clone(),
@@ -382,14 +388,7 @@ impl ModelVisitor for OfflineJob {
     fn visit<M: Model + 'static>(mut self, model: M) -> Self::Output {
         let events = Handoff::<Event>::new(4096);
         let (tx, rx) = command_queue(256);
-        for (i, &t) in self.fire_ticks.iter().enumerate() {
-            tx.send(Command {
-                kind: CommandKind::Fire,
-                when: When::AtTick(t),
-                id: i as u64 + 1,
-            })
-            .context("scheduling --fire-at")?;
-        }
+        schedule_fires(&tx, &self.fire_ticks)?;
         let mut exec = Executive::new(model, self.plan_ticks - 1, Some(rx), events.clone());
         let dt = exec.dt_ns() as i64;
         struct Direct<'a>(&'a mut Collector);
