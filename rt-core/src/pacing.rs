@@ -8,7 +8,9 @@
 //! - *dropped*: a tick that is never executed; the executive logs the range so
 //!   that an offline re-simulation drops the same ticks.
 //!
-//! Wake-up latency is the start of each executed tick minus its release.
+//! Wake-up latency is the start of a tick minus its release, for every tick
+//! that starts before its deadline (it slept until its release, or started
+//! late within its own slot); late catch-up ticks are counted as late instead.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -130,9 +132,14 @@ pub fn run_paced<M: Model, S: FrameSink>(
             pacing_flags |= flags::AFTER_DROP;
             after_drop = false;
         }
-        exec.stats_mut()
-            .wake_latency_ns
-            .record(start.saturating_sub(release));
+        // A catch-up tick did not wake up: it is counted as late, not as a
+        // wake-up latency (cyclictest likewise takes one sample per wake-up,
+        // so one stall is one large sample in both, not one per missed tick).
+        if pacing_flags & flags::LATE == 0 {
+            exec.stats_mut()
+                .wake_latency_ns
+                .record(start.saturating_sub(release));
+        }
         exec.tick(realtime_ns(), pacing_flags, sink);
         let done = monotonic_ns();
         let stats = exec.stats_mut();

@@ -135,7 +135,8 @@ impl Histogram {
 /// Statistics of one run of the executive.
 #[derive(Clone, Debug, Default)]
 pub struct LoopStats {
-    /// Actual start of each executed tick minus its release time, ns.
+    /// Start minus release time of every tick that started before its deadline, ns
+    /// (late catch-up ticks are counted in `late`, not here).
     pub wake_latency_ns: Histogram,
     /// Compute time of each tick (commands, model step, publish), ns.
     pub compute_ns: Histogram,
