@@ -230,12 +230,7 @@ impl Consumer for Collector {
     }
 }
 
-fn finish_report(
-    plan: &Plan,
-    mut c: Collector,
-    stats: &LoopStats,
-    event_overflow: u64,
-) -> Result<()> {
+fn finish_report(plan: &Plan, mut c: Collector, stats: &LoopStats) -> Result<()> {
     println!(
         "profile {} (model {}), dt {} ns, {} ticks ({})",
         plan.profile.source,
@@ -255,9 +250,6 @@ fn finish_report(
     println!("loop:");
     for line in stats.to_string().lines() {
         println!("  {line}");
-    }
-    if event_overflow > 0 {
-        println!("  event handoff overflows: {event_overflow}");
     }
     if let Some(e) = c.csv_error.take() {
         bail!("writing CSV: {e}");
@@ -311,7 +303,7 @@ struct PacedJob {
 }
 
 impl ModelVisitor for PacedJob {
-    type Output = Result<(LoopStats, u64, Collector)>;
+    type Output = Result<(LoopStats, Collector)>;
 
     fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
         let frames = Handoff::<MotionFrame>::new(8192);
@@ -348,10 +340,7 @@ impl ModelVisitor for PacedJob {
         let collector = drain
             .finish()
             .map_err(|_| anyhow::anyhow!("drain thread panicked"))?;
-        let mut stats = exec.stats().clone();
-        stats.sink_overflows += frames.overflows();
-        drop(tx);
-        Ok((stats, events.overflows(), collector))
+        Ok((exec.stats().clone(), collector))
     }
 }
 
@@ -369,11 +358,11 @@ pub fn paced(a: PacedArgs) -> Result<()> {
         rt: a.rt.config(),
         collector: Collector::new(a.common.csv.as_ref(), plan.dt_ns)?,
     };
-    let (stats, ev_overflow, collector) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
+    let (stats, collector) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
     if STOP.load(Ordering::Relaxed) {
         println!("stopped by signal at tick {}", stats.ticks + stats.dropped);
     }
-    finish_report(&plan, collector, &stats, ev_overflow)
+    finish_report(&plan, collector, &stats)
 }
 
 struct OfflineJob {
@@ -383,29 +372,39 @@ struct OfflineJob {
 }
 
 impl ModelVisitor for OfflineJob {
-    type Output = Result<(LoopStats, u64, Collector)>;
+    type Output = Result<(LoopStats, Collector)>;
 
     fn visit<M: Model + 'static>(mut self, model: M) -> Self::Output {
         let events = Handoff::<Event>::new(4096);
         let (tx, rx) = command_queue(256);
         schedule_fires(&tx, &self.fire_ticks)?;
         let mut exec = Executive::new(model, self.plan_ticks - 1, Some(rx), events.clone());
-        let dt = exec.dt_ns() as i64;
-        struct Direct<'a>(&'a mut Collector);
+        // Offline there is no loop thread to protect: the sink hands each
+        // frame straight to the collector, after the events of its tick.
+        struct Direct<'a> {
+            collector: &'a mut Collector,
+            events: &'a Handoff<Event>,
+        }
         impl rt_core::FrameSink for Direct<'_> {
             fn publish(&mut self, f: &MotionFrame) -> bool {
-                self.0.frame(f);
+                while let Some(e) = self.events.pop() {
+                    self.collector.event(&e);
+                }
+                self.collector.frame(f);
                 true
             }
         }
-        while exec.next_tick() <= exec.last_tick() {
-            let wall = exec.next_tick() as i64 * dt;
-            exec.tick(wall, 0, &mut Direct(&mut self.collector));
-            while let Some(e) = events.pop() {
-                self.collector.event(&e);
-            }
+        exec.run_offline(
+            0,
+            &mut Direct {
+                collector: &mut self.collector,
+                events: &events,
+            },
+        );
+        while let Some(e) = events.pop() {
+            self.collector.event(&e);
         }
-        Ok((exec.stats().clone(), events.overflows(), self.collector))
+        Ok((exec.stats().clone(), self.collector))
     }
 }
 
@@ -416,6 +415,6 @@ pub fn offline(a: SimArgs) -> Result<()> {
         fire_ticks: plan.fire_ticks.clone(),
         collector: Collector::new(a.common.csv.as_ref(), plan.dt_ns)?,
     };
-    let (stats, ev_overflow, collector) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
-    finish_report(&plan, collector, &stats, ev_overflow)
+    let (stats, collector) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
+    finish_report(&plan, collector, &stats)
 }

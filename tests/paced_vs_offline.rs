@@ -13,6 +13,18 @@ use rt_core::executive::{Executive, RunLog};
 use rt_core::pacing::{OverrunPolicy, run_paced};
 use rt_core::rt_setup::RtConfig;
 
+/// Every frame equal byte for byte, but for the wall stamp and pacing flags.
+fn assert_same_frames(a: &[MotionFrame], b: &[MotionFrame]) {
+    for (a, b) in a.iter().zip(b) {
+        assert_eq!(
+            a.deterministic_bytes(),
+            b.deterministic_bytes(),
+            "tick {}",
+            a.tick
+        );
+    }
+}
+
 fn model() -> MfuModel {
     let ModelProfile::Mfu(p) = load("mfu").expect("profile").model;
     MfuModel::new(&p, 1_000_000).expect("model")
@@ -71,14 +83,7 @@ fn a_paced_run_and_its_offline_replay_give_identical_frames() {
     again.replay_log(&log, 0, &mut offline);
     assert_eq!(paced.len() as u64 + exec.stats().dropped, 800);
     assert_eq!(paced.len(), offline.len());
-    for (a, b) in paced.iter().zip(&offline) {
-        assert_eq!(
-            a.deterministic_bytes(),
-            b.deterministic_bytes(),
-            "tick {}",
-            a.tick
-        );
-    }
+    assert_same_frames(&paced, &offline);
     assert_eq!(paced.iter().map(|f| f.shot_index).max(), Some(2));
 }
 
@@ -118,12 +123,5 @@ fn fire_at_commands_give_the_same_frames_paced_and_offline() {
         500,
         "catch-up with a large limit drops nothing"
     );
-    for (a, b) in paced.iter().zip(&offline) {
-        assert_eq!(
-            a.deterministic_bytes(),
-            b.deterministic_bytes(),
-            "tick {}",
-            a.tick
-        );
-    }
+    assert_same_frames(&paced, &offline);
 }

@@ -434,6 +434,17 @@ impl MfuModel {
         (q, qd)
     }
 
+    /// The launch force acting at the current tick, N·m, and whether any pulse acts.
+    fn launch_force(&self) -> (f64, bool) {
+        let mut u = 0.0;
+        let mut acting = false;
+        for &j in self.state.pulse_ticks.iter().filter(|&&j| j != INACTIVE) {
+            u += self.pulse_u[j as usize];
+            acting = true;
+        }
+        (u, acting)
+    }
+
     /// Generalised accelerations at the current state and force `u`.
     fn accelerations(&self, u: f64) -> SVector<f64, DOF> {
         let x = SVector::<f64, N>::from_column_slice(&self.state.x);
@@ -455,12 +466,7 @@ impl Model for MfuModel {
     }
 
     fn step(&mut self, out: &mut ModelOutput) {
-        let mut u = 0.0;
-        let mut acting = false;
-        for &j in self.state.pulse_ticks.iter().filter(|&&j| j != INACTIVE) {
-            u += self.pulse_u[j as usize];
-            acting = true;
-        }
+        let (u, acting) = self.launch_force();
         let qdd = self.accelerations(u);
         let x = &self.state.x;
         out.truck = BodyKinematics::from_heave_pitch(
@@ -549,13 +555,7 @@ impl MfuModel {
     /// q, q' and q'' (generalised coordinates, velocities, accelerations) at
     /// the current tick, with the launch force now acting.
     pub fn generalised(&self) -> ([f64; DOF], [f64; DOF], [f64; DOF]) {
-        let u: f64 = self
-            .state
-            .pulse_ticks
-            .iter()
-            .filter(|&&j| j != INACTIVE)
-            .map(|&j| self.pulse_u[j as usize])
-            .sum();
+        let (u, _) = self.launch_force();
         let (q, qd) = self.coordinates();
         let mut qdd = [0.0; DOF];
         qdd.copy_from_slice(self.accelerations(u).as_slice());

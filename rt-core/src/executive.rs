@@ -26,6 +26,7 @@ pub trait FrameSink {
     fn publish(&mut self, frame: &MotionFrame) -> bool;
 }
 
+/// Collects frames in memory; grows, so for offline runs and tests only.
 impl FrameSink for Vec<MotionFrame> {
     fn publish(&mut self, frame: &MotionFrame) -> bool {
         self.push(*frame);
@@ -47,15 +48,6 @@ impl FrameSink for NullSink {
     fn publish(&mut self, frame: &MotionFrame) -> bool {
         std::hint::black_box(frame);
         true
-    }
-}
-
-/// Several sinks in turn.
-impl<A: FrameSink, B: FrameSink> FrameSink for (A, B) {
-    fn publish(&mut self, frame: &MotionFrame) -> bool {
-        let a = self.0.publish(frame);
-        let b = self.1.publish(frame);
-        a && b
     }
 }
 
@@ -369,8 +361,9 @@ impl<M: Model> Executive<M> {
     /// original run bit for bit (except `wall_time_ns` and pacing flags).
     pub fn replay_log<S: FrameSink>(&mut self, log: &RunLog, wall_origin_ns: i64, sink: &mut S) {
         let mut cursor = 0;
+        let mut drops = log.drops.iter().peekable();
         while self.current <= self.last_tick {
-            if let Some(&(_, count)) = log.drops.iter().find(|d| d.0 == self.current) {
+            if let Some(&(_, count)) = drops.next_if(|d| d.0 == self.current) {
                 self.drop_until(self.current + count);
                 continue;
             }
