@@ -2,6 +2,7 @@
 //! motion-profiles, the executive in rt-core, outputs in bridges/recordings.
 
 mod bench;
+mod client;
 mod modes;
 mod run;
 
@@ -29,6 +30,14 @@ enum Verb {
     Profiles,
     /// Benchmarks of the running executive.
     Bench(bench::BenchArgs),
+    /// Fire a launch (or a program) on the running driver; exit 0 when acknowledged.
+    Fire(client::FireArgs),
+    /// Abort: cancel pending fires and programs on the running driver.
+    Abort(client::ClientArgs),
+    /// Reset the running driver's model to rest.
+    Reset(client::ClientArgs),
+    /// Print live motion frames from the running driver (iceoryx2).
+    Echo(client::EchoArgs),
 }
 
 fn main() -> ExitCode {
@@ -54,12 +63,19 @@ fn main() -> ExitCode {
             Ok(())
         }
         Verb::Bench(a) => bench::run(a),
+        Verb::Fire(a) => client::fire(a),
+        Verb::Abort(a) => client::simple(bridges::wire::command_kind::ABORT, a),
+        Verb::Reset(a) => client::simple(bridges::wire::command_kind::RESET, a),
+        Verb::Echo(a) => client::echo(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("launchsim: error: {e:#}");
-            ExitCode::FAILURE
+            match e.downcast_ref::<client::ClientError>() {
+                Some(c) => ExitCode::from(c.code),
+                None => ExitCode::FAILURE,
+            }
         }
     }
 }

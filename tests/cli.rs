@@ -160,6 +160,8 @@ fn run_paces_a_launch_and_prints_loop_statistics() {
         "--fire-at",
         "100ms",
         "--no-rt",
+        "--no-ros",
+        "--no-iceoryx",
     ]);
     let (out, err) = text(&o);
     assert!(o.status.success(), "{err}");
@@ -189,7 +191,9 @@ fn profiles_lists_the_default() {
 
 #[test]
 fn every_verb_has_help() {
-    for verb in ["run", "sim", "modes", "profiles", "bench"] {
+    for verb in [
+        "run", "sim", "modes", "profiles", "bench", "fire", "abort", "reset", "echo",
+    ] {
         let o = launchsim(&[verb, "--help"]);
         assert!(o.status.success(), "{verb}");
         assert!(text(&o).0.contains("Usage:"), "{verb}");

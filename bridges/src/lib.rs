@@ -1,5 +1,14 @@
-//! bridges: the off-loop side of the handoffs. Here, the drain thread that
-//! takes frames and events from the loop's bounded lock-free handoffs and
-//! hands them to slow consumers (summaries, CSV, later iceoryx2/ROS 2/MCAP).
+//! bridges: everything between the loop and the world. The drain thread,
+//! iceoryx2 (motion out, commands in, events out), ROS 2 through ros2-client,
+//! and command intake with its validation. Nothing here runs inside a tick
+//! except [`iox::MotionPublisher`] and [`fanout::LoopSink`], which do not
+//! allocate or block.
 
+pub mod control;
+pub mod diag;
 pub mod drain;
+pub mod fanout;
+pub mod intake;
+pub mod iox;
+pub mod ros;
+pub mod wire;

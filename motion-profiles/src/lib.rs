@@ -3,6 +3,7 @@
 
 pub mod mfu;
 pub mod profile;
+pub mod program;
 pub mod pulse;
 
 pub use profile::{BUNDLED, DEFAULT_PROFILE, ModelProfile, Profile, ProfileError, load};

@@ -159,6 +159,9 @@ pub struct MfuProfile {
     pub geometry: MfuGeometry,
     /// The launch pulse.
     pub launch: LaunchPulse,
+    /// Launch programs (`[[program]]`).
+    #[serde(default, rename = "program")]
+    pub programs: Vec<crate::program::ProgramSpec>,
 }
 
 impl MfuProfile {

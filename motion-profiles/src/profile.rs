@@ -83,6 +83,8 @@ pub struct Profile {
     pub text: String,
     /// Parameters.
     pub model: ModelProfile,
+    /// The profile's launch programs, resolved.
+    pub programs: Vec<crate::program::Program>,
 }
 
 impl Profile {
@@ -90,6 +92,13 @@ impl Profile {
     pub fn dt_ns(&self) -> u64 {
         match &self.model {
             ModelProfile::Mfu(p) => p.sim.dt_ns,
+        }
+    }
+
+    /// The launcher elevation the model is built for, degrees.
+    pub fn elevation_deg(&self) -> f64 {
+        match &self.model {
+            ModelProfile::Mfu(p) => p.geometry.attack_angle_deg,
         }
     }
 
@@ -166,11 +175,12 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
                 message: e.message().trim().to_string(),
             })
         })?;
-    let model = match head.model.as_str() {
+    let (model, programs) = match head.model.as_str() {
         "mfu" => {
             let p: MfuProfile = parse_as(file, text)?;
             p.validate(file)?;
-            ModelProfile::Mfu(p)
+            let programs = crate::program::resolve_all(file, &p.programs)?;
+            (ModelProfile::Mfu(p), programs)
         }
         other => {
             return Err(ProfileError::UnknownModel {
@@ -183,6 +193,7 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
         source: file.to_string(),
         text: text.to_string(),
         model,
+        programs,
     })
 }
 

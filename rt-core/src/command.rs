@@ -133,6 +133,14 @@ pub enum FaultKind {
 /// What the executive reports, through the bounded event handoff.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Event {
+    /// A command was taken into the table of scheduled commands; it will
+    /// take effect at `tick` unless cancelled (or refused then by the model).
+    Accepted {
+        /// The tick it is scheduled for.
+        tick: u64,
+        /// The command.
+        command: Command,
+    },
     /// A command took effect.
     Applied(StampedCommand),
     /// A command was rejected.
@@ -205,6 +213,18 @@ impl CommandSender {
             self.overflows.fetch_add(1, Ordering::Relaxed);
             QueueFull(c)
         })
+    }
+}
+
+impl CommandSender {
+    /// Free places in the queue now (exact when this is the only sender).
+    pub fn free_slots(&self) -> usize {
+        self.queue.capacity() - self.queue.len()
+    }
+
+    /// Commands refused because the queue was full.
+    pub fn overflows(&self) -> u64 {
+        self.overflows.load(Ordering::Relaxed)
     }
 }
 

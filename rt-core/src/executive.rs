@@ -4,6 +4,7 @@
 //! differs, so for the same run log both give the same frames bit for bit.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::command::{
     Command, CommandKind, CommandReceiver, Event, FaultKind, Handoff, RejectReason, StampedCommand,
@@ -11,7 +12,7 @@ use crate::command::{
 };
 use crate::frame::{MOTION_FRAME_VERSION, MotionFrame, flags};
 use crate::model::{Model, ModelOutput};
-use crate::stats::LoopStats;
+use crate::stats::{LiveStats, LoopStats};
 
 /// Capacity of the table of scheduled (future) commands.
 pub const PENDING_CAPACITY: usize = 64;
@@ -68,6 +69,8 @@ pub struct Executive<M: Model> {
     events: Arc<Handoff<Event>>,
     out: ModelOutput,
     stats: LoopStats,
+    progress: Arc<AtomicU64>,
+    live: Option<(Arc<Handoff<LiveStats>>, u64)>,
 }
 
 impl<M: Model> Executive<M> {
@@ -89,6 +92,31 @@ impl<M: Model> Executive<M> {
             events,
             out: ModelOutput::default(),
             stats: LoopStats::default(),
+            progress: Arc::new(AtomicU64::new(0)),
+            live: None,
+        }
+    }
+
+    /// The next tick to execute, readable from any thread (a relaxed atomic
+    /// store per tick): lets command intake turn relative times into ticks.
+    pub fn progress(&self) -> Arc<AtomicU64> {
+        self.progress.clone()
+    }
+
+    /// Publish a [`LiveStats`] snapshot into `to` every `every_ticks` ticks
+    /// (paced runs; see [`Executive::publish_live_if_due`]).
+    pub fn set_live_stats(&mut self, to: Arc<Handoff<LiveStats>>, every_ticks: u64) {
+        self.live = Some((to, every_ticks.max(1)));
+    }
+
+    /// Called by the pacing layer after a tick's statistics are recorded:
+    /// pushes a snapshot when one is due. One pass over each histogram, no
+    /// allocation; a full handoff drops the snapshot (the next one supersedes it).
+    pub fn publish_live_if_due(&mut self) {
+        if let Some((to, every)) = &self.live
+            && self.current % every == 0
+        {
+            to.push(self.stats.live(self.current));
         }
     }
 
@@ -160,7 +188,10 @@ impl<M: Model> Executive<M> {
             return;
         }
         match self.pending.iter_mut().find(|p| p.is_none()) {
-            Some(slot) => *slot = Some(Pending { tick, command }),
+            Some(slot) => {
+                *slot = Some(Pending { tick, command });
+                self.emit(Event::Accepted { tick, command });
+            }
             None => self.reject(
                 command,
                 RejectReason::PendingFull {
@@ -259,6 +290,7 @@ impl<M: Model> Executive<M> {
             let first = self.current;
             self.emit(Event::Dropped { first, count });
             self.current = next;
+            self.progress.store(next, Ordering::Relaxed);
         }
     }
 
@@ -344,6 +376,7 @@ impl<M: Model> Executive<M> {
         }
         self.stats.ticks += 1;
         self.current += 1;
+        self.progress.store(self.current, Ordering::Relaxed);
     }
 
     /// Runs ticks up to and including `last_tick` on a virtual clock as fast

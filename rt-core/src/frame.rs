@@ -20,6 +20,13 @@
 //! is fixed at the static equilibrium of the vehicle, x forward, y left, z up;
 //! each body frame is FLU and coincides with the vehicle frame at equilibrium.
 
+use iceoryx2_bb_derive_macros::ZeroCopySend;
+use iceoryx2_bb_elementary_traits::zero_copy_send::ZeroCopySend;
+
+/// Type name under which iceoryx2 peers (the C header, the Python twin in
+/// `bridges/python/launchsim_frame.py`) must announce [`MotionFrame`].
+pub const MOTION_FRAME_TYPE_NAME: &str = "launchsim_MotionFrame_v1";
+
 /// Layout version of [`MotionFrame`]; bump on any change of fields.
 pub const MOTION_FRAME_VERSION: u32 = 1;
 
@@ -40,7 +47,8 @@ pub mod flags {
 /// reference point in the vehicle frame; angular rates and the specific
 /// force are in the body frame (what a strapdown IMU on the body reads).
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, ZeroCopySend)]
+#[type_name("launchsim_BodyKinematics_v1")]
 pub struct BodyKinematics {
     /// Displacement from static equilibrium, vehicle frame, m.
     pub position_m: [f64; 3],
@@ -61,7 +69,8 @@ pub struct BodyKinematics {
 
 /// One tick's output. See the module documentation for the layout.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
+#[type_name("launchsim_MotionFrame_v1")]
 pub struct MotionFrame {
     /// Layout version, [`MOTION_FRAME_VERSION`].
     pub version: u32,
@@ -193,6 +202,12 @@ mod tests {
         assert_eq!(offset_of!(MotionFrame, launcher), 216);
         assert_eq!(size_of::<MotionFrame>(), 392);
         assert_eq!(align_of::<MotionFrame>(), 8);
+    }
+
+    #[test]
+    fn iceoryx2_type_name_is_the_documented_one() {
+        // SAFETY: type_name only returns a static string.
+        assert_eq!(unsafe { MotionFrame::type_name() }, MOTION_FRAME_TYPE_NAME);
     }
 
     #[test]

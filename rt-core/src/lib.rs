@@ -25,4 +25,4 @@ pub use executive::{Executive, FrameSink, NullSink, RunLog};
 pub use frame::{BodyKinematics, MotionFrame};
 pub use model::{LinearisedModel, Model, ModelOutput, ModelRefusal};
 pub use pacing::{OverrunPolicy, run_paced};
-pub use stats::{Histogram, LoopStats};
+pub use stats::{Histogram, LiveStats, LoopStats};

@@ -147,6 +147,7 @@ pub fn run_paced<M: Model, S: FrameSink>(
         if done > deadline {
             stats.overruns += 1;
         }
+        exec.publish_live_if_due();
     }
     report
 }

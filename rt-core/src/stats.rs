@@ -109,6 +109,31 @@ impl Histogram {
         self.max
     }
 
+    /// Several quantiles (ascending `qs`) in one pass over the buckets; no allocation.
+    pub fn quantiles<const N: usize>(&self, qs: [f64; N]) -> [u64; N] {
+        let mut out = [0; N];
+        if self.total == 0 {
+            return out;
+        }
+        let ranks = qs.map(|q| ((q.clamp(0.0, 1.0) * self.total as f64).ceil() as u64).max(1));
+        let mut j = 0;
+        let mut seen = 0;
+        for (i, c) in self.counts.iter().enumerate() {
+            seen += c;
+            while j < N && seen >= ranks[j] {
+                out[j] = upper_edge(i).min(self.max);
+                j += 1;
+            }
+            if j == N {
+                break;
+            }
+        }
+        for o in out.iter_mut().skip(j) {
+            *o = self.max;
+        }
+        out
+    }
+
     /// Adds another histogram's counts into this one.
     pub fn merge(&mut self, other: &Histogram) {
         for (a, b) in self.counts.iter_mut().zip(other.counts.iter()) {
@@ -158,6 +183,57 @@ pub struct LoopStats {
     pub faults: u64,
 }
 
+/// A small copyable snapshot of [`LoopStats`], published by the loop thread
+/// about once a second for live diagnostics (`/diagnostics`, events).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LiveStats {
+    /// The next tick to execute when the snapshot was taken.
+    pub next_tick: u64,
+    /// Ticks executed.
+    pub ticks: u64,
+    /// Late ticks.
+    pub late: u64,
+    /// Overruns.
+    pub overruns: u64,
+    /// Dropped ticks.
+    pub dropped: u64,
+    /// Frames the sinks could not take.
+    pub sink_overflows: u64,
+    /// Events the event handoff could not take.
+    pub event_overflows: u64,
+    /// Commands rejected by the executive.
+    pub rejected_commands: u64,
+    /// Faults caught.
+    pub faults: u64,
+    /// Wake-up latency p50, p99, p99.9 and max over the run so far, ns.
+    pub wake_ns: [u64; 4],
+    /// Tick compute time p50, p99, p99.9 and max over the run so far, ns.
+    pub compute_ns: [u64; 4],
+}
+
+impl LoopStats {
+    /// The snapshot; one pass over each histogram, no allocation.
+    pub fn live(&self, next_tick: u64) -> LiveStats {
+        let q = |h: &Histogram| {
+            let [a, b, c] = h.quantiles([0.5, 0.99, 0.999]);
+            [a, b, c, h.max()]
+        };
+        LiveStats {
+            next_tick,
+            ticks: self.ticks,
+            late: self.late,
+            overruns: self.overruns,
+            dropped: self.dropped,
+            sink_overflows: self.sink_overflows,
+            event_overflows: self.event_overflows,
+            rejected_commands: self.rejected_commands,
+            faults: self.faults,
+            wake_ns: q(&self.wake_latency_ns),
+            compute_ns: q(&self.compute_ns),
+        }
+    }
+}
+
 impl fmt::Display for LoopStats {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
@@ -203,6 +279,17 @@ mod tests {
         assert!((p99 - 990_000.0).abs() / 990_000.0 < 0.02, "{p99}");
         assert_eq!(h.max(), 1_000_000);
         assert_eq!(h.quantile(1.0), 1_000_000);
+    }
+
+    #[test]
+    fn one_pass_quantiles_equal_the_single_ones() {
+        let mut h = Histogram::new();
+        for v in 1..=5_000u64 {
+            h.record(v * v);
+        }
+        let qs = [0.1, 0.5, 0.99, 0.999, 1.0];
+        assert_eq!(h.quantiles(qs), qs.map(|q| h.quantile(q)));
+        assert_eq!(Histogram::new().quantiles([0.5]), [0]);
     }
 
     #[test]

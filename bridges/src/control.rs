@@ -1,0 +1,282 @@
+//! The control thread: between the loop's event handoff and the world.
+//!
+//! Every iteration it
+//! 1. takes the executive's events, forwards them unchanged to the run's
+//!    collector (run log, report), and publishes each as an [`EventRecord`]
+//!    with the next sequence number on iceoryx2 `launchsim/events` and to the
+//!    ROS bridge;
+//! 2. takes commands from iceoryx2 `launchsim/command` and from the ROS
+//!    bridge and passes them through the [`Intake`];
+//! 3. turns the loop's 1 Hz [`LiveStats`] into a [`Diagnostics`] snapshot for
+//!    `/diagnostics`;
+//! 4. sleeps up to 1 ms, woken early by a client's notification.
+//!
+//! It is a normal thread; the loop never waits for it (all its inputs are
+//! bounded lock-free handoffs whose overflows are counted).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use rt_core::command::{Event, Handoff};
+use rt_core::pacing::{monotonic_ns, realtime_ns};
+use rt_core::stats::LiveStats;
+
+use crate::diag::Diagnostics;
+use crate::intake::{Intake, IntakeStats};
+use crate::iox::{self, ControlPorts, IoxError};
+use crate::wire::{CommandRecord, EventRecord, event_kind, reason, state};
+
+/// Most iceoryx2 commands taken per iteration (the rest wait in its buffer).
+const MAX_COMMANDS_PER_ITERATION: usize = 20_000;
+
+/// A named overflow counter of some handoff, read for diagnostics.
+pub type OverflowCounter = (&'static str, Arc<dyn Fn() -> u64 + Send + Sync>);
+
+/// Inputs and outputs of the control thread.
+pub struct ControlPortsSpec {
+    /// The executive's events.
+    pub exec_events: Arc<Handoff<Event>>,
+    /// The loop's statistics snapshots.
+    pub live: Arc<Handoff<LiveStats>>,
+    /// Where the executive's events go on unchanged (the run's collector).
+    pub collector_events: Arc<Handoff<Event>>,
+    /// Commands from the ROS bridge.
+    pub ros_commands: Option<Arc<Handoff<CommandRecord>>>,
+    /// Events to the ROS bridge.
+    pub ros_events: Option<Arc<Handoff<EventRecord>>>,
+    /// Diagnostics to the ROS bridge.
+    pub ros_diagnostics: Option<Arc<Handoff<Diagnostics>>>,
+    /// Overflow counters reported in diagnostics.
+    pub counters: Vec<OverflowCounter>,
+    /// Serve iceoryx2 commands and events.
+    pub iceoryx: bool,
+}
+
+/// What the control thread did.
+#[derive(Clone, Debug, Default)]
+pub struct ControlReport {
+    /// Intake counters.
+    pub intake: IntakeStats,
+    /// Events published (sequence numbers handed out).
+    pub events: u64,
+    /// Events iceoryx2 could not send.
+    pub iox_event_failures: u64,
+    /// iceoryx2 receive errors on the command service.
+    pub iox_receive_failures: u64,
+    /// Events the collector handoff could not take.
+    pub collector_overflows: u64,
+    /// Events the ROS handoff could not take.
+    pub ros_event_overflows: u64,
+    /// The last diagnostics snapshot.
+    pub last_diagnostics: Option<Diagnostics>,
+}
+
+/// A running control thread.
+pub struct Control {
+    stop: Arc<AtomicBool>,
+    handle: JoinHandle<ControlReport>,
+}
+
+impl Control {
+    /// Handles what is left (events of the last ticks), announces
+    /// `STOPPING`, and returns the report.
+    pub fn finish(self) -> std::thread::Result<ControlReport> {
+        self.stop.store(true, Ordering::Release);
+        self.handle.join()
+    }
+}
+
+struct Emitter {
+    ports: Option<ControlPorts>,
+    ros: Option<Arc<Handoff<EventRecord>>>,
+    report: ControlReport,
+    dirty: bool,
+}
+
+impl Emitter {
+    fn emit(&mut self, mut r: EventRecord) {
+        self.report.events += 1;
+        r.seq = self.report.events;
+        r.wall_time_ns = realtime_ns();
+        if let Some(p) = &self.ports
+            && p.publish_event(&r).is_err()
+        {
+            self.report.iox_event_failures += 1;
+        }
+        if let Some(h) = &self.ros
+            && !h.push(r)
+        {
+            self.report.ros_event_overflows += 1;
+        }
+        self.dirty = true;
+    }
+
+    fn flush(&mut self) {
+        if self.dirty {
+            if let Some(p) = &self.ports {
+                p.notify_events();
+            }
+            self.dirty = false;
+        }
+    }
+
+    fn state(&mut self, s: u32, tick: u64, text: &str) {
+        let mut e = EventRecord {
+            kind: event_kind::STATE,
+            reason: s,
+            tick,
+            ..EventRecord::default()
+        };
+        e.set_text(text);
+        self.emit(e);
+        self.flush();
+    }
+}
+
+/// Starts the control thread; returns once its iceoryx2 services exist.
+pub fn spawn(mut intake: Intake, spec: ControlPortsSpec, dt_ns: u64) -> Result<Control, IoxError> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let stop_in = stop.clone();
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<(), IoxError>>();
+    let handle = std::thread::Builder::new()
+        .name("launchsim-control".into())
+        .spawn(move || {
+            let ports = if spec.iceoryx {
+                match iox::node("launchsim-control").and_then(|n| {
+                    let p = ControlPorts::create(&n)?;
+                    Ok((n, p))
+                }) {
+                    Ok(np) => Some(np),
+                    Err(e) => {
+                        let _ = ready_tx.send(Err(e));
+                        return ControlReport::default();
+                    }
+                }
+            } else {
+                None
+            };
+            let (_node, ports) = match ports {
+                Some((n, p)) => (Some(n), Some(p)),
+                None => (None, None),
+            };
+            let _ = ready_tx.send(Ok(()));
+            let mut em = Emitter {
+                ports,
+                ros: spec.ros_events.clone(),
+                report: ControlReport::default(),
+                dirty: false,
+            };
+            em.state(state::RUNNING, 0, "driver running");
+            loop {
+                let stopping = stop_in.load(Ordering::Acquire);
+                let mut any = false;
+                while let Some(e) = spec.exec_events.pop() {
+                    any = true;
+                    if !spec.collector_events.push(e) {
+                        em.report.collector_overflows += 1;
+                    }
+                    let r = intake.translate(&e);
+                    em.emit(r);
+                }
+                let now = monotonic_ns();
+                if let Some(rc) = &spec.ros_commands {
+                    while let Some(c) = rc.pop() {
+                        any = true;
+                        submit(&mut intake, &mut em, &c, now, stopping);
+                    }
+                }
+                if em.ports.is_some() {
+                    for _ in 0..MAX_COMMANDS_PER_ITERATION {
+                        let next = em.ports.as_ref().map(|p| p.next_command());
+                        match next {
+                            Some(Ok(Some(c))) => {
+                                any = true;
+                                submit(&mut intake, &mut em, &c, now, stopping);
+                            }
+                            Some(Err(_)) => {
+                                em.report.iox_receive_failures += 1;
+                                break;
+                            }
+                            _ => break,
+                        }
+                    }
+                }
+                intake.poll(now, &mut |r| em.emit(r));
+                while let Some(l) = spec.live.pop() {
+                    let d = Diagnostics {
+                        live: l,
+                        intake: intake.stats(),
+                        overflows: spec
+                            .counters
+                            .iter()
+                            .map(|(n, f)| (*n, f()))
+                            .chain([
+                                (
+                                    "control: collector event overflows",
+                                    em.report.collector_overflows,
+                                ),
+                                (
+                                    "control: ROS event overflows",
+                                    em.report.ros_event_overflows,
+                                ),
+                            ])
+                            .collect(),
+                    };
+                    if let Some(h) = &spec.ros_diagnostics {
+                        h.push(d.clone());
+                    }
+                    em.report.last_diagnostics = Some(d);
+                }
+                em.flush();
+                if stopping && !any {
+                    let tick = intake_tick(&em);
+                    em.state(state::STOPPING, tick, "driver stopping");
+                    em.report.intake = intake.stats();
+                    return em.report;
+                }
+                if !any {
+                    match &em.ports {
+                        Some(p) => p.wait_for_commands(Duration::from_millis(1)),
+                        None => std::thread::sleep(Duration::from_millis(1)),
+                    }
+                }
+            }
+        })
+        .map_err(|e| IoxError(format!("spawning the control thread: {e}")))?;
+    let _ = dt_ns;
+    match ready_rx.recv() {
+        Ok(Ok(())) => Ok(Control { stop, handle }),
+        Ok(Err(e)) => {
+            let _ = handle.join();
+            Err(e)
+        }
+        Err(_) => Err(IoxError("the control thread ended while starting".into())),
+    }
+}
+
+fn intake_tick(em: &Emitter) -> u64 {
+    em.report
+        .last_diagnostics
+        .as_ref()
+        .map_or(0, |d| d.live.next_tick)
+}
+
+fn submit(intake: &mut Intake, em: &mut Emitter, c: &CommandRecord, now: u64, stopping: bool) {
+    if stopping {
+        let mut e = EventRecord {
+            kind: event_kind::REJECTED,
+            sender: c.sender,
+            request_id: c.request_id,
+            command_kind: c.kind,
+            reason: reason::STOPPING,
+            shots: 1,
+            ..EventRecord::default()
+        };
+        e.set_text("the driver is stopping");
+        em.emit(e);
+        return;
+    }
+    intake.submit(c, now, &mut |r| em.emit(r));
+}

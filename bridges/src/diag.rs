@@ -1,0 +1,143 @@
+//! The 1 Hz diagnostics snapshot: loop statistics, command intake counters
+//! and every handoff's overflow count, as `/diagnostics` publishes it and
+//! `launchsim run` prints it at the end.
+
+use rt_core::stats::LiveStats;
+
+use crate::intake::IntakeStats;
+use crate::ros::RosStats;
+use crate::ros::msgs::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time};
+
+/// `diagnostic_msgs/DiagnosticStatus` levels.
+pub mod level {
+    /// OK.
+    pub const OK: u8 = 0;
+    /// WARN.
+    pub const WARN: u8 = 1;
+    /// ERROR.
+    pub const ERROR: u8 = 2;
+}
+
+/// One snapshot.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Diagnostics {
+    /// The loop's counters and percentiles.
+    pub live: LiveStats,
+    /// Command intake.
+    pub intake: IntakeStats,
+    /// (handoff name, items it could not take).
+    pub overflows: Vec<(&'static str, u64)>,
+}
+
+fn kv(key: &str, value: impl ToString) -> KeyValue {
+    KeyValue {
+        key: key.to_string(),
+        value: value.to_string(),
+    }
+}
+
+fn us(ns: u64) -> String {
+    format!("{:.1}", ns as f64 / 1e3)
+}
+
+impl Diagnostics {
+    /// The loop status: ERROR on faults, WARN on late, overrun or dropped ticks.
+    pub fn loop_level(&self) -> (u8, String) {
+        let l = &self.live;
+        if l.faults > 0 {
+            (
+                level::ERROR,
+                format!("{} fault(s): model reset to rest", l.faults),
+            )
+        } else if l.dropped > 0 || l.overruns > 0 || l.late > 0 {
+            (
+                level::WARN,
+                format!(
+                    "{} late, {} overrun, {} dropped tick(s)",
+                    l.late, l.overruns, l.dropped
+                ),
+            )
+        } else {
+            (level::OK, "on time".to_string())
+        }
+    }
+
+    /// The `DiagnosticArray` (three statuses: loop, commands, handoffs).
+    pub fn to_ros(&self, stamp: Time, ros: &RosStats) -> DiagnosticArray {
+        let l = &self.live;
+        let (lvl, msg) = self.loop_level();
+        let loop_status = DiagnosticStatus {
+            level: lvl,
+            name: "launchsim: loop".into(),
+            message: msg,
+            hardware_id: "launchsim".into(),
+            values: vec![
+                kv("next tick", l.next_tick),
+                kv("ticks", l.ticks),
+                kv("late", l.late),
+                kv("overruns", l.overruns),
+                kv("dropped", l.dropped),
+                kv("faults", l.faults),
+                kv("wake-up latency p50 [us]", us(l.wake_ns[0])),
+                kv("wake-up latency p99 [us]", us(l.wake_ns[1])),
+                kv("wake-up latency p99.9 [us]", us(l.wake_ns[2])),
+                kv("wake-up latency max [us]", us(l.wake_ns[3])),
+                kv("tick compute p50 [us]", us(l.compute_ns[0])),
+                kv("tick compute p99 [us]", us(l.compute_ns[1])),
+                kv("tick compute max [us]", us(l.compute_ns[3])),
+            ],
+        };
+        let i = &self.intake;
+        let cmd_status = DiagnosticStatus {
+            level: if i.rate_limited > 0 || l.rejected_commands > 0 {
+                level::WARN
+            } else {
+                level::OK
+            },
+            name: "launchsim: commands".into(),
+            message: format!(
+                "{} received, {} rejected at intake ({} by the rate limit), {} by the loop",
+                i.received, i.rejected, i.rate_limited, l.rejected_commands
+            ),
+            hardware_id: "launchsim".into(),
+            values: vec![
+                kv("received", i.received),
+                kv("forwarded", i.forwarded),
+                kv("rejected at intake", i.rejected),
+                kv("rate limited", i.rate_limited),
+                kv("rejected by the loop", l.rejected_commands),
+                kv("ROS topic commands", ros.topic_commands),
+                kv("ROS service calls", ros.service_calls),
+            ],
+        };
+        let mut values = vec![
+            kv("loop frame sink failures", l.sink_overflows),
+            kv("loop event overflows", l.event_overflows),
+            kv("ROS write failures", ros.write_failures),
+            kv("ROS command overflows", ros.command_overflows),
+        ];
+        values.extend(self.overflows.iter().map(|(n, v)| kv(n, v)));
+        let total: u64 = l.sink_overflows
+            + l.event_overflows
+            + ros.command_overflows
+            + self.overflows.iter().map(|(_, v)| v).sum::<u64>();
+        let handoff_status = DiagnosticStatus {
+            level: if total > 0 { level::WARN } else { level::OK },
+            name: "launchsim: handoffs".into(),
+            message: if total > 0 {
+                format!("{total} item(s) not taken by a full handoff")
+            } else {
+                "no overflow".into()
+            },
+            hardware_id: "launchsim".into(),
+            values,
+        };
+        DiagnosticArray {
+            header: Header {
+                stamp,
+                frame_id: String::new(),
+            },
+            status: vec![loop_status, cmd_status, handoff_status],
+        }
+    }
+}

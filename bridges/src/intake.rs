@@ -1,0 +1,703 @@
+//! Command intake: validates [`CommandRecord`]s from any transport, turns
+//! them into executive [`Command`]s on the lock-free queue, and turns the
+//! executive's [`Event`]s back into [`EventRecord`]s addressed to the sender.
+//!
+//! Runs on the control thread, never on the loop thread. What it checks, in
+//! this order, each failure a `REJECTED` event naming the problem and counted:
+//! 1. rate: at most [`IntakeConfig::rate_per_s`] commands per second with a
+//!    burst of [`IntakeConfig::burst`] (token bucket). Beyond that a command
+//!    is rejected `RATE_LIMITED`; the first [`EVENTS_PER_FLOOD_WINDOW`] of a
+//!    one-second window get an event each, the rest are counted and reported
+//!    in one `FLOOD` event per window, so a flood cannot flood the event
+//!    stream either;
+//! 2. form: version, kind, timing, flags, reserved fields, program length;
+//! 3. times: negative times are `BAD_TIME`; times before the current tick
+//!    `IN_THE_PAST`; after the run's last tick `BEYOND_END` (for programs,
+//!    the whole program is refused if any shot would be);
+//! 4. elevation: non-finite or outside [0°, 90°] is `BAD_ANGLE`; so is an
+//!    elevation that differs from the one the running model is built for
+//!    by more than [`IntakeConfig::elevation_tolerance_rad`] (the model's
+//!    matrices depend on it; re-laying the launcher needs another profile);
+//! 5. programs: an unknown name is `UNKNOWN_PROGRAM`; a program is sent only
+//!    if the queue has room for all its shots (`QUEUE_FULL` otherwise), so it
+//!    is never cut in half here.
+//!
+//! Relative times (`NOW` programs, `AFTER`) start [`IntakeConfig::lead_ticks`]
+//! after the tick the loop has reached, so every shot of a program lands on
+//! the ticks its offsets say even though the control thread lags the loop.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rt_core::command::{Command, CommandKind, CommandSender, Event, FaultKind, RejectReason, When};
+use rt_core::time::{NS_PER_S, format_ns_as_s, tick_at_or_after};
+
+use crate::wire::{
+    COMMAND_RECORD_VERSION, CommandRecord, EventRecord, MAX_PROGRAM_SHOTS, command_flags,
+    command_kind, event_kind, fault, reason, timing,
+};
+
+/// Rate-limited rejections that get an event each per one-second window.
+pub const EVENTS_PER_FLOOD_WINDOW: u64 = 20;
+/// In-flight commands remembered for addressing their events.
+const MAX_INFLIGHT: usize = 4096;
+
+/// A program the profile defines.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct NamedProgram {
+    /// Name.
+    pub name: String,
+    /// Shot times from its start, ns.
+    pub offsets_ns: Vec<u64>,
+}
+
+/// Limits and context of the intake.
+#[derive(Clone, Debug)]
+pub struct IntakeConfig {
+    /// Tick length, ns.
+    pub dt_ns: u64,
+    /// The run's last tick.
+    pub last_tick: u64,
+    /// The profile's programs.
+    pub programs: Vec<NamedProgram>,
+    /// The launcher elevation the model is built for, rad.
+    pub elevation_rad: f64,
+    /// Largest accepted difference to it, rad.
+    pub elevation_tolerance_rad: f64,
+    /// Commands per second taken.
+    pub rate_per_s: u32,
+    /// Commands taken back to back.
+    pub burst: u32,
+    /// Ticks between the loop's progress and the start of a relative command.
+    pub lead_ticks: u64,
+    /// First executive command id the intake hands out (ids below are the
+    /// driver's own, e.g. `--fire-at`).
+    pub first_id: u64,
+}
+
+impl IntakeConfig {
+    /// Defaults for a run: 1000 commands/s, burst 100, 0.5° elevation
+    /// tolerance, relative commands start 5 ms (at least 2 ticks) ahead.
+    pub fn new(dt_ns: u64, last_tick: u64, elevation_rad: f64) -> Self {
+        Self {
+            dt_ns,
+            last_tick,
+            programs: Vec::new(),
+            elevation_rad,
+            elevation_tolerance_rad: 0.5_f64.to_radians(),
+            rate_per_s: 1000,
+            burst: 100,
+            lead_ticks: tick_at_or_after(5_000_000, dt_ns).max(2),
+            first_id: 1,
+        }
+    }
+}
+
+/// Counters of the intake.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct IntakeStats {
+    /// Records received.
+    pub received: u64,
+    /// Records passed to the executive (a program counts once).
+    pub forwarded: u64,
+    /// Records rejected here, for any reason (rate limits included).
+    pub rejected: u64,
+    /// Of those, rejected by the rate limit.
+    pub rate_limited: u64,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Origin {
+    sender: u64,
+    request_id: u64,
+    kind: u32,
+    shot: u32,
+    shots: u32,
+}
+
+/// The intake. See the module documentation.
+pub struct Intake {
+    cfg: IntakeConfig,
+    tx: CommandSender,
+    progress: Arc<AtomicU64>,
+    next_id: u64,
+    inflight: HashMap<u64, Origin>,
+    tokens: f64,
+    last_refill_ns: u64,
+    window_start_ns: u64,
+    window_limited: u64,
+    stats: IntakeStats,
+}
+
+fn rejected(rec: &CommandRecord, tick: u64, code: u32, text: &str) -> EventRecord {
+    let mut e = EventRecord {
+        kind: event_kind::REJECTED,
+        tick,
+        sender: rec.sender,
+        request_id: rec.request_id,
+        command_kind: rec.kind,
+        reason: code,
+        shots: 1,
+        ..EventRecord::default()
+    };
+    e.set_text(text);
+    e
+}
+
+impl Intake {
+    /// An intake feeding `tx`; `progress` is the executive's next tick.
+    pub fn new(cfg: IntakeConfig, tx: CommandSender, progress: Arc<AtomicU64>) -> Self {
+        Self {
+            next_id: cfg.first_id,
+            tokens: cfg.burst as f64,
+            cfg,
+            tx,
+            progress,
+            inflight: HashMap::new(),
+            last_refill_ns: 0,
+            window_start_ns: 0,
+            window_limited: 0,
+            stats: IntakeStats::default(),
+        }
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> IntakeStats {
+        self.stats
+    }
+
+    /// The tick of sim time `ns` (rounded up to a tick boundary).
+    fn tick_of(&self, ns: u64) -> u64 {
+        tick_at_or_after(ns, self.cfg.dt_ns)
+    }
+
+    fn take_token(&mut self, now_ns: u64) -> bool {
+        let elapsed = now_ns.saturating_sub(self.last_refill_ns);
+        self.last_refill_ns = now_ns;
+        self.tokens = (self.tokens + elapsed as f64 * self.cfg.rate_per_s as f64 / 1e9)
+            .min(self.cfg.burst as f64);
+        if self.tokens >= 1.0 {
+            self.tokens -= 1.0;
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Emits the flood summary of the window that ended, if any. Call
+    /// regularly (the control thread does every iteration).
+    pub fn poll(&mut self, now_ns: u64, out: &mut impl FnMut(EventRecord)) {
+        if now_ns.saturating_sub(self.window_start_ns) < NS_PER_S {
+            return;
+        }
+        if self.window_limited > EVENTS_PER_FLOOD_WINDOW {
+            let silent = self.window_limited - EVENTS_PER_FLOOD_WINDOW;
+            let mut e = EventRecord {
+                kind: event_kind::FLOOD,
+                tick: self.progress.load(Ordering::Relaxed),
+                reason: reason::RATE_LIMITED,
+                count: silent,
+                ..EventRecord::default()
+            };
+            e.set_text(&format!(
+                "{silent} more commands rejected in the last {} without an event each: \
+                 more than {}/s (burst {}) arrived",
+                format_ns_as_s(now_ns - self.window_start_ns),
+                self.cfg.rate_per_s,
+                self.cfg.burst
+            ));
+            out(e);
+        }
+        self.window_start_ns = now_ns;
+        self.window_limited = 0;
+    }
+
+    /// Takes one record received at monotonic time `now_ns`. Immediate
+    /// rejections go to `out`; accepted commands produce their events later,
+    /// through [`Intake::translate`].
+    pub fn submit(&mut self, rec: &CommandRecord, now_ns: u64, out: &mut impl FnMut(EventRecord)) {
+        self.stats.received += 1;
+        let now_tick = self.progress.load(Ordering::Relaxed);
+        if !self.take_token(now_ns) {
+            self.stats.rejected += 1;
+            self.stats.rate_limited += 1;
+            self.window_limited += 1;
+            if self.window_limited <= EVENTS_PER_FLOOD_WINDOW {
+                out(rejected(
+                    rec,
+                    now_tick,
+                    reason::RATE_LIMITED,
+                    &format!(
+                        "rate limit: more than {} commands/s (burst {})",
+                        self.cfg.rate_per_s, self.cfg.burst
+                    ),
+                ));
+            }
+            return;
+        }
+        match self.check_and_send(rec, now_tick) {
+            Ok(()) => self.stats.forwarded += 1,
+            Err((code, text)) => {
+                self.stats.rejected += 1;
+                out(rejected(rec, now_tick, code, &text));
+            }
+        }
+    }
+
+    fn check_and_send(&mut self, rec: &CommandRecord, now_tick: u64) -> Result<(), (u32, String)> {
+        let malformed = |t: String| (reason::MALFORMED, t);
+        if rec.version != COMMAND_RECORD_VERSION {
+            return Err(malformed(format!(
+                "command record version {} (this driver speaks {COMMAND_RECORD_VERSION})",
+                rec.version
+            )));
+        }
+        let kind = match rec.kind {
+            command_kind::FIRE | command_kind::PROGRAM => CommandKind::Fire,
+            command_kind::ABORT => CommandKind::Abort,
+            command_kind::RESET => CommandKind::Reset,
+            k => return Err(malformed(format!("unknown command kind {k}"))),
+        };
+        if rec.flags & !command_flags::HAS_ELEVATION != 0 {
+            return Err(malformed(format!("unknown flags {:#x}", rec.flags)));
+        }
+        if rec.reserved != 0 {
+            return Err(malformed("reserved field is not zero".into()));
+        }
+        if rec.flags & command_flags::HAS_ELEVATION != 0 {
+            self.check_elevation(rec.elevation_rad)?;
+        }
+        // The start tick: None = at the next tick the executive reaches.
+        let start: Option<u64> = match rec.timing {
+            timing::NOW => None,
+            timing::AT | timing::AFTER if rec.time_ns < 0 => {
+                return Err((
+                    reason::BAD_TIME,
+                    format!("negative time {} ns", rec.time_ns),
+                ));
+            }
+            timing::AT => {
+                let t = self.tick_of(rec.time_ns as u64);
+                if t < now_tick {
+                    return Err((
+                        reason::IN_THE_PAST,
+                        format!(
+                            "{} is in the past (the run is at {})",
+                            format_ns_as_s(rec.time_ns as u64),
+                            format_ns_as_s(now_tick * self.cfg.dt_ns)
+                        ),
+                    ));
+                }
+                Some(t)
+            }
+            timing::AFTER => Some(
+                now_tick
+                    .saturating_add(self.cfg.lead_ticks)
+                    .saturating_add(self.tick_of(rec.time_ns as u64)),
+            ),
+            t => return Err(malformed(format!("unknown timing {t}"))),
+        };
+        let ticks: Vec<u64> = if rec.kind == command_kind::PROGRAM {
+            let offsets = self.program_offsets(rec)?;
+            let base = start.unwrap_or(now_tick.saturating_add(self.cfg.lead_ticks));
+            offsets
+                .iter()
+                .map(|&o| base.saturating_add(self.tick_of(o)))
+                .collect()
+        } else {
+            if rec.shot_count != 0 {
+                return Err(malformed(format!(
+                    "a {} command carries no shots (shot_count {})",
+                    crate::wire::command_kind_name(rec.kind),
+                    rec.shot_count
+                )));
+            }
+            match start {
+                None => Vec::new(),
+                Some(t) => vec![t],
+            }
+        };
+        if let Some(&last) = ticks.iter().max()
+            && last > self.cfg.last_tick
+        {
+            return Err((
+                reason::BEYOND_END,
+                format!(
+                    "{} is after the run's end at {}",
+                    format_ns_as_s(last * self.cfg.dt_ns),
+                    format_ns_as_s(self.cfg.last_tick * self.cfg.dt_ns)
+                ),
+            ));
+        }
+        let n = ticks.len().max(1);
+        if self.tx.free_slots() < n {
+            return Err((
+                reason::QUEUE_FULL,
+                format!("the command queue has no room for {n} command(s)"),
+            ));
+        }
+        if self.inflight.len() + n > MAX_INFLIGHT {
+            // Events of old commands were lost (event handoff overflow):
+            // forget the oldest half rather than grow.
+            let cut = self.next_id.saturating_sub(MAX_INFLIGHT as u64 / 2);
+            self.inflight.retain(|&id, _| id >= cut);
+        }
+        let shots = n as u32;
+        let whens: Vec<When> = if ticks.is_empty() {
+            vec![When::Now]
+        } else {
+            ticks.into_iter().map(When::AtTick).collect()
+        };
+        for (shot, when) in whens.into_iter().enumerate() {
+            let id = self.next_id;
+            self.next_id += 1;
+            self.inflight.insert(
+                id,
+                Origin {
+                    sender: rec.sender,
+                    request_id: rec.request_id,
+                    kind: rec.kind,
+                    shot: shot as u32,
+                    shots,
+                },
+            );
+            // Room was checked and this thread is the only sender after start.
+            if self.tx.send(Command { kind, when, id }).is_err() {
+                self.inflight.remove(&id);
+                return Err((reason::QUEUE_FULL, "the command queue is full".into()));
+            }
+        }
+        Ok(())
+    }
+
+    fn check_elevation(&self, rad: f64) -> Result<(), (u32, String)> {
+        if !rad.is_finite() {
+            return Err((reason::BAD_ANGLE, format!("elevation is {rad}")));
+        }
+        if !(0.0..=std::f64::consts::FRAC_PI_2).contains(&rad) {
+            return Err((
+                reason::BAD_ANGLE,
+                format!("elevation {:.2}° outside [0°, 90°]", rad.to_degrees()),
+            ));
+        }
+        if (rad - self.cfg.elevation_rad).abs() > self.cfg.elevation_tolerance_rad {
+            return Err((
+                reason::BAD_ANGLE,
+                format!(
+                    "elevation {:.2}°: the running model is built for {:.2}° (load a profile for that elevation)",
+                    rad.to_degrees(),
+                    self.cfg.elevation_rad.to_degrees()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn program_offsets(&self, rec: &CommandRecord) -> Result<Vec<u64>, (u32, String)> {
+        let name = rec
+            .program_name()
+            .map_err(|_| (reason::MALFORMED, "program name is not UTF-8".to_string()))?;
+        if !name.is_empty() {
+            if rec.shot_count != 0 {
+                return Err((
+                    reason::MALFORMED,
+                    "both a program name and inline shots".into(),
+                ));
+            }
+            return match self.cfg.programs.iter().find(|p| p.name == name) {
+                Some(p) => Ok(p.offsets_ns.clone()),
+                None => {
+                    let known: Vec<&str> =
+                        self.cfg.programs.iter().map(|p| p.name.as_str()).collect();
+                    Err((
+                        reason::UNKNOWN_PROGRAM,
+                        format!(
+                            "unknown program '{name}' (this profile has: {})",
+                            if known.is_empty() {
+                                "none".to_string()
+                            } else {
+                                known.join(", ")
+                            }
+                        ),
+                    ))
+                }
+            };
+        }
+        let n = rec.shot_count as usize;
+        if n == 0 || n > MAX_PROGRAM_SHOTS {
+            return Err((
+                reason::MALFORMED,
+                format!("program of {n} shots (1 to {MAX_PROGRAM_SHOTS})"),
+            ));
+        }
+        let mut out = Vec::with_capacity(n);
+        for (i, &o) in rec.shot_offsets_ns[..n].iter().enumerate() {
+            if o < 0 {
+                return Err((
+                    reason::BAD_TIME,
+                    format!("shot {i} at negative time {o} ns"),
+                ));
+            }
+            if out.last().is_some_and(|&l| (o as u64) < l) {
+                return Err((
+                    reason::BAD_TIME,
+                    format!("shot {i} is before shot {}", i - 1),
+                ));
+            }
+            out.push(o as u64);
+        }
+        Ok(out)
+    }
+
+    /// The event record of an executive event, addressed to the command's
+    /// sender. Final events (applied, rejected, cancelled) forget the command.
+    pub fn translate(&mut self, e: &Event) -> EventRecord {
+        let mut r = EventRecord::default();
+        let mut address = |r: &mut EventRecord, c: &Command, last: bool| {
+            let o = if last {
+                self.inflight.remove(&c.id)
+            } else {
+                self.inflight.get(&c.id).copied()
+            };
+            match o {
+                Some(o) => {
+                    r.sender = o.sender;
+                    r.request_id = o.request_id;
+                    r.command_kind = o.kind;
+                    r.shot = o.shot;
+                    r.shots = o.shots;
+                }
+                None => {
+                    // The driver's own commands (--fire-at): sender 0, its id.
+                    r.request_id = c.id;
+                    r.command_kind = match c.kind {
+                        CommandKind::Fire => command_kind::FIRE,
+                        CommandKind::Abort => command_kind::ABORT,
+                        CommandKind::Reset => command_kind::RESET,
+                    };
+                    r.shots = 1;
+                }
+            }
+        };
+        let dt = self.cfg.dt_ns;
+        let at = |t: u64| format_ns_as_s(t * dt);
+        match *e {
+            Event::Accepted { tick, command } => {
+                r.kind = event_kind::ACCEPTED;
+                r.tick = tick;
+                address(&mut r, &command, false);
+                r.set_text(&format!(
+                    "{} scheduled for {} (tick {tick})",
+                    command.kind,
+                    at(tick)
+                ));
+            }
+            Event::Applied(s) => {
+                r.kind = event_kind::APPLIED;
+                r.tick = s.tick;
+                let c = Command {
+                    kind: s.kind,
+                    when: When::AtTick(s.tick),
+                    id: s.id,
+                };
+                address(&mut r, &c, true);
+                let what = if s.kind == CommandKind::Fire {
+                    "launch"
+                } else {
+                    match s.kind {
+                        CommandKind::Abort => "abort",
+                        _ => "reset",
+                    }
+                };
+                r.set_text(&format!("{what} at {} (tick {})", at(s.tick), s.tick));
+            }
+            Event::Rejected {
+                tick,
+                command,
+                reason: why,
+            } => {
+                r.kind = event_kind::REJECTED;
+                r.tick = tick;
+                r.reason = match why {
+                    RejectReason::InThePast { .. } => reason::IN_THE_PAST,
+                    RejectReason::BeyondEnd { .. } => reason::BEYOND_END,
+                    RejectReason::PendingFull { .. } => reason::PENDING_FULL,
+                    RejectReason::Model(_) => reason::MODEL_REFUSED,
+                };
+                address(&mut r, &command, true);
+                r.set_text(&why.to_string());
+            }
+            Event::Cancelled { tick, command } => {
+                r.kind = event_kind::CANCELLED;
+                r.tick = tick;
+                address(&mut r, &command, true);
+                r.set_text(&format!(
+                    "{} cancelled at {} by abort or reset",
+                    command.kind,
+                    at(tick)
+                ));
+            }
+            Event::Fault { tick, kind } => {
+                r.kind = event_kind::FAULT;
+                r.tick = tick;
+                r.reason = match kind {
+                    FaultKind::NonFiniteOutput => fault::NON_FINITE_OUTPUT,
+                    FaultKind::NonFiniteState => fault::NON_FINITE_STATE,
+                };
+                r.set_text(&format!("{kind:?} at {}: model reset to rest", at(tick)));
+            }
+            Event::Dropped { first, count } => {
+                r.kind = event_kind::DROPPED;
+                r.tick = first;
+                r.count = count;
+                r.set_text(&format!("{count} tick(s) dropped from {}", at(first)));
+            }
+        }
+        r.sim_time_ns = r.tick * dt;
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wire::timing;
+    use rt_core::command::command_queue;
+
+    fn intake(cap: usize) -> (Intake, rt_core::command::CommandReceiver, Arc<AtomicU64>) {
+        let (tx, rx) = command_queue(cap);
+        let progress = Arc::new(AtomicU64::new(100));
+        let mut cfg = IntakeConfig::new(1_000_000, 10_000, 30f64.to_radians());
+        cfg.programs.push(NamedProgram {
+            name: "pair".into(),
+            offsets_ns: vec![0, 1_500_000_000],
+        });
+        (Intake::new(cfg, tx, progress.clone()), rx, progress)
+    }
+
+    fn submit(i: &mut Intake, r: &CommandRecord, now: u64) -> Vec<EventRecord> {
+        let mut v = Vec::new();
+        i.submit(r, now, &mut |e| v.push(e));
+        v
+    }
+
+    #[test]
+    fn a_fire_at_a_time_becomes_a_command_at_its_tick() {
+        let (mut i, rx, _) = intake(16);
+        let r = CommandRecord::new(command_kind::FIRE, 7, 1, timing::AT, 2_000_000_000);
+        assert!(submit(&mut i, &r, 0).is_empty());
+        let c = rx.pop().expect("queued");
+        assert_eq!(c.when, When::AtTick(2000));
+        assert_eq!(c.kind, CommandKind::Fire);
+        let e = i.translate(&Event::Accepted {
+            tick: 2000,
+            command: c,
+        });
+        assert_eq!(
+            (e.kind, e.sender, e.request_id, e.tick),
+            (event_kind::ACCEPTED, 7, 1, 2000)
+        );
+    }
+
+    #[test]
+    fn bad_records_are_rejected_with_the_reason() {
+        let (mut i, rx, _) = intake(16);
+        let mut cases = vec![
+            (
+                CommandRecord::new(command_kind::FIRE, 1, 1, timing::AT, -5),
+                reason::BAD_TIME,
+            ),
+            (
+                CommandRecord::new(command_kind::FIRE, 1, 2, timing::AT, 50_000_000),
+                reason::IN_THE_PAST,
+            ),
+            (
+                CommandRecord::new(command_kind::FIRE, 1, 3, timing::AT, 20_000_000_000),
+                reason::BEYOND_END,
+            ),
+            (
+                CommandRecord::new(99, 1, 4, timing::NOW, 0),
+                reason::MALFORMED,
+            ),
+        ];
+        let mut nan = CommandRecord::new(command_kind::FIRE, 1, 5, timing::NOW, 0);
+        nan.flags = command_flags::HAS_ELEVATION;
+        nan.elevation_rad = f64::NAN;
+        cases.push((nan, reason::BAD_ANGLE));
+        let mut other = nan;
+        other.request_id = 6;
+        other.elevation_rad = 45f64.to_radians();
+        cases.push((other, reason::BAD_ANGLE));
+        let mut unknown = CommandRecord::new(command_kind::PROGRAM, 1, 7, timing::NOW, 0);
+        unknown.set_program_name("salvo-99");
+        cases.push((unknown, reason::UNKNOWN_PROGRAM));
+        let mut v1 = CommandRecord::new(command_kind::FIRE, 1, 8, timing::NOW, 0);
+        v1.version = 2;
+        cases.push((v1, reason::MALFORMED));
+        for (k, (r, want)) in cases.iter().enumerate() {
+            let ev = submit(&mut i, r, k as u64);
+            assert_eq!(ev.len(), 1, "case {k}");
+            assert_eq!(ev[0].kind, event_kind::REJECTED, "case {k}");
+            assert_eq!(ev[0].reason, *want, "case {k}: {}", ev[0].text());
+            assert_eq!(ev[0].request_id, r.request_id);
+        }
+        assert!(rx.pop().is_none());
+        assert_eq!(i.stats().rejected, cases.len() as u64);
+        let ev = submit(&mut i, &unknown, 100);
+        assert!(ev[0].text().contains("pair"), "{}", ev[0].text());
+    }
+
+    #[test]
+    fn a_named_program_becomes_one_fire_per_shot_after_the_lead() {
+        let (mut i, rx, _) = intake(16);
+        let mut r = CommandRecord::new(command_kind::PROGRAM, 3, 9, timing::NOW, 0);
+        r.set_program_name("pair");
+        assert!(submit(&mut i, &r, 0).is_empty());
+        let lead = i.cfg.lead_ticks;
+        assert_eq!(rx.pop().map(|c| c.when), Some(When::AtTick(100 + lead)));
+        assert_eq!(
+            rx.pop().map(|c| c.when),
+            Some(When::AtTick(100 + lead + 1500))
+        );
+        assert!(rx.pop().is_none());
+    }
+
+    #[test]
+    fn a_program_that_does_not_fit_the_queue_is_refused_whole() {
+        let (mut i, rx, _) = intake(1);
+        let mut r = CommandRecord::new(command_kind::PROGRAM, 3, 9, timing::NOW, 0);
+        r.set_program_name("pair");
+        let ev = submit(&mut i, &r, 0);
+        assert_eq!(ev[0].reason, reason::QUEUE_FULL);
+        assert!(rx.pop().is_none());
+    }
+
+    #[test]
+    fn a_flood_is_rate_limited_and_summarised() {
+        let (mut i, _rx, _) = intake(100_000);
+        let r = CommandRecord::new(command_kind::ABORT, 1, 1, timing::NOW, 0);
+        let mut events = Vec::new();
+        // 10 000 commands within 10 ms.
+        for k in 0..10_000u64 {
+            i.submit(&r, k * 1_000, &mut |e| events.push(e));
+        }
+        i.poll(2_000_000_000, &mut |e| events.push(e));
+        let s = i.stats();
+        assert_eq!(s.received, 10_000);
+        // Burst 100 plus 1000/s over 10 ms = 10 more.
+        assert!((100..=111).contains(&s.forwarded), "{s:?}");
+        assert_eq!(s.rate_limited, 10_000 - s.forwarded);
+        let individual = events
+            .iter()
+            .filter(|e| e.kind == event_kind::REJECTED)
+            .count() as u64;
+        assert_eq!(individual, EVENTS_PER_FLOOD_WINDOW);
+        let flood: Vec<_> = events
+            .iter()
+            .filter(|e| e.kind == event_kind::FLOOD)
+            .collect();
+        assert_eq!(flood.len(), 1);
+        assert_eq!(flood[0].count + individual, s.rate_limited);
+    }
+}

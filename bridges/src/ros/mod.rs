@@ -1,0 +1,753 @@
+//! ROS 2 bridge through ros2-client (RustDDS), on its own thread.
+//!
+//! Topics and services of a node `N` in namespace `S` (`~` = `S/N`):
+//!
+//! | name | type | QoS | rate |
+//! | --- | --- | --- | --- |
+//! | `~/truck/imu`, `~/launcher/imu` | `sensor_msgs/Imu` | best effort, keep last 1 | loop rate / decimation |
+//! | `~/truck/accel`, `~/launcher/accel` | `geometry_msgs/AccelStamped` | best effort, keep last 1 | loop rate / decimation |
+//! | `~/truck/twist`, `~/launcher/twist` | `geometry_msgs/TwistStamped` | best effort, keep last 1 | loop rate / decimation |
+//! | `/diagnostics` | `diagnostic_msgs/DiagnosticArray` | reliable, keep last 10 | 1 Hz |
+//! | `~/events` | `launchsim_msgs/LaunchEvent` | reliable, keep last 1000 | as they happen |
+//! | `~/command` (subscribed) | `launchsim_msgs/LaunchCommand` | reliable, keep last 100 | — |
+//! | `~/fire`, `~/abort`, `~/reset` (services) | `std_srvs/Trigger` | reliable | — |
+//!
+//! Reserved for the cueing stage: `~/platform/...` (setpoints).
+//!
+//! Frames (REP-103, SI): `<prefix>vehicle` is fixed at the vehicle's static
+//! equilibrium (x forward, y left, z up); `<prefix>truck_body` and
+//! `<prefix>launcher` are the bodies' FLU frames. `Imu` is in the body frame
+//! (orientation of the body in the vehicle frame, angular velocity and
+//! specific force in the body frame); `AccelStamped` and `TwistStamped` are in
+//! the vehicle frame. Header stamps are the system clock when the tick ran
+//! (`MotionFrame::wall_time_ns`), so a message and the iceoryx2 frame of the
+//! same tick carry the same stamp.
+//!
+//! The thread reads frames from its own bounded handoff; if DDS is slow,
+//! absent or its readers crash, that handoff fills and overflows (counted,
+//! on `/diagnostics`), and the loop never waits.
+
+pub mod msgs;
+
+use std::collections::HashMap;
+use std::net::{IpAddr, Ipv4Addr};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use ros2_client::dds::rustdds::DomainParticipantBuilder;
+use ros2_client::qos::{Durability, History, WhenFull};
+use ros2_client::{
+    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Server,
+    ServiceMapping, ServiceTypeName, Subscription,
+};
+
+use rt_core::command::Handoff;
+use rt_core::frame::{BodyKinematics, MotionFrame};
+use rt_core::pacing::realtime_ns;
+
+use crate::diag::Diagnostics;
+use crate::wire::{CommandRecord, EventRecord, command_kind, event_kind, timing};
+use msgs::*;
+
+/// Sender id of commands from `~/command` in events.
+pub const ROS_TOPIC_SENDER: u64 = 0x524f_5332_0000_0001;
+/// Sender id of commands from the Trigger services in events.
+pub const ROS_SERVICE_SENDER: u64 = 0x524f_5332_0000_0002;
+/// How long a Trigger call waits for the loop's acknowledgement.
+pub const SERVICE_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// Settings of the ROS 2 bridge.
+#[derive(Clone, Debug)]
+pub struct RosConfig {
+    /// Node name.
+    pub node_name: String,
+    /// Namespace, `/` or `/a/b`.
+    pub namespace: String,
+    /// DDS domain (ROS_DOMAIN_ID).
+    pub domain_id: u16,
+    /// Publish every n-th tick on the per-tick topics.
+    pub decimation: u32,
+    /// Restrict DDS to loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST or ROS_LOCALHOST_ONLY=1).
+    pub localhost_only: bool,
+    /// Prefix of frame ids.
+    pub frame_prefix: String,
+}
+
+/// A ROS 2 setting or the environment is wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum RosError {
+    /// `ROS_DISTRO` names another distribution than the build's.
+    #[error(
+        "ROS_DISTRO={found} but this launchsim was built for ROS 2 {built}: the wire formats differ; \
+         run it where ROS_DISTRO={built} (or unset), rebuild with `--no-default-features --features {found}` \
+         (if supported: jazzy, humble), or pass --no-ros"
+    )]
+    Distro {
+        /// The environment's.
+        found: String,
+        /// The build's.
+        built: &'static str,
+    },
+    /// A setting is malformed.
+    #[error("{0}")]
+    Config(String),
+    /// ros2-client failed.
+    #[error("ROS 2: {0}")]
+    Dds(String),
+}
+
+/// The distribution this build speaks on the wire.
+pub fn built_distro() -> &'static str {
+    if cfg!(feature = "jazzy") {
+        "jazzy"
+    } else {
+        "humble"
+    }
+}
+
+/// Checks `ROS_DISTRO` (if set) against the build.
+pub fn check_distro(env: Option<&str>) -> Result<(), RosError> {
+    match env {
+        None | Some("") => Ok(()),
+        Some(d) if d == built_distro() => Ok(()),
+        Some(d) => Err(RosError::Distro {
+            found: d.to_string(),
+            built: built_distro(),
+        }),
+    }
+}
+
+/// Whether the ROS 2 environment asks for localhost-only discovery.
+pub fn localhost_only_from_env() -> bool {
+    let range = std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE").unwrap_or_default();
+    let old = std::env::var("ROS_LOCALHOST_ONLY").unwrap_or_default();
+    range.eq_ignore_ascii_case("LOCALHOST") || old == "1"
+}
+
+/// ROS_DOMAIN_ID from the environment (0 if unset); an error names the value.
+pub fn domain_id_from_env() -> Result<u16, RosError> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Err(_) => Ok(0),
+        Ok(s) if s.trim().is_empty() => Ok(0),
+        Ok(s) => match s.trim().parse::<u16>() {
+            Ok(d) if d <= 232 => Ok(d),
+            _ => Err(RosError::Config(format!(
+                "ROS_DOMAIN_ID={s}: must be an integer in [0, 232]"
+            ))),
+        },
+    }
+}
+
+impl RosConfig {
+    fn check(&self) -> Result<(), RosError> {
+        NodeName::new(&self.namespace, &self.node_name).map_err(|e| {
+            RosError::Config(format!(
+                "node name {:?} in namespace {:?}: {e:?}",
+                self.node_name, self.namespace
+            ))
+        })?;
+        if self.decimation == 0 {
+            return Err(RosError::Config(
+                "--ros-decimation must be at least 1".into(),
+            ));
+        }
+        if self.domain_id > 232 {
+            return Err(RosError::Config(format!(
+                "ROS domain {} outside [0, 232]",
+                self.domain_id
+            )));
+        }
+        Ok(())
+    }
+
+    /// `~/<sub>/<base>` as an absolute name.
+    fn private(&self, sub: &str, base: &str) -> Result<Name, RosError> {
+        let mut ns = if self.namespace == "/" {
+            String::new()
+        } else {
+            self.namespace.clone()
+        };
+        ns.push('/');
+        ns.push_str(&self.node_name);
+        if !sub.is_empty() {
+            ns.push('/');
+            ns.push_str(sub);
+        }
+        Name::new(&ns, base).map_err(|e| RosError::Config(format!("name {ns}/{base}: {e:?}")))
+    }
+}
+
+/// What flows into and out of the ROS thread.
+pub struct RosPorts {
+    /// Frames from the loop (its own handoff).
+    pub frames: Arc<Handoff<MotionFrame>>,
+    /// Events from the control thread.
+    pub events: Arc<Handoff<EventRecord>>,
+    /// Diagnostics snapshots from the control thread (about 1 Hz).
+    pub diagnostics: Arc<Handoff<Diagnostics>>,
+    /// Commands to the control thread.
+    pub commands: Arc<Handoff<CommandRecord>>,
+}
+
+/// Counters of the ROS thread.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RosStats {
+    /// Frames taken from the handoff.
+    pub frames: u64,
+    /// Frames published (after decimation).
+    pub published: u64,
+    /// DDS writes that failed.
+    pub write_failures: u64,
+    /// Events published.
+    pub events: u64,
+    /// Commands received on `~/command`.
+    pub topic_commands: u64,
+    /// Trigger calls received.
+    pub service_calls: u64,
+    /// Trigger calls answered with success.
+    pub service_successes: u64,
+    /// Commands not passed on because the command handoff was full.
+    pub command_overflows: u64,
+}
+
+/// A running ROS bridge.
+pub struct RosBridge {
+    stop: Arc<AtomicBool>,
+    handle: JoinHandle<RosStats>,
+}
+
+impl RosBridge {
+    /// Drains what is left, stops and returns the counters.
+    pub fn finish(self) -> std::thread::Result<RosStats> {
+        self.stop.store(true, Ordering::Release);
+        self.handle.join()
+    }
+}
+
+struct BodyTopics {
+    imu: Publisher<Imu>,
+    accel: Publisher<AccelStamped>,
+    twist: Publisher<TwistStamped>,
+    body_frame: String,
+}
+
+struct Pending {
+    server: usize,
+    id: ros2_client::RmwRequestId,
+    kind: u32,
+    deadline: Instant,
+}
+
+struct Bridge {
+    cfg: RosConfig,
+    _node: Node,
+    truck: BodyTopics,
+    launcher: BodyTopics,
+    diagnostics: Publisher<DiagnosticArray>,
+    events: Publisher<LaunchEvent>,
+    command_sub: Subscription<LaunchCommand>,
+    servers: [(u32, Server<TriggerRequest, TriggerResponse>); 3],
+    pending: HashMap<u64, Pending>,
+    next_request: u64,
+    vehicle_frame: String,
+    stats: RosStats,
+}
+
+fn dds<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> RosError + '_ {
+    move |e| RosError::Dds(format!("{what}: {e:?}"))
+}
+
+/// Rotates `v` by the unit quaternion `q` (x, y, z, w).
+pub fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    let [x, y, z, w] = q;
+    let u = [x, y, z];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    // v' = v + 2w(u×v) + 2u×(u×v)
+    let t = cross(u, v).map(|c| 2.0 * c);
+    let ut = cross(u, t);
+    [
+        v[0] + w * t[0] + ut[0],
+        v[1] + w * t[1] + ut[1],
+        v[2] + w * t[2] + ut[2],
+    ]
+}
+
+/// The `Imu` message of one body.
+pub fn imu_of(b: &BodyKinematics, stamp: Time, frame_id: &str) -> Imu {
+    let [x, y, z, w] = b.orientation_xyzw;
+    Imu {
+        header: Header {
+            stamp,
+            frame_id: frame_id.to_string(),
+        },
+        orientation: Quaternion { x, y, z, w },
+        orientation_covariance: [0.0; 9],
+        angular_velocity: b.angular_velocity_rad_per_s.into(),
+        angular_velocity_covariance: [0.0; 9],
+        linear_acceleration: b.specific_force_m_per_s2.into(),
+        linear_acceleration_covariance: [0.0; 9],
+    }
+}
+
+/// `AccelStamped` of one body, in the vehicle frame.
+pub fn accel_of(b: &BodyKinematics, stamp: Time, frame_id: &str) -> AccelStamped {
+    AccelStamped {
+        header: Header {
+            stamp,
+            frame_id: frame_id.to_string(),
+        },
+        accel: Accel {
+            linear: b.acceleration_m_per_s2.into(),
+            angular: rotate(b.orientation_xyzw, b.angular_acceleration_rad_per_s2).into(),
+        },
+    }
+}
+
+/// `TwistStamped` of one body, in the vehicle frame.
+pub fn twist_of(b: &BodyKinematics, stamp: Time, frame_id: &str) -> TwistStamped {
+    TwistStamped {
+        header: Header {
+            stamp,
+            frame_id: frame_id.to_string(),
+        },
+        twist: Twist {
+            linear: b.velocity_m_per_s.into(),
+            angular: rotate(b.orientation_xyzw, b.angular_velocity_rad_per_s).into(),
+        },
+    }
+}
+
+/// The `LaunchEvent` of an event record.
+pub fn launch_event_of(e: &EventRecord) -> LaunchEvent {
+    LaunchEvent {
+        header: Header {
+            stamp: Time::from_ns(e.wall_time_ns),
+            frame_id: String::new(),
+        },
+        seq: e.seq,
+        kind: e.kind as u8,
+        tick: e.tick,
+        sim_time_ns: e.sim_time_ns,
+        sender: e.sender,
+        request_id: e.request_id,
+        command_kind: e.command_kind as u8,
+        reason: e.reason,
+        count: e.count,
+        shot: e.shot,
+        shots: e.shots,
+        text: e.text(),
+    }
+}
+
+/// The command record of a `LaunchCommand`.
+pub fn record_of(c: &LaunchCommand, sender: u64) -> CommandRecord {
+    let mut r = CommandRecord::new(
+        c.kind as u32,
+        sender,
+        c.request_id,
+        c.timing as u32,
+        c.time_ns,
+    );
+    if c.has_elevation {
+        r.flags |= crate::wire::command_flags::HAS_ELEVATION;
+        r.elevation_rad = c.elevation_rad;
+    }
+    if c.program.len() > crate::wire::PROGRAM_NAME_LEN - 1 {
+        // Too long to be any profile's program: keep it unknown, not truncated to a known one.
+        r.set_program_name("<name too long>");
+    } else {
+        r.set_program_name(&c.program);
+    }
+    if c.shot_offsets_ns.len() > crate::wire::MAX_PROGRAM_SHOTS {
+        r.shot_count = c.shot_offsets_ns.len().min(u32::MAX as usize) as u32;
+    } else {
+        r.shot_count = c.shot_offsets_ns.len() as u32;
+        r.shot_offsets_ns[..c.shot_offsets_ns.len()].copy_from_slice(&c.shot_offsets_ns);
+    }
+    r
+}
+
+impl Bridge {
+    fn new(cfg: RosConfig) -> Result<Self, RosError> {
+        cfg.check()?;
+        let mut b = DomainParticipantBuilder::new(cfg.domain_id);
+        if cfg.localhost_only {
+            b = b.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
+        }
+        let participant = b.build().map_err(dds("creating the DDS participant"))?;
+        let ctx = Context::from_domain_participant(participant).map_err(dds("ROS 2 context"))?;
+        let mut node = ctx
+            .new_node(
+                NodeName::new(&cfg.namespace, &cfg.node_name)
+                    .map_err(|e| RosError::Config(format!("node name: {e:?}")))?,
+                NodeOptions::new()
+                    .enable_rosout(false)
+                    .start_parameter_services(false),
+            )
+            .map_err(dds("creating the node"))?;
+        let sensor = QosProfile::subscription_default()
+            .reliability_best_effort()
+            .history(History::KeepLast { depth: 1 });
+        let reliable = |depth| {
+            QosProfile::publisher_default()
+                .reliability_reliable(WhenFull::Wait(Duration::from_millis(5)))
+                .durability(Durability::Volatile)
+                .history(History::KeepLast { depth })
+        };
+        let prefix = cfg.frame_prefix.clone();
+        let mut body = |name: &str, frame: &str| -> Result<BodyTopics, RosError> {
+            let imu_t = node
+                .create_topic(
+                    &cfg.private(name, "imu")?,
+                    MessageTypeName::new("sensor_msgs", "Imu"),
+                    &sensor,
+                )
+                .map_err(dds("topic imu"))?;
+            let acc_t = node
+                .create_topic(
+                    &cfg.private(name, "accel")?,
+                    MessageTypeName::new("geometry_msgs", "AccelStamped"),
+                    &sensor,
+                )
+                .map_err(dds("topic accel"))?;
+            let tw_t = node
+                .create_topic(
+                    &cfg.private(name, "twist")?,
+                    MessageTypeName::new("geometry_msgs", "TwistStamped"),
+                    &sensor,
+                )
+                .map_err(dds("topic twist"))?;
+            Ok(BodyTopics {
+                imu: node
+                    .create_publisher(&imu_t, None)
+                    .map_err(dds("imu publisher"))?,
+                accel: node
+                    .create_publisher(&acc_t, None)
+                    .map_err(dds("accel publisher"))?,
+                twist: node
+                    .create_publisher(&tw_t, None)
+                    .map_err(dds("twist publisher"))?,
+                body_frame: format!("{prefix}{frame}"),
+            })
+        };
+        let truck = body("truck", "truck_body")?;
+        let launcher = body("launcher", "launcher")?;
+        let diag_t = node
+            .create_topic(
+                &Name::new("/", "diagnostics").map_err(dds("name"))?,
+                MessageTypeName::new("diagnostic_msgs", "DiagnosticArray"),
+                &reliable(10),
+            )
+            .map_err(dds("topic /diagnostics"))?;
+        let diagnostics = node
+            .create_publisher(&diag_t, None)
+            .map_err(dds("diagnostics publisher"))?;
+        let ev_t = node
+            .create_topic(
+                &cfg.private("", "events")?,
+                MessageTypeName::new("launchsim_msgs", "LaunchEvent"),
+                &reliable(1000),
+            )
+            .map_err(dds("topic events"))?;
+        let events = node
+            .create_publisher(&ev_t, None)
+            .map_err(dds("events publisher"))?;
+        let cmd_t = node
+            .create_topic(
+                &cfg.private("", "command")?,
+                MessageTypeName::new("launchsim_msgs", "LaunchCommand"),
+                &reliable(100),
+            )
+            .map_err(dds("topic command"))?;
+        let command_sub = node
+            .create_subscription(&cmd_t, None)
+            .map_err(dds("command subscription"))?;
+        let service_qos = reliable(10);
+        let mut server = |base: &str| {
+            node.create_server::<TriggerRequest, TriggerResponse>(
+                ServiceMapping::Cyclone,
+                &cfg.private("", base)?,
+                &ServiceTypeName::new("std_srvs", "Trigger"),
+                service_qos.clone(),
+                service_qos.clone(),
+            )
+            .map_err(dds("Trigger service"))
+        };
+        let servers = [
+            (command_kind::FIRE, server("fire")?),
+            (command_kind::ABORT, server("abort")?),
+            (command_kind::RESET, server("reset")?),
+        ];
+        Ok(Self {
+            vehicle_frame: format!("{prefix}vehicle"),
+            cfg,
+            _node: node,
+            truck,
+            launcher,
+            diagnostics,
+            events,
+            command_sub,
+            servers,
+            pending: HashMap::new(),
+            next_request: 1,
+            stats: RosStats::default(),
+        })
+    }
+
+    fn publish_frame(&mut self, f: &MotionFrame) {
+        self.stats.frames += 1;
+        if f.tick % self.cfg.decimation as u64 != 0 {
+            return;
+        }
+        self.stats.published += 1;
+        let stamp = Time::from_ns(f.wall_time_ns);
+        let mut fails = 0;
+        for (topics, b) in [(&self.truck, &f.truck), (&self.launcher, &f.launcher)] {
+            fails += topics
+                .imu
+                .publish(imu_of(b, stamp, &topics.body_frame))
+                .is_err() as u64;
+            fails += topics
+                .accel
+                .publish(accel_of(b, stamp, &self.vehicle_frame))
+                .is_err() as u64;
+            fails += topics
+                .twist
+                .publish(twist_of(b, stamp, &self.vehicle_frame))
+                .is_err() as u64;
+        }
+        self.stats.write_failures += fails;
+    }
+
+    fn respond(
+        &mut self,
+        server: usize,
+        id: ros2_client::RmwRequestId,
+        success: bool,
+        message: String,
+    ) {
+        if success {
+            self.stats.service_successes += 1;
+        }
+        if self.servers[server]
+            .1
+            .send_response(id, TriggerResponse { success, message })
+            .is_err()
+        {
+            self.stats.write_failures += 1;
+        }
+    }
+
+    fn on_event(&mut self, e: &EventRecord) {
+        if self.events.publish(launch_event_of(e)).is_err() {
+            self.stats.write_failures += 1;
+        } else {
+            self.stats.events += 1;
+        }
+        if e.sender != ROS_SERVICE_SENDER {
+            return;
+        }
+        let done = match e.kind {
+            // A fire is acknowledged when the launch happened; abort and reset when applied.
+            event_kind::APPLIED => Some(true),
+            event_kind::REJECTED | event_kind::CANCELLED => Some(false),
+            _ => None,
+        };
+        if let Some(success) = done
+            && let Some(p) = self.pending.remove(&e.request_id)
+        {
+            let _ = p.kind;
+            self.respond(p.server, p.id, success, e.text());
+        }
+    }
+
+    fn poll_inputs(&mut self, commands: &Handoff<CommandRecord>) {
+        while let Ok(Some((c, _))) = self.command_sub.take() {
+            self.stats.topic_commands += 1;
+            if !commands.push(record_of(&c, ROS_TOPIC_SENDER)) {
+                self.stats.command_overflows += 1;
+            }
+        }
+        for s in 0..self.servers.len() {
+            while let Ok(Some((id, _req))) = self.servers[s].1.receive_request() {
+                self.stats.service_calls += 1;
+                let kind = self.servers[s].0;
+                let request_id = self.next_request;
+                self.next_request += 1;
+                let rec = CommandRecord::new(kind, ROS_SERVICE_SENDER, request_id, timing::NOW, 0);
+                if commands.push(rec) {
+                    self.pending.insert(
+                        request_id,
+                        Pending {
+                            server: s,
+                            id,
+                            kind,
+                            deadline: Instant::now() + SERVICE_TIMEOUT,
+                        },
+                    );
+                } else {
+                    self.stats.command_overflows += 1;
+                    self.respond(s, id, false, "the driver's command handoff is full".into());
+                }
+            }
+        }
+        let now = Instant::now();
+        let expired: Vec<u64> = self
+            .pending
+            .iter()
+            .filter(|(_, p)| p.deadline <= now)
+            .map(|(&k, _)| k)
+            .collect();
+        for k in expired {
+            if let Some(p) = self.pending.remove(&k) {
+                self.respond(
+                    p.server,
+                    p.id,
+                    false,
+                    format!(
+                        "no acknowledgement from the loop within {} s",
+                        SERVICE_TIMEOUT.as_secs()
+                    ),
+                );
+            }
+        }
+    }
+
+    fn publish_diagnostics(&mut self, d: &Diagnostics) {
+        let msg = d.to_ros(Time::from_ns(realtime_ns()), &self.stats);
+        if self.diagnostics.publish(msg).is_err() {
+            self.stats.write_failures += 1;
+        }
+    }
+}
+
+/// Starts the ROS 2 bridge thread; returns once its node and endpoints exist
+/// (or with the error that prevented them).
+pub fn spawn(cfg: RosConfig, ports: RosPorts) -> Result<RosBridge, RosError> {
+    check_distro(std::env::var("ROS_DISTRO").ok().as_deref())?;
+    cfg.check()?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let stop_in = stop.clone();
+    let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<(), RosError>>();
+    let handle = std::thread::Builder::new()
+        .name("launchsim-ros".into())
+        .spawn(move || {
+            let mut bridge = match Bridge::new(cfg) {
+                Ok(b) => {
+                    let _ = ready_tx.send(Ok(()));
+                    b
+                }
+                Err(e) => {
+                    let _ = ready_tx.send(Err(e));
+                    return RosStats::default();
+                }
+            };
+            loop {
+                let stopping = stop_in.load(Ordering::Acquire);
+                let mut any = false;
+                while let Some(e) = ports.events.pop() {
+                    bridge.on_event(&e);
+                    any = true;
+                }
+                while let Some(f) = ports.frames.pop() {
+                    bridge.publish_frame(&f);
+                    any = true;
+                }
+                while let Some(d) = ports.diagnostics.pop() {
+                    bridge.publish_diagnostics(&d);
+                    any = true;
+                }
+                bridge.poll_inputs(&ports.commands);
+                if stopping && !any {
+                    return bridge.stats;
+                }
+                if !any {
+                    // Short sleeps: this bounds the added latency of a frame
+                    // (≤ 200 µs) at ~5000 wake-ups/s of a non-RT thread.
+                    std::thread::sleep(Duration::from_micros(200));
+                }
+            }
+        })
+        .map_err(|e| RosError::Dds(format!("spawning the ROS thread: {e}")))?;
+    match ready_rx.recv() {
+        Ok(Ok(())) => Ok(RosBridge { stop, handle }),
+        Ok(Err(e)) => {
+            let _ = handle.join();
+            Err(e)
+        }
+        Err(_) => Err(RosError::Dds("the ROS thread ended while starting".into())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_about_y_turns_x_towards_minus_z() {
+        let th: f64 = 0.3;
+        let q = [0.0, (th / 2.0).sin(), 0.0, (th / 2.0).cos()];
+        let v = rotate(q, [1.0, 0.0, 0.0]);
+        assert!(
+            (v[0] - th.cos()).abs() < 1e-15 && (v[2] + th.sin()).abs() < 1e-15,
+            "{v:?}"
+        );
+        assert_eq!(rotate(q, [0.0, 2.0, 0.0]), [0.0, 2.0, 0.0]);
+    }
+
+    #[test]
+    fn distro_mismatch_is_explained() {
+        assert!(check_distro(None).is_ok());
+        assert!(check_distro(Some(built_distro())).is_ok());
+        let e = check_distro(Some("rolling")).expect_err("mismatch");
+        let s = e.to_string();
+        assert!(
+            s.contains("ROS_DISTRO=rolling") && s.contains(built_distro()),
+            "{s}"
+        );
+    }
+
+    #[test]
+    fn stamps_split_into_seconds_and_nanoseconds() {
+        assert_eq!(
+            Time::from_ns(1_500_000_001),
+            Time {
+                sec: 1,
+                nanosec: 500_000_001
+            }
+        );
+        assert_eq!(
+            Time::from_ns(-1),
+            Time {
+                sec: -1,
+                nanosec: 999_999_999
+            }
+        );
+    }
+
+    #[test]
+    fn private_names_expand_under_the_node() {
+        let cfg = RosConfig {
+            node_name: "launchsim".into(),
+            namespace: "/trainer".into(),
+            domain_id: 0,
+            decimation: 1,
+            localhost_only: true,
+            frame_prefix: String::new(),
+        };
+        let n = cfg.private("truck", "imu").expect("name");
+        let node = NodeName::new("/trainer", "launchsim").expect("node");
+        assert_eq!(
+            n.to_dds_name("rt", &node, ""),
+            "rt/trainer/launchsim/truck/imu"
+        );
+    }
+}

@@ -1,0 +1,229 @@
+//! ROS 2 messages as serde structs in `.msg` field order (RustDDS serialises
+//! them as CDR, as rmw does): the standard ones launchsim publishes and the
+//! two of the `launchsim_msgs` interface package (`ros2/launchsim_msgs/`).
+
+use serde::{Deserialize, Serialize};
+
+use ros2_client::Message;
+
+/// `builtin_interfaces/Time`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Time {
+    /// Seconds since the Unix epoch.
+    pub sec: i32,
+    /// Nanoseconds within the second.
+    pub nanosec: u32,
+}
+
+impl Time {
+    /// From ns since the Unix epoch (floor division, so negative times work).
+    pub fn from_ns(ns: i64) -> Self {
+        Self {
+            sec: ns.div_euclid(1_000_000_000) as i32,
+            nanosec: ns.rem_euclid(1_000_000_000) as u32,
+        }
+    }
+}
+
+/// `std_msgs/Header`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// Stamp.
+    pub stamp: Time,
+    /// Frame id.
+    pub frame_id: String,
+}
+
+/// `geometry_msgs/Vector3`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Vector3 {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+}
+
+impl From<[f64; 3]> for Vector3 {
+    fn from([x, y, z]: [f64; 3]) -> Self {
+        Self { x, y, z }
+    }
+}
+
+/// `geometry_msgs/Quaternion`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+    /// z.
+    pub z: f64,
+    /// w.
+    pub w: f64,
+}
+
+/// `sensor_msgs/Imu`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Imu {
+    /// Header; `frame_id` is the body frame.
+    pub header: Header,
+    /// Orientation of the body frame in the vehicle frame.
+    pub orientation: Quaternion,
+    /// Row-major 3×3; all zero: not estimated (the values are exact model output).
+    pub orientation_covariance: [f64; 9],
+    /// Body frame, rad/s.
+    pub angular_velocity: Vector3,
+    /// As above.
+    pub angular_velocity_covariance: [f64; 9],
+    /// Specific force, body frame, m/s² (+g up at rest, as an IMU reads).
+    pub linear_acceleration: Vector3,
+    /// As above.
+    pub linear_acceleration_covariance: [f64; 9],
+}
+impl Message for Imu {}
+
+/// `geometry_msgs/Accel`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Accel {
+    /// m/s².
+    pub linear: Vector3,
+    /// rad/s².
+    pub angular: Vector3,
+}
+
+/// `geometry_msgs/AccelStamped`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct AccelStamped {
+    /// Header; `frame_id` is the vehicle frame.
+    pub header: Header,
+    /// Accelerations.
+    pub accel: Accel,
+}
+impl Message for AccelStamped {}
+
+/// `geometry_msgs/Twist`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Twist {
+    /// m/s.
+    pub linear: Vector3,
+    /// rad/s.
+    pub angular: Vector3,
+}
+
+/// `geometry_msgs/TwistStamped`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TwistStamped {
+    /// Header; `frame_id` is the vehicle frame.
+    pub header: Header,
+    /// Velocities.
+    pub twist: Twist,
+}
+impl Message for TwistStamped {}
+
+/// `diagnostic_msgs/KeyValue`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct KeyValue {
+    /// Key.
+    pub key: String,
+    /// Value.
+    pub value: String,
+}
+
+/// `diagnostic_msgs/DiagnosticStatus`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DiagnosticStatus {
+    /// OK = 0, WARN = 1, ERROR = 2, STALE = 3.
+    pub level: u8,
+    /// Name.
+    pub name: String,
+    /// Summary.
+    pub message: String,
+    /// Hardware id.
+    pub hardware_id: String,
+    /// Values.
+    pub values: Vec<KeyValue>,
+}
+
+/// `diagnostic_msgs/DiagnosticArray`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DiagnosticArray {
+    /// Header.
+    pub header: Header,
+    /// Statuses.
+    pub status: Vec<DiagnosticStatus>,
+}
+impl Message for DiagnosticArray {}
+
+/// `std_srvs/Trigger` request (empty: the one member rosidl adds).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TriggerRequest {
+    /// Always 0.
+    pub structure_needs_at_least_one_member: u8,
+}
+impl Message for TriggerRequest {}
+
+/// `std_srvs/Trigger` response.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TriggerResponse {
+    /// Whether the command was acknowledged by the loop.
+    pub success: bool,
+    /// What happened, or why not.
+    pub message: String,
+}
+impl Message for TriggerResponse {}
+
+/// `launchsim_msgs/LaunchCommand` (see `ros2/launchsim_msgs/msg/LaunchCommand.msg`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LaunchCommand {
+    /// Sender-chosen id, echoed in the events.
+    pub request_id: u64,
+    /// FIRE 1, ABORT 2, RESET 3, PROGRAM 4.
+    pub kind: u8,
+    /// NOW 0, AT 1, AFTER 2.
+    pub timing: u8,
+    /// Sim time (AT) or delay (AFTER), ns.
+    pub time_ns: i64,
+    /// Whether `elevation_rad` is set.
+    pub has_elevation: bool,
+    /// Launcher elevation the sender fires at, rad.
+    pub elevation_rad: f64,
+    /// Named program of the profile (PROGRAM).
+    pub program: String,
+    /// Inline program: shot times from its start, ns (PROGRAM, `program` empty).
+    pub shot_offsets_ns: Vec<i64>,
+}
+impl Message for LaunchCommand {}
+
+/// `launchsim_msgs/LaunchEvent` (see `ros2/launchsim_msgs/msg/LaunchEvent.msg`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LaunchEvent {
+    /// Stamp = when the driver published it.
+    pub header: Header,
+    /// 1, 2, 3, … per driver run.
+    pub seq: u64,
+    /// Event kind (constants in the .msg).
+    pub kind: u8,
+    /// Tick.
+    pub tick: u64,
+    /// Sim time of the tick, ns.
+    pub sim_time_ns: u64,
+    /// Sender of the command (0: the driver; the ROS bridge's own ids otherwise).
+    pub sender: u64,
+    /// Request id of the command.
+    pub request_id: u64,
+    /// Command kind.
+    pub command_kind: u8,
+    /// Reason (rejections), state (state events), fault kind (faults).
+    pub reason: u32,
+    /// Dropped ticks, flood rejections.
+    pub count: u64,
+    /// Shot within the program.
+    pub shot: u32,
+    /// Shots in the program.
+    pub shots: u32,
+    /// Description.
+    pub text: String,
+}
+impl Message for LaunchEvent {}

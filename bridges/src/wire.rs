@@ -1,0 +1,363 @@
+//! Fixed-layout records that cross process boundaries over iceoryx2: the
+//! command a client sends to the driver, and the event the driver publishes
+//! about it. Both are `#[repr(C)]`, without pointers, with a version field and
+//! an explicit iceoryx2 type name; their C and Python twins are in
+//! `bridges/include/launchsim.h` and `bridges/python/launchsim_types.py`
+//! (kept equal by `tests/layout.rs`).
+//!
+//! `CommandRecord` (408 bytes, alignment 8):
+//!
+//! | offset | field | type | meaning |
+//! | --- | --- | --- | --- |
+//! | 0 | `version` | u32 | [`COMMAND_RECORD_VERSION`] |
+//! | 4 | `kind` | u32 | [`command_kind`] |
+//! | 8 | `sender` | u64 | sender-chosen id of the client, echoed in events |
+//! | 16 | `request_id` | u64 | sender-chosen id of this request, echoed in events |
+//! | 24 | `timing` | u32 | [`timing`]: now, at a sim time, after a delay |
+//! | 28 | `flags` | u32 | [`command_flags`] |
+//! | 32 | `time_ns` | i64 | sim time (`AT`) or delay (`AFTER`), ns; ignored for `NOW` |
+//! | 40 | `elevation_rad` | f64 | launcher elevation the sender fires at, if `HAS_ELEVATION` |
+//! | 48 | `shot_count` | u32 | shots in `shot_offsets_ns` (inline program) |
+//! | 52 | `reserved` | u32 | zero |
+//! | 56 | `shot_offsets_ns` | i64\[40\] | inline program: shot times from its start, ns |
+//! | 376 | `program_name` | u8\[32\] | named program of the profile, NUL-padded UTF-8 |
+//!
+//! `EventRecord` (208 bytes, alignment 8):
+//!
+//! | offset | field | type | meaning |
+//! | --- | --- | --- | --- |
+//! | 0 | `version` | u32 | [`EVENT_RECORD_VERSION`] |
+//! | 4 | `kind` | u32 | [`event_kind`] |
+//! | 8 | `seq` | u64 | 1, 2, 3, … per driver run: a gap means lost events |
+//! | 16 | `tick` | u64 | tick the event refers to |
+//! | 24 | `sim_time_ns` | u64 | `tick · dt` |
+//! | 32 | `wall_time_ns` | i64 | system clock when the driver published it |
+//! | 40 | `sender` | u64 | the command's sender (0: the driver itself) |
+//! | 48 | `request_id` | u64 | the command's request id |
+//! | 56 | `command_kind` | u32 | [`command_kind`] of the command, 0 if none |
+//! | 60 | `reason` | u32 | [`reason`] for rejections, [`state`] for state events, [`fault`] for faults |
+//! | 64 | `count` | u64 | dropped ticks, rejected commands in a flood summary, … |
+//! | 72 | `shot` | u32 | shot index within the command's program (0 for single shots) |
+//! | 76 | `shots` | u32 | shots in the command's program (1 for single shots) |
+//! | 80 | `text` | u8\[128\] | human-readable description, NUL-padded UTF-8 |
+
+use iceoryx2::prelude::ZeroCopySend;
+
+/// Layout version of [`CommandRecord`].
+pub const COMMAND_RECORD_VERSION: u32 = 1;
+/// Layout version of [`EventRecord`].
+pub const EVENT_RECORD_VERSION: u32 = 1;
+/// iceoryx2 type name of [`CommandRecord`].
+pub const COMMAND_RECORD_TYPE_NAME: &str = "launchsim_CommandRecord_v1";
+/// iceoryx2 type name of [`EventRecord`].
+pub const EVENT_RECORD_TYPE_NAME: &str = "launchsim_EventRecord_v1";
+/// Most shots of one program (BM-21: 40 tubes, seed README).
+pub const MAX_PROGRAM_SHOTS: usize = 40;
+/// Length of a program name, bytes.
+pub const PROGRAM_NAME_LEN: usize = 32;
+/// Length of an event's text, bytes.
+pub const EVENT_TEXT_LEN: usize = 128;
+
+/// Values of [`CommandRecord::kind`].
+pub mod command_kind {
+    /// Fire one launch.
+    pub const FIRE: u32 = 1;
+    /// Abort: cancel every pending fire and stop launch programs.
+    pub const ABORT: u32 = 2;
+    /// Reset the model to rest.
+    pub const RESET: u32 = 3;
+    /// Fire a program: the inline `shot_offsets_ns`, or the profile's program named `program_name`.
+    pub const PROGRAM: u32 = 4;
+}
+
+/// Values of [`CommandRecord::timing`].
+pub mod timing {
+    /// At the next tick.
+    pub const NOW: u32 = 0;
+    /// At sim time `time_ns`.
+    pub const AT: u32 = 1;
+    /// `time_ns` after the driver received it.
+    pub const AFTER: u32 = 2;
+}
+
+/// Bits of [`CommandRecord::flags`].
+pub mod command_flags {
+    /// `elevation_rad` is set.
+    pub const HAS_ELEVATION: u32 = 1 << 0;
+}
+
+/// Values of [`EventRecord::kind`].
+pub mod event_kind {
+    /// Scheduled: will take effect at `tick`.
+    pub const ACCEPTED: u32 = 1;
+    /// Took effect at `tick` (for fires: the launch happened).
+    pub const APPLIED: u32 = 2;
+    /// Rejected; `reason` and `text` say why.
+    pub const REJECTED: u32 = 3;
+    /// A scheduled fire was cancelled by an abort or reset.
+    pub const CANCELLED: u32 = 4;
+    /// A non-finite model value was caught; the model was reset to rest.
+    pub const FAULT: u32 = 5;
+    /// `count` ticks from `tick` were dropped.
+    pub const DROPPED: u32 = 6;
+    /// The driver changed state (`reason` is a [`super::state`] value).
+    pub const STATE: u32 = 7;
+    /// `count` commands were rejected without an event each (flood protection).
+    pub const FLOOD: u32 = 8;
+}
+
+/// Values of [`EventRecord::reason`] for rejections.
+pub mod reason {
+    /// Not a rejection.
+    pub const NONE: u32 = 0;
+    /// Unknown version or kind, bad field values, bad text.
+    pub const MALFORMED: u32 = 1;
+    /// A time before the current tick.
+    pub const IN_THE_PAST: u32 = 2;
+    /// A time after the run's last tick.
+    pub const BEYOND_END: u32 = 3;
+    /// A negative, non-finite or oversized time.
+    pub const BAD_TIME: u32 = 4;
+    /// A non-finite or out-of-range elevation.
+    pub const BAD_ANGLE: u32 = 5;
+    /// The program name is not one of the profile's programs.
+    pub const UNKNOWN_PROGRAM: u32 = 6;
+    /// The table of scheduled commands is full.
+    pub const PENDING_FULL: u32 = 7;
+    /// The model refused (e.g. too many launch forces at once).
+    pub const MODEL_REFUSED: u32 = 8;
+    /// More commands per second than the intake takes.
+    pub const RATE_LIMITED: u32 = 9;
+    /// The queue into the loop was full.
+    pub const QUEUE_FULL: u32 = 10;
+    /// The driver is stopping and takes no more commands.
+    pub const STOPPING: u32 = 11;
+}
+
+/// Values of [`EventRecord::reason`] for [`event_kind::STATE`].
+pub mod state {
+    /// The driver runs and takes commands.
+    pub const RUNNING: u32 = 1;
+    /// The driver is stopping; no more commands are taken.
+    pub const STOPPING: u32 = 2;
+}
+
+/// Values of [`EventRecord::reason`] for [`event_kind::FAULT`].
+pub mod fault {
+    /// The model's output was not finite.
+    pub const NON_FINITE_OUTPUT: u32 = 1;
+    /// The model's state was not finite.
+    pub const NON_FINITE_STATE: u32 = 2;
+}
+
+/// A command to the driver. See the module documentation for the layout.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
+#[type_name("launchsim_CommandRecord_v1")]
+pub struct CommandRecord {
+    /// [`COMMAND_RECORD_VERSION`].
+    pub version: u32,
+    /// [`command_kind`].
+    pub kind: u32,
+    /// The client's id.
+    pub sender: u64,
+    /// This request's id.
+    pub request_id: u64,
+    /// [`timing`].
+    pub timing: u32,
+    /// [`command_flags`].
+    pub flags: u32,
+    /// Sim time or delay, ns.
+    pub time_ns: i64,
+    /// Elevation, rad (with `HAS_ELEVATION`).
+    pub elevation_rad: f64,
+    /// Inline program length.
+    pub shot_count: u32,
+    /// Zero.
+    pub reserved: u32,
+    /// Inline program shot times from its start, ns.
+    pub shot_offsets_ns: [i64; MAX_PROGRAM_SHOTS],
+    /// Named program, NUL-padded.
+    pub program_name: [u8; PROGRAM_NAME_LEN],
+}
+
+impl CommandRecord {
+    /// A command of `kind` at `timing`/`time_ns`, everything else empty.
+    pub fn new(kind: u32, sender: u64, request_id: u64, timing: u32, time_ns: i64) -> Self {
+        Self {
+            version: COMMAND_RECORD_VERSION,
+            kind,
+            sender,
+            request_id,
+            timing,
+            flags: 0,
+            time_ns,
+            elevation_rad: 0.0,
+            shot_count: 0,
+            reserved: 0,
+            shot_offsets_ns: [0; MAX_PROGRAM_SHOTS],
+            program_name: [0; PROGRAM_NAME_LEN],
+        }
+    }
+
+    /// The program name, if set and valid UTF-8.
+    pub fn program_name(&self) -> Result<&str, std::str::Utf8Error> {
+        let end = self
+            .program_name
+            .iter()
+            .position(|&b| b == 0)
+            .unwrap_or(PROGRAM_NAME_LEN);
+        std::str::from_utf8(&self.program_name[..end])
+    }
+
+    /// Sets the program name, truncated at a character boundary to fit.
+    pub fn set_program_name(&mut self, name: &str) {
+        self.program_name = [0; PROGRAM_NAME_LEN];
+        copy_truncated(name, &mut self.program_name);
+    }
+}
+
+/// An event from the driver. See the module documentation for the layout.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
+#[type_name("launchsim_EventRecord_v1")]
+pub struct EventRecord {
+    /// [`EVENT_RECORD_VERSION`].
+    pub version: u32,
+    /// [`event_kind`].
+    pub kind: u32,
+    /// Sequence number from 1.
+    pub seq: u64,
+    /// Tick.
+    pub tick: u64,
+    /// Sim time of `tick`, ns.
+    pub sim_time_ns: u64,
+    /// System clock at publication, ns since the Unix epoch.
+    pub wall_time_ns: i64,
+    /// The command's sender.
+    pub sender: u64,
+    /// The command's request id.
+    pub request_id: u64,
+    /// [`command_kind`] or 0.
+    pub command_kind: u32,
+    /// [`reason`], [`state`] or [`fault`].
+    pub reason: u32,
+    /// A count (dropped ticks, flood rejections).
+    pub count: u64,
+    /// Shot index within the program.
+    pub shot: u32,
+    /// Shots in the program.
+    pub shots: u32,
+    /// Description, NUL-padded.
+    pub text: [u8; EVENT_TEXT_LEN],
+}
+
+impl Default for EventRecord {
+    fn default() -> Self {
+        Self {
+            version: EVENT_RECORD_VERSION,
+            kind: 0,
+            seq: 0,
+            tick: 0,
+            sim_time_ns: 0,
+            wall_time_ns: 0,
+            sender: 0,
+            request_id: 0,
+            command_kind: 0,
+            reason: reason::NONE,
+            count: 0,
+            shot: 0,
+            shots: 0,
+            text: [0; EVENT_TEXT_LEN],
+        }
+    }
+}
+
+impl EventRecord {
+    /// The text, up to its first NUL (invalid UTF-8 replaced).
+    pub fn text(&self) -> String {
+        let end = self
+            .text
+            .iter()
+            .position(|&b| b == 0)
+            .unwrap_or(EVENT_TEXT_LEN);
+        String::from_utf8_lossy(&self.text[..end]).into_owned()
+    }
+
+    /// Sets the text, truncated at a character boundary to fit.
+    pub fn set_text(&mut self, text: &str) {
+        self.text = [0; EVENT_TEXT_LEN];
+        copy_truncated(text, &mut self.text);
+    }
+
+    /// Name of the event kind.
+    pub fn kind_name(&self) -> &'static str {
+        match self.kind {
+            event_kind::ACCEPTED => "accepted",
+            event_kind::APPLIED => "applied",
+            event_kind::REJECTED => "rejected",
+            event_kind::CANCELLED => "cancelled",
+            event_kind::FAULT => "fault",
+            event_kind::DROPPED => "dropped",
+            event_kind::STATE => "state",
+            event_kind::FLOOD => "flood",
+            _ => "unknown",
+        }
+    }
+}
+
+/// Name of a command kind.
+pub fn command_kind_name(kind: u32) -> &'static str {
+    match kind {
+        command_kind::FIRE => "fire",
+        command_kind::ABORT => "abort",
+        command_kind::RESET => "reset",
+        command_kind::PROGRAM => "program",
+        _ => "unknown",
+    }
+}
+
+fn copy_truncated(s: &str, out: &mut [u8]) {
+    let mut n = s.len().min(out.len());
+    while !s.is_char_boundary(n) {
+        n -= 1;
+    }
+    out[..n].copy_from_slice(&s.as_bytes()[..n]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::mem::{align_of, offset_of, size_of};
+
+    #[test]
+    fn layouts_match_the_documented_tables() {
+        assert_eq!(offset_of!(CommandRecord, time_ns), 32);
+        assert_eq!(offset_of!(CommandRecord, elevation_rad), 40);
+        assert_eq!(offset_of!(CommandRecord, shot_offsets_ns), 56);
+        assert_eq!(offset_of!(CommandRecord, program_name), 376);
+        assert_eq!(size_of::<CommandRecord>(), 408);
+        assert_eq!(align_of::<CommandRecord>(), 8);
+        assert_eq!(offset_of!(EventRecord, count), 64);
+        assert_eq!(offset_of!(EventRecord, shot), 72);
+        assert_eq!(offset_of!(EventRecord, text), 80);
+        assert_eq!(size_of::<EventRecord>(), 208);
+        assert_eq!(align_of::<EventRecord>(), 8);
+        // SAFETY: type_name only returns a static string.
+        unsafe {
+            assert_eq!(CommandRecord::type_name(), COMMAND_RECORD_TYPE_NAME);
+            assert_eq!(EventRecord::type_name(), EVENT_RECORD_TYPE_NAME);
+        }
+    }
+
+    #[test]
+    fn text_is_truncated_at_a_char_boundary() {
+        let mut e = EventRecord::default();
+        let long = "é".repeat(100); // 200 bytes
+        e.set_text(&long);
+        assert_eq!(e.text(), "é".repeat(64));
+        let mut c = CommandRecord::new(command_kind::PROGRAM, 1, 2, timing::NOW, 0);
+        c.set_program_name("ripple");
+        assert_eq!(c.program_name(), Ok("ripple"));
+    }
+}

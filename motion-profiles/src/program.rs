@@ -1,0 +1,212 @@
+//! Launch programs: salvos and bursts as shot times from the program's
+//! start. A profile names its programs in `[[program]]` tables; `launchsim
+//! fire --program FILE` reads one program from a file of the same form
+//! (without the table header).
+//!
+//! ```toml
+//! [[program]]
+//! name = "ripple-4"
+//! shots = 4            # with `interval`: shots at 0, interval, 2·interval, …
+//! interval = "2s"
+//!
+//! [[program]]
+//! name = "pair"
+//! at = ["0s", "1.5s"]  # or explicit times from the start
+//! ```
+
+use serde::Deserialize;
+
+use crate::profile::{ProfileError, parse_as};
+use rt_core::time::parse_duration_ns;
+
+/// Most shots in one program (the BM-21 carries 40 rounds, seed README).
+pub const MAX_PROGRAM_SHOTS: usize = 40;
+/// Longest program, from its first to its last shot, ns (10 min).
+pub const MAX_PROGRAM_SPAN_NS: u64 = 600_000_000_000;
+
+/// A program as written in TOML.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ProgramSpec {
+    /// Name, `[A-Za-z0-9_.-]`, 1-31 bytes.
+    pub name: String,
+    /// What it is.
+    #[serde(default)]
+    pub description: String,
+    /// Number of shots (with `interval`).
+    pub shots: Option<u32>,
+    /// Time between shots (with `shots`).
+    pub interval: Option<String>,
+    /// Explicit shot times from the start (instead of `shots`/`interval`).
+    pub at: Option<Vec<String>>,
+}
+
+/// A resolved program.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Program {
+    /// Name.
+    pub name: String,
+    /// Shot times from the program's start, ns, non-decreasing, first ≥ 0.
+    pub offsets_ns: Vec<u64>,
+}
+
+fn invalid(file: &str, key: &str, value: &str, why: &str) -> ProfileError {
+    ProfileError::Invalid {
+        file: file.to_string(),
+        key: key.to_string(),
+        value: value.to_string(),
+        why: why.to_string(),
+    }
+}
+
+/// Checks a program name: what may cross the wire in 31 bytes.
+pub fn check_name(name: &str) -> Result<(), &'static str> {
+    if name.is_empty() || name.len() > 31 {
+        return Err("must be 1 to 31 bytes long");
+    }
+    if !name
+        .bytes()
+        .all(|b| b.is_ascii_alphanumeric() || matches!(b, b'_' | b'-' | b'.'))
+    {
+        return Err("may contain only letters, digits, '_', '-' and '.'");
+    }
+    Ok(())
+}
+
+impl ProgramSpec {
+    /// Resolves the shot times; `key` is the table's key path in errors.
+    pub fn resolve(&self, file: &str, key: &str) -> Result<Program, ProfileError> {
+        check_name(&self.name)
+            .map_err(|why| invalid(file, &format!("{key}.name"), &self.name, why))?;
+        let offsets = match (&self.at, self.shots, &self.interval) {
+            (Some(at), None, None) => {
+                let mut v = Vec::with_capacity(at.len());
+                for (i, t) in at.iter().enumerate() {
+                    let ns = parse_duration_ns(t)
+                        .map_err(|e| invalid(file, &format!("{key}.at[{i}]"), t, &e.to_string()))?;
+                    if v.last().is_some_and(|&last| ns < last) {
+                        return Err(invalid(
+                            file,
+                            &format!("{key}.at[{i}]"),
+                            t,
+                            "shot times must not decrease",
+                        ));
+                    }
+                    v.push(ns);
+                }
+                v
+            }
+            (None, Some(shots), Some(interval)) => {
+                let dt = parse_duration_ns(interval).map_err(|e| {
+                    invalid(file, &format!("{key}.interval"), interval, &e.to_string())
+                })?;
+                if shots == 0 || shots as usize > MAX_PROGRAM_SHOTS {
+                    return Err(invalid(
+                        file,
+                        &format!("{key}.shots"),
+                        &shots.to_string(),
+                        &format!("must lie in [1, {MAX_PROGRAM_SHOTS}]"),
+                    ));
+                }
+                (0..shots as u64).map(|i| i.saturating_mul(dt)).collect()
+            }
+            _ => {
+                return Err(invalid(
+                    file,
+                    key,
+                    &self.name,
+                    "give either `at = [...]` or both `shots` and `interval`",
+                ));
+            }
+        };
+        if offsets.is_empty() || offsets.len() > MAX_PROGRAM_SHOTS {
+            return Err(invalid(
+                file,
+                &format!("{key}.at"),
+                &offsets.len().to_string(),
+                &format!("a program has 1 to {MAX_PROGRAM_SHOTS} shots"),
+            ));
+        }
+        let span = offsets[offsets.len() - 1] - offsets[0];
+        if span > MAX_PROGRAM_SPAN_NS {
+            return Err(invalid(
+                file,
+                key,
+                &self.name,
+                "a program may last at most 600 s from its first to its last shot",
+            ));
+        }
+        Ok(Program {
+            name: self.name.clone(),
+            offsets_ns: offsets,
+        })
+    }
+}
+
+/// Resolves a profile's `[[program]]` list; names must be unique.
+pub fn resolve_all(file: &str, specs: &[ProgramSpec]) -> Result<Vec<Program>, ProfileError> {
+    let mut out: Vec<Program> = Vec::with_capacity(specs.len());
+    for (i, s) in specs.iter().enumerate() {
+        let p = s.resolve(file, &format!("program[{i}]"))?;
+        if out.iter().any(|q| q.name == p.name) {
+            return Err(invalid(
+                file,
+                &format!("program[{i}].name"),
+                &p.name,
+                "another program has this name",
+            ));
+        }
+        out.push(p);
+    }
+    Ok(out)
+}
+
+/// Reads one program from a file's text (the keys of one `[[program]]`
+/// table at top level).
+pub fn from_text(file: &str, text: &str) -> Result<Program, ProfileError> {
+    let spec: ProgramSpec = parse_as(file, text)?;
+    spec.resolve(file, "program")
+}
+
+/// Reads one program from a file.
+pub fn load(path: &str) -> Result<Program, ProfileError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ProfileError::Io {
+        file: path.to_string(),
+        source,
+    })?;
+    from_text(path, &text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shots_and_interval_give_evenly_spaced_times() {
+        let p = from_text("p", "name = \"r4\"\nshots = 4\ninterval = \"0.5s\"\n").expect("ok");
+        assert_eq!(
+            p.offsets_ns,
+            vec![0, 500_000_000, 1_000_000_000, 1_500_000_000]
+        );
+    }
+
+    #[test]
+    fn explicit_times_must_not_decrease() {
+        let e = from_text("p", "name = \"x\"\nat = [\"1s\", \"0.5s\"]\n").expect_err("bad");
+        let s = e.to_string();
+        assert!(
+            s.contains("program.at[1]") && s.contains("must not decrease"),
+            "{s}"
+        );
+    }
+
+    #[test]
+    fn too_many_shots_and_bad_names_are_refused() {
+        let e = from_text("p", "name = \"x\"\nshots = 41\ninterval = \"1s\"\n").expect_err("bad");
+        assert!(e.to_string().contains("program.shots"), "{e}");
+        let e = from_text("p", "name = \"a b\"\nshots = 1\ninterval = \"1s\"\n").expect_err("bad");
+        assert!(e.to_string().contains("program.name"), "{e}");
+        let e = from_text("p", "name = \"x\"\nshots = 2\n").expect_err("bad");
+        assert!(e.to_string().contains("either"), "{e}");
+    }
+}
