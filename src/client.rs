@@ -228,6 +228,9 @@ pub fn echo(a: EchoArgs) -> Result<()> {
     while !crate::run::stop_flag().load(std::sync::atomic::Ordering::Relaxed) {
         let n = sub
             .wait_and_drain(Duration::from_millis(100), |f| {
+                if a.count.is_some_and(|c| seen >= c) {
+                    return;
+                }
                 if let Some(l) = last
                     && f.tick != l + 1
                 {

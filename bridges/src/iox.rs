@@ -82,8 +82,9 @@ pub fn node(name: &str) -> Result<Node<ipc::Service>, IoxError> {
     if let Ok(prefix) = std::env::var(PREFIX_ENV)
         && !prefix.is_empty()
     {
-        config.global.prefix = FileName::new(prefix.as_bytes())
-            .map_err(err(format!("{PREFIX_ENV}={prefix} is not a valid file name prefix")))?;
+        config.global.prefix = FileName::new(prefix.as_bytes()).map_err(err(format!(
+            "{PREFIX_ENV}={prefix} is not a valid file name prefix"
+        )))?;
     }
     NodeBuilder::new()
         .name(&name)
@@ -185,7 +186,7 @@ impl MotionSubscriber {
             .publish_subscribe::<MotionFrame>()
             .open()
             .map_err(err(format!(
-                "opening {MOTION_SERVICE} (is a launchsim driver running?)"
+                "no launchsim driver is running (cannot open {MOTION_SERVICE})"
             )))?;
         let subscriber = service
             .subscriber_builder()

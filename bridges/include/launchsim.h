@@ -1,0 +1,128 @@
+/*
+ * launchsim.h: C layout of the records launchsim exchanges over iceoryx2.
+ * Twin of rt-core/src/frame.rs (MotionFrame) and bridges/src/wire.rs
+ * (CommandRecord, EventRecord); tests/layout.rs compiles this header and
+ * checks every size, alignment and offset against the Rust types.
+ *
+ * iceoryx2 type names (announce them when opening the services):
+ *   launchsim/motion   "launchsim_MotionFrame_v1"    launchsim_motion_frame_t
+ *   launchsim/command  "launchsim_CommandRecord_v1"  launchsim_command_record_t
+ *   launchsim/events   "launchsim_EventRecord_v1"    launchsim_event_record_t
+ * Little-endian; SI units; frames per ROS REP-103 (see frame.rs).
+ */
+#ifndef LAUNCHSIM_H
+#define LAUNCHSIM_H
+
+#include <stdint.h>
+
+#define LAUNCHSIM_MOTION_FRAME_VERSION 1u
+#define LAUNCHSIM_MOTION_FRAME_TYPE_NAME "launchsim_MotionFrame_v1"
+#define LAUNCHSIM_COMMAND_RECORD_VERSION 1u
+#define LAUNCHSIM_COMMAND_RECORD_TYPE_NAME "launchsim_CommandRecord_v1"
+#define LAUNCHSIM_EVENT_RECORD_VERSION 1u
+#define LAUNCHSIM_EVENT_RECORD_TYPE_NAME "launchsim_EventRecord_v1"
+
+/* MotionFrame.flags */
+#define LAUNCHSIM_FLAG_LAUNCH_ACTIVE (1u << 0)
+#define LAUNCHSIM_FLAG_FAULT (1u << 1)
+#define LAUNCHSIM_FLAG_LATE (1u << 2)
+#define LAUNCHSIM_FLAG_AFTER_DROP (1u << 3)
+
+/* CommandRecord.kind */
+#define LAUNCHSIM_CMD_FIRE 1u
+#define LAUNCHSIM_CMD_ABORT 2u
+#define LAUNCHSIM_CMD_RESET 3u
+#define LAUNCHSIM_CMD_PROGRAM 4u
+/* CommandRecord.timing */
+#define LAUNCHSIM_TIMING_NOW 0u
+#define LAUNCHSIM_TIMING_AT 1u
+#define LAUNCHSIM_TIMING_AFTER 2u
+/* CommandRecord.flags */
+#define LAUNCHSIM_CMD_HAS_ELEVATION (1u << 0)
+
+/* EventRecord.kind */
+#define LAUNCHSIM_EVENT_ACCEPTED 1u
+#define LAUNCHSIM_EVENT_APPLIED 2u
+#define LAUNCHSIM_EVENT_REJECTED 3u
+#define LAUNCHSIM_EVENT_CANCELLED 4u
+#define LAUNCHSIM_EVENT_FAULT 5u
+#define LAUNCHSIM_EVENT_DROPPED 6u
+#define LAUNCHSIM_EVENT_STATE 7u
+#define LAUNCHSIM_EVENT_FLOOD 8u
+/* EventRecord.reason (rejections) */
+#define LAUNCHSIM_REASON_NONE 0u
+#define LAUNCHSIM_REASON_MALFORMED 1u
+#define LAUNCHSIM_REASON_IN_THE_PAST 2u
+#define LAUNCHSIM_REASON_BEYOND_END 3u
+#define LAUNCHSIM_REASON_BAD_TIME 4u
+#define LAUNCHSIM_REASON_BAD_ANGLE 5u
+#define LAUNCHSIM_REASON_UNKNOWN_PROGRAM 6u
+#define LAUNCHSIM_REASON_PENDING_FULL 7u
+#define LAUNCHSIM_REASON_MODEL_REFUSED 8u
+#define LAUNCHSIM_REASON_RATE_LIMITED 9u
+#define LAUNCHSIM_REASON_QUEUE_FULL 10u
+#define LAUNCHSIM_REASON_STOPPING 11u
+
+#define LAUNCHSIM_MAX_PROGRAM_SHOTS 40
+#define LAUNCHSIM_PROGRAM_NAME_LEN 32
+#define LAUNCHSIM_EVENT_TEXT_LEN 128
+
+/* One rigid body (176 bytes). */
+typedef struct {
+    double position_m[3];                      /* vehicle frame, from equilibrium */
+    double orientation_xyzw[4];                /* body in vehicle frame */
+    double velocity_m_per_s[3];                /* vehicle frame */
+    double angular_velocity_rad_per_s[3];      /* body frame */
+    double acceleration_m_per_s2[3];           /* vehicle frame */
+    double angular_acceleration_rad_per_s2[3]; /* body frame */
+    double specific_force_m_per_s2[3];         /* body frame, (0,0,+g) at rest */
+} launchsim_body_kinematics_t;
+
+/* One tick (392 bytes, alignment 8). */
+typedef struct {
+    uint32_t version;
+    uint32_t flags;
+    uint64_t tick;
+    uint64_t sim_time_ns;
+    int64_t wall_time_ns; /* CLOCK_REALTIME when the tick ran */
+    uint32_t shot_index;
+    uint32_t firing_phase;
+    launchsim_body_kinematics_t truck;
+    launchsim_body_kinematics_t launcher;
+} launchsim_motion_frame_t;
+
+/* A command (408 bytes). */
+typedef struct {
+    uint32_t version;
+    uint32_t kind;
+    uint64_t sender;
+    uint64_t request_id;
+    uint32_t timing;
+    uint32_t flags;
+    int64_t time_ns;
+    double elevation_rad;
+    uint32_t shot_count;
+    uint32_t reserved;
+    int64_t shot_offsets_ns[LAUNCHSIM_MAX_PROGRAM_SHOTS];
+    uint8_t program_name[LAUNCHSIM_PROGRAM_NAME_LEN];
+} launchsim_command_record_t;
+
+/* An event (208 bytes). */
+typedef struct {
+    uint32_t version;
+    uint32_t kind;
+    uint64_t seq;
+    uint64_t tick;
+    uint64_t sim_time_ns;
+    int64_t wall_time_ns;
+    uint64_t sender;
+    uint64_t request_id;
+    uint32_t command_kind;
+    uint32_t reason;
+    uint64_t count;
+    uint32_t shot;
+    uint32_t shots;
+    uint8_t text[LAUNCHSIM_EVENT_TEXT_LEN];
+} launchsim_event_record_t;
+
+#endif /* LAUNCHSIM_H */

@@ -1,0 +1,135 @@
+"""ctypes twins of launchsim's iceoryx2 records (rt-core/src/frame.rs,
+bridges/src/wire.rs); tests/layout.rs checks every size, alignment and offset
+against the Rust types.
+
+Use with the iceoryx2 Python binding (0.10):
+
+    import iceoryx2 as iox2
+    from launchsim_types import MotionFrame
+    node = iox2.NodeBuilder.new().create(iox2.ServiceType.Ipc)
+    svc = node.service_builder(iox2.ServiceName.new("launchsim/motion")) \
+              .publish_subscribe(MotionFrame).open()
+    sub = svc.subscriber_builder().create()
+    sample = sub.receive()
+    if sample is not None:
+        frame = sample.payload().contents
+"""
+
+import ctypes
+import os
+
+import iceoryx2 as iox2
+
+MOTION_FRAME_VERSION = 1
+COMMAND_RECORD_VERSION = 1
+EVENT_RECORD_VERSION = 1
+MAX_PROGRAM_SHOTS = 40
+PROGRAM_NAME_LEN = 32
+EVENT_TEXT_LEN = 128
+
+FLAG_LAUNCH_ACTIVE = 1 << 0
+FLAG_FAULT = 1 << 1
+FLAG_LATE = 1 << 2
+FLAG_AFTER_DROP = 1 << 3
+
+CMD_FIRE, CMD_ABORT, CMD_RESET, CMD_PROGRAM = 1, 2, 3, 4
+TIMING_NOW, TIMING_AT, TIMING_AFTER = 0, 1, 2
+CMD_HAS_ELEVATION = 1 << 0
+(EVENT_ACCEPTED, EVENT_APPLIED, EVENT_REJECTED, EVENT_CANCELLED, EVENT_FAULT,
+ EVENT_DROPPED, EVENT_STATE, EVENT_FLOOD) = range(1, 9)
+
+MOTION_SERVICE = "launchsim/motion"
+COMMAND_SERVICE = "launchsim/command"
+EVENT_SERVICE = "launchsim/events"
+
+
+class BodyKinematics(ctypes.Structure):
+    _fields_ = [
+        ("position_m", ctypes.c_double * 3),
+        ("orientation_xyzw", ctypes.c_double * 4),
+        ("velocity_m_per_s", ctypes.c_double * 3),
+        ("angular_velocity_rad_per_s", ctypes.c_double * 3),
+        ("acceleration_m_per_s2", ctypes.c_double * 3),
+        ("angular_acceleration_rad_per_s2", ctypes.c_double * 3),
+        ("specific_force_m_per_s2", ctypes.c_double * 3),
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "launchsim_BodyKinematics_v1"
+
+
+class MotionFrame(ctypes.Structure):
+    _fields_ = [
+        ("version", ctypes.c_uint32),
+        ("flags", ctypes.c_uint32),
+        ("tick", ctypes.c_uint64),
+        ("sim_time_ns", ctypes.c_uint64),
+        ("wall_time_ns", ctypes.c_int64),
+        ("shot_index", ctypes.c_uint32),
+        ("firing_phase", ctypes.c_uint32),
+        ("truck", BodyKinematics),
+        ("launcher", BodyKinematics),
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "launchsim_MotionFrame_v1"
+
+
+class CommandRecord(ctypes.Structure):
+    _fields_ = [
+        ("version", ctypes.c_uint32),
+        ("kind", ctypes.c_uint32),
+        ("sender", ctypes.c_uint64),
+        ("request_id", ctypes.c_uint64),
+        ("timing", ctypes.c_uint32),
+        ("flags", ctypes.c_uint32),
+        ("time_ns", ctypes.c_int64),
+        ("elevation_rad", ctypes.c_double),
+        ("shot_count", ctypes.c_uint32),
+        ("reserved", ctypes.c_uint32),
+        ("shot_offsets_ns", ctypes.c_int64 * MAX_PROGRAM_SHOTS),
+        ("program_name", ctypes.c_uint8 * PROGRAM_NAME_LEN),
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "launchsim_CommandRecord_v1"
+
+
+class EventRecord(ctypes.Structure):
+    _fields_ = [
+        ("version", ctypes.c_uint32),
+        ("kind", ctypes.c_uint32),
+        ("seq", ctypes.c_uint64),
+        ("tick", ctypes.c_uint64),
+        ("sim_time_ns", ctypes.c_uint64),
+        ("wall_time_ns", ctypes.c_int64),
+        ("sender", ctypes.c_uint64),
+        ("request_id", ctypes.c_uint64),
+        ("command_kind", ctypes.c_uint32),
+        ("reason", ctypes.c_uint32),
+        ("count", ctypes.c_uint64),
+        ("shot", ctypes.c_uint32),
+        ("shots", ctypes.c_uint32),
+        ("text", ctypes.c_uint8 * EVENT_TEXT_LEN),
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "launchsim_EventRecord_v1"
+
+    def text_str(self) -> str:
+        raw = bytes(self.text)
+        return raw.split(b"\0", 1)[0].decode("utf-8", "replace")
+
+
+def node(name: str = "launchsim-py"):
+    """An iceoryx2 node in launchsim's domain (LAUNCHSIM_IOX_PREFIX, as the driver)."""
+    cfg = iox2.config.default()
+    prefix = os.environ.get("LAUNCHSIM_IOX_PREFIX", "")
+    if prefix:
+        cfg.global_cfg.prefix = iox2.FileName.new(prefix)
+    return (iox2.NodeBuilder.new().name(iox2.NodeName.new(name))
+            .config(cfg).create(iox2.ServiceType.Ipc))

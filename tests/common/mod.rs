@@ -1,0 +1,179 @@
+//! Helpers shared by the end-to-end tests: the launchsim binary, the Python
+//! of the project's venv (scripts/python-env), isolated iceoryx2 domains
+//! and ROS 2 domains per test, and the guard that DDS runs only inside a
+//! loopback-only network namespace.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The repository root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The launchsim binary.
+pub fn launchsim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_launchsim"))
+}
+
+/// The venv's Python (LAUNCHSIM_PYTHON overrides). Panics with the fix when absent.
+pub fn python() -> Command {
+    let p = std::env::var("LAUNCHSIM_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| root().join(".venv/bin/python"));
+    assert!(
+        p.exists(),
+        "{} does not exist: run scripts/python-env (scripts/test does) to install the Python peers",
+        p.display()
+    );
+    let mut c = Command::new(p);
+    c.env("PYTHONPATH", root().join("bridges/python"));
+    c.env("PYTHONUNBUFFERED", "1");
+    c
+}
+
+/// A peer script of tests/peers.
+pub fn peer(name: &str) -> PathBuf {
+    root().join("tests/peers").join(name)
+}
+
+/// An iceoryx2 domain prefix of this test alone.
+pub fn iox_prefix(test: &str) -> String {
+    format!("lstest_{}_{}_", test, std::process::id())
+}
+
+/// A ROS domain id for this test (distinct per test name within a run).
+pub fn ros_domain(test: &str) -> u16 {
+    let h = test
+        .bytes()
+        .fold(0u32, |a, b| a.wrapping_mul(31).wrapping_add(b as u32));
+    (h % 200 + 10) as u16
+}
+
+/// Fails unless this process has no network interface but loopback: every
+/// DDS participant must stay inside the namespace of scripts/netns-run.
+pub fn assert_loopback_only_namespace() {
+    let names: Vec<String> = std::fs::read_dir("/sys/class/net")
+        .expect("/sys/class/net")
+        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+        .collect();
+    assert!(
+        names.iter().all(|n| n == "lo"),
+        "this test starts DDS participants and must run inside a loopback-only \
+         network namespace (scripts/netns-run, as scripts/test does); interfaces here: {names:?}"
+    );
+}
+
+/// A temporary directory of this test.
+pub fn temp_dir(test: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("launchsim-{test}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+/// A child that is killed when dropped.
+pub struct Guard(pub Option<Child>);
+
+impl Drop for Guard {
+    fn drop(&mut self) {
+        if let Some(c) = self.0.as_mut() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+impl Guard {
+    /// Takes the child out (to wait for it).
+    pub fn take(&mut self) -> Child {
+        self.0.take().expect("child")
+    }
+}
+
+/// Starts a command with piped stdout/stderr.
+pub fn spawn(mut c: Command) -> Guard {
+    c.stdout(Stdio::piped()).stderr(Stdio::piped());
+    Guard(Some(c.spawn().expect("spawn")))
+}
+
+/// Waits until `f` holds, polling, or panics after `limit` with `what`.
+pub fn wait_until(limit: Duration, what: &str, mut f: impl FnMut() -> bool) {
+    let t0 = Instant::now();
+    while !f() {
+        assert!(t0.elapsed() < limit, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Waits for `launchsim echo` to see frames of the driver in domain `prefix`.
+pub fn wait_for_driver(prefix: &str) {
+    wait_until(
+        Duration::from_secs(20),
+        "the driver's motion service",
+        || {
+            launchsim()
+                .args(["echo", "--count", "1", "--timeout", "200ms"])
+                .env("LAUNCHSIM_IOX_PREFIX", prefix)
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .status()
+                .map(|s| s.success())
+                .unwrap_or(false)
+        },
+    );
+}
+
+/// Output of a finished child as text.
+pub fn output(c: Child) -> (bool, String, String) {
+    let o = c.wait_with_output().expect("wait");
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// Reads a file written by a peer.
+pub fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// Frames of the bundled MFU profile at 1 kHz computed offline with fires
+/// at `fire_ticks` (ids 1, 2, … as `--fire-at` gives them), ticks 0..=last.
+pub fn offline_mfu_frames(last: u64, fire_ticks: &[u64]) -> Vec<rt_core::MotionFrame> {
+    use rt_core::command::{Command, CommandKind, Handoff, When, command_queue};
+    let motion_profiles::ModelProfile::Mfu(p) =
+        motion_profiles::load("mfu").expect("profile").model;
+    let model = motion_profiles::mfu::MfuModel::new(&p, 1_000_000).expect("model");
+    let (tx, rx) = command_queue(64);
+    for (i, &t) in fire_ticks.iter().enumerate() {
+        tx.send(Command {
+            kind: CommandKind::Fire,
+            when: When::AtTick(t),
+            id: i as u64 + 1,
+        })
+        .expect("room");
+    }
+    let mut exec = rt_core::Executive::new(model, last, Some(rx), Handoff::new(1024));
+    let mut out = Vec::new();
+    exec.run_offline(0, &mut out);
+    out
+}
+
+/// Parses the hex lines of tests/peers/iox_frames.py.
+pub fn frames_from_hex(text: &str) -> Vec<rt_core::MotionFrame> {
+    text.lines()
+        .map(|l| {
+            let bytes: Vec<u8> = (0..l.len())
+                .step_by(2)
+                .map(|i| u8::from_str_radix(&l[i..i + 2], 16).expect("hex"))
+                .collect();
+            assert_eq!(bytes.len(), std::mem::size_of::<rt_core::MotionFrame>());
+            // SAFETY: MotionFrame is repr(C) plain old data of exactly these
+            // bytes (layout checked in tests/layout.rs); read_unaligned copies.
+            unsafe { std::ptr::read_unaligned(bytes.as_ptr() as *const rt_core::MotionFrame) }
+        })
+        .collect()
+}

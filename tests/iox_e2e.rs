@@ -1,0 +1,161 @@
+//! iceoryx2 end to end, across processes: a Python subscriber (the official
+//! binding, ctypes twin) receives every frame of a paced run, equal bit for
+//! bit to the offline computation; `launchsim fire | abort | reset` are
+//! acknowledged or rejected with the reason; and after `kill -9` of any
+//! launchsim process the next one cleans up and works.
+
+mod common;
+
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use common::*;
+
+fn driver(prefix: &str, duration: &str, extra: &[&str]) -> Command {
+    let mut c = launchsim();
+    c.args(["run", "--no-ros", "--no-rt", "--duration", duration])
+        .args(extra)
+        .env("LAUNCHSIM_IOX_PREFIX", prefix);
+    c
+}
+
+fn client(prefix: &str, args: &[&str]) -> (Option<i32>, String, String) {
+    let o = launchsim()
+        .args(args)
+        .env("LAUNCHSIM_IOX_PREFIX", prefix)
+        .output()
+        .expect("client runs");
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_python_subscriber_receives_every_frame_bit_for_bit() {
+    let prefix = iox_prefix("pyframes");
+    let dir = temp_dir("pyframes");
+    let out = dir.join("frames.hex");
+    let mut py = python();
+    py.arg(peer("iox_frames.py"))
+        .arg(&out)
+        .arg("2000")
+        .arg("3")
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut py = spawn(py);
+    let mut drv = spawn(driver(&prefix, "2s", &["--fire-at", "0.5s"]));
+    let (ok, dout, derr) = output(drv.take());
+    assert!(ok, "driver: {dout}{derr}");
+    let (ok, pout, perr) = output(py.take());
+    assert!(ok, "python: {pout}{perr}");
+    let got = frames_from_hex(&read(&out));
+    let want = offline_mfu_frames(1999, &[500]);
+    assert_eq!(got.len(), want.len(), "{pout}");
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!(
+            g.deterministic_bytes(),
+            w.deterministic_bytes(),
+            "tick {}",
+            w.tick
+        );
+        assert!(g.wall_time_ns > 0);
+    }
+    assert_eq!(got[1999].shot_index, 1);
+}
+
+#[test]
+fn commands_are_acknowledged_or_rejected_with_the_reason() {
+    let prefix = iox_prefix("commands");
+    let mut drv = spawn(driver(&prefix, "8s", &[]));
+    wait_for_driver(&prefix);
+    let (code, out, err) = client(&prefix, &["fire"]);
+    assert_eq!(code, Some(0), "{out}{err}");
+    assert!(out.starts_with("fire: launch at"), "{out}");
+    let (code, out, err) = client(&prefix, &["fire", "--at", "7s"]);
+    assert_eq!(code, Some(0), "{out}{err}");
+    assert!(out.contains("scheduled for 7s (tick 7000)"), "{out}");
+    let (code, out, err) = client(&prefix, &["fire", "--program", "pair"]);
+    assert_eq!(code, Some(0), "{out}{err}");
+    assert!(out.contains("2 shots scheduled"), "{out}");
+    let (code, _, err) = client(&prefix, &["fire", "--at", "0.001s"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("in the past"), "{err}");
+    let (code, _, err) = client(&prefix, &["fire", "--at", "30s"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("after the run's end"), "{err}");
+    let (code, _, err) = client(&prefix, &["fire", "--program", "salvo-99"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("unknown program 'salvo-99'"), "{err}");
+    let (code, _, err) = client(&prefix, &["fire", "--elevation", "NaN"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("elevation is NaN"), "{err}");
+    let (code, out, err) = client(&prefix, &["abort"]);
+    assert_eq!(code, Some(0), "{out}{err}");
+    let (code, out, err) = client(&prefix, &["reset"]);
+    assert_eq!(code, Some(0), "{out}{err}");
+    // An echo sees the launch of the first fire in the frames' shot counter.
+    let (code, out, err) = client(&prefix, &["echo", "--count", "10", "--every", "1"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("10 frames, 0 gap(s)"), "{err}");
+    drop(out);
+    let mut c = drv.take();
+    let _ = c.kill();
+    let _ = c.wait();
+}
+
+#[test]
+fn without_a_driver_clients_exit_3_naming_the_problem() {
+    let prefix = iox_prefix("nodriver");
+    for args in [&["fire"][..], &["abort"], &["echo", "--timeout", "200ms"]] {
+        let (code, _, err) = client(&prefix, args);
+        assert_eq!(code, Some(3), "{args:?}: {err}");
+        assert!(err.contains("no launchsim driver is running"), "{err}");
+    }
+}
+
+#[test]
+fn after_kill_9_the_next_process_cleans_up_and_works() {
+    let prefix = iox_prefix("kill9");
+    // A driver and a subscriber, both killed with SIGKILL.
+    let mut drv = spawn(driver(&prefix, "60s", &[]));
+    wait_for_driver(&prefix);
+    let mut echo = launchsim();
+    echo.args(["echo", "--every", "1000000"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+        .stdout(Stdio::null());
+    let mut echo = spawn(echo);
+    std::thread::sleep(Duration::from_millis(300));
+    for g in [&mut echo, &mut drv] {
+        let mut c = g.take();
+        // Child::kill sends SIGKILL.
+        c.kill().expect("kill -9");
+        let _ = c.wait();
+    }
+    // The next driver starts on the stale services and serves commands.
+    let mut drv = spawn(driver(&prefix, "60s", &[]));
+    wait_for_driver(&prefix);
+    let (code, out, err) = client(&prefix, &["fire"]);
+    assert_eq!(code, Some(0), "{out}{err}");
+    // Killing a client while it holds the services does not disturb the driver.
+    let mut echo2 = launchsim();
+    echo2
+        .args(["echo", "--every", "1000000"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+        .stdout(Stdio::null());
+    let mut echo2 = spawn(echo2);
+    std::thread::sleep(Duration::from_millis(300));
+    let mut c = echo2.take();
+    c.kill().expect("kill -9");
+    let _ = c.wait();
+    let (code, _, err) = client(&prefix, &["echo", "--count", "100", "--every", "1000"]);
+    assert_eq!(code, Some(0), "{err}");
+    // Stop this driver with SIGTERM: it ends cleanly and reports.
+    let mut c = drv.take();
+    // SAFETY: plain kill(2) on our own child.
+    unsafe { libc::kill(c.id() as i32, libc::SIGTERM) };
+    let o = c.wait_with_output().expect("wait");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}");
+    assert!(out.contains("stopped by signal"), "{out}");
+}
