@@ -10,6 +10,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// Keeps the system allocator out of the loop thread (see rt_core::rt_alloc).
+#[global_allocator]
+static GLOBAL: rt_core::rt_alloc::RtAllocator = rt_core::rt_alloc::RtAllocator;
+
 /// Launch-dynamics motion driver for launcher-vehicle crew trainers.
 #[derive(Parser)]
 #[command(name = "launchsim", version, about, long_about = None)]

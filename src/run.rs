@@ -538,6 +538,11 @@ impl ModelVisitor for PacedJob {
 
 fn print_bridges(b: &BridgeReport) {
     let c = &b.control;
+    println!(
+        "loop heap: {} system allocations, {} from the RT pool (iceoryx2 sample state)",
+        rt_core::rt_alloc::system_allocations_on_rt_threads(),
+        rt_core::rt_alloc::pool_allocations()
+    );
     println!("bridges:");
     println!(
         "  commands: {} received, {} rejected at intake ({} by the rate limit); {} events published",

@@ -151,7 +151,7 @@ fn after_kill_9_the_next_process_cleans_up_and_works() {
     let (code, _, err) = client(&prefix, &["echo", "--count", "100", "--every", "1000"]);
     assert_eq!(code, Some(0), "{err}");
     // Stop this driver with SIGTERM: it ends cleanly and reports.
-    let mut c = drv.take();
+    let c = drv.take();
     // SAFETY: plain kill(2) on our own child.
     unsafe { libc::kill(c.id() as i32, libc::SIGTERM) };
     let o = c.wait_with_output().expect("wait");

@@ -1,48 +1,34 @@
-//! The tick allocates nothing: a counting global allocator over thousands of
-//! MFU ticks that include launches, commands arriving through the queue,
-//! rejected commands and frames and events going into their handoffs.
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+//! The tick allocates nothing from the system allocator: the driver's global
+//! allocator counts every allocation of a thread marked real-time, over
+//! thousands of MFU ticks that include launches, commands arriving through
+//! the queue, rejected commands, frames and events going into their
+//! handoffs, live statistics and publishing on iceoryx2. The one allocation
+//! iceoryx2 makes per sent sample is served by the fixed RT pool and counted
+//! exactly.
 
 use motion_profiles::mfu::MfuModel;
 use motion_profiles::{ModelProfile, load};
 use rt_core::MotionFrame;
 use rt_core::command::{Command, CommandKind, Event, Handoff, When, command_queue};
 use rt_core::executive::Executive;
+use rt_core::stats::LiveStats;
 
-struct Counting;
-
-static COUNTING: AtomicBool = AtomicBool::new(false);
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
+// The driver's allocator: small allocations of the loop thread come from a
+// fixed pool, anything else it does is counted.
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: rt_core::rt_alloc::RtAllocator = rt_core::rt_alloc::RtAllocator;
+
+use rt_core::rt_alloc::{
+    enter_rt_thread, leave_rt_thread, pool_allocations, pool_blocks_in_use,
+    system_allocations_on_rt_threads,
+};
+
+/// The counter is global: tests that count take turns.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 #[test]
 fn ten_thousand_mfu_ticks_with_launches_allocate_nothing() {
+    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let ModelProfile::Mfu(p) = load("mfu").expect("profile").model;
     let model = MfuModel::new(&p, 1_000_000).expect("model");
     let frames = Handoff::<MotionFrame>::new(16_384);
@@ -58,7 +44,8 @@ fn ten_thousand_mfu_ticks_with_launches_allocate_nothing() {
         })
         .expect("room");
     }
-    COUNTING.store(true, Ordering::SeqCst);
+    let (sys0, pool0) = (system_allocations_on_rt_threads(), pool_allocations());
+    enter_rt_thread();
     for k in 0..10_000u64 {
         if k == 7_000 {
             // Commands arriving mid-run, one of them invalid (in the past), and a reset.
@@ -80,13 +67,83 @@ fn ten_thousand_mfu_ticks_with_launches_allocate_nothing() {
         }
         exec.tick(k as i64, 0, &mut sink);
     }
-    COUNTING.store(false, Ordering::SeqCst);
-    let allocations = ALLOCATIONS.load(Ordering::SeqCst);
-    assert_eq!(allocations, 0, "the tick allocated {allocations} times");
+    leave_rt_thread();
+    let system = system_allocations_on_rt_threads() - sys0;
+    assert_eq!(
+        system, 0,
+        "the tick called the system allocator {system} times"
+    );
+    assert_eq!(pool_allocations() - pool0, 0, "nor the pool");
     assert_eq!(frames.len(), 10_000);
     let shots = std::iter::from_fn(|| frames.pop())
         .map(|f| f.shot_index)
         .max();
     assert_eq!(shots, Some(5));
     assert_eq!(exec.stats().rejected_commands, 1);
+}
+
+#[test]
+fn ticks_publishing_on_iceoryx2_and_the_handoffs_allocate_nothing() {
+    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // SAFETY: set before any iceoryx2 node exists in this process; the other
+    // test of this binary reads no environment.
+    unsafe {
+        std::env::set_var(
+            bridges::iox::PREFIX_ENV,
+            format!("lstest_alloc_{}_", std::process::id()),
+        )
+    };
+    let ModelProfile::Mfu(p) = load("mfu").expect("profile").model;
+    let model = MfuModel::new(&p, 1_000_000).expect("model");
+    let node = bridges::iox::node("alloc-test").expect("node");
+    let publisher = bridges::iox::MotionPublisher::create(&node, 1_000_000).expect("publisher");
+    let subscriber = bridges::iox::MotionSubscriber::open(&node).expect("subscriber");
+    let ros = Handoff::<MotionFrame>::new(16_384);
+    let collector = Handoff::<MotionFrame>::new(16_384);
+    let events = Handoff::<Event>::new(1024);
+    let live = Handoff::<LiveStats>::new(16);
+    let (tx, rx) = command_queue(256);
+    let mut exec = Executive::new(model, 9_999, Some(rx), events.clone());
+    exec.set_live_stats(live.clone(), 1000);
+    let mut sink = bridges::fanout::LoopSink {
+        iox: Some(publisher),
+        handoffs: vec![ros.clone(), collector.clone()],
+    };
+    tx.send(Command {
+        kind: CommandKind::Fire,
+        when: When::AtTick(500),
+        id: 1,
+    })
+    .expect("room");
+    // Warm up: the first send connects the subscriber.
+    exec.tick(0, 0, &mut sink);
+    exec.stats_mut().compute_ns.record(1);
+    let (sys0, pool0) = (system_allocations_on_rt_threads(), pool_allocations());
+    enter_rt_thread();
+    for k in 1..10_000u64 {
+        exec.tick(k as i64, 0, &mut sink);
+        exec.stats_mut().compute_ns.record(k);
+        exec.publish_live_if_due();
+    }
+    leave_rt_thread();
+    let system = system_allocations_on_rt_threads() - sys0;
+    assert_eq!(
+        system, 0,
+        "the tick called the system allocator {system} times"
+    );
+    // iceoryx2 0.10 allocates one sample state per loan (rt_core::rt_alloc):
+    // exactly one pool block per frame, all returned by `send`.
+    assert_eq!(pool_allocations() - pool0, 9_999);
+    assert_eq!(pool_blocks_in_use(), 0);
+    let failures = sink.iox.as_ref().map(|p| p.send_failures);
+    assert_eq!(failures, Some(0));
+    assert_eq!(exec.stats().sink_overflows, 0);
+    assert_eq!(collector.len(), 10_000);
+    assert_eq!(live.len(), 10);
+    // The subscriber's buffer holds the newest frames, the last one tick 9999.
+    let mut last = None;
+    subscriber
+        .drain(&mut |f: &MotionFrame| last = Some(f.tick))
+        .expect("receive");
+    assert_eq!(last, Some(9_999));
 }

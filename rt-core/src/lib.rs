@@ -13,6 +13,7 @@ pub mod frame;
 pub mod modal;
 pub mod model;
 pub mod pacing;
+pub mod rt_alloc;
 pub mod rt_setup;
 pub mod stats;
 pub mod summary;

@@ -95,6 +95,9 @@ pub fn run_paced<M: Model, S: FrameSink>(
     stop: &AtomicBool,
 ) -> RtReport {
     let report = rt_setup::apply(rt);
+    // From here on the thread's small allocations come from the RT pool and
+    // any other allocation is counted (when `RtAllocator` is the global allocator).
+    crate::rt_alloc::enter_rt_thread();
     let period = exec.dt_ns();
     let max_late = match policy {
         OverrunPolicy::CatchUp { max_late } => max_late,
@@ -149,5 +152,6 @@ pub fn run_paced<M: Model, S: FrameSink>(
         }
         exec.publish_live_if_due();
     }
+    crate::rt_alloc::leave_rt_thread();
     report
 }
