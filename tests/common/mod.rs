@@ -55,9 +55,13 @@ pub fn ros_domain(test: &str) -> u16 {
 /// Fails unless this process has no network interface but loopback: every
 /// DDS participant must stay inside the namespace of scripts/netns-run.
 pub fn assert_loopback_only_namespace() {
-    let names: Vec<String> = std::fs::read_dir("/sys/class/net")
-        .expect("/sys/class/net")
-        .filter_map(|e| e.ok().map(|e| e.file_name().to_string_lossy().into_owned()))
+    // /proc/self/net/dev lists the interfaces of this process's namespace
+    // (/sys/class/net may still show the host's).
+    let dev = std::fs::read_to_string("/proc/self/net/dev").expect("/proc/self/net/dev");
+    let names: Vec<String> = dev
+        .lines()
+        .skip(2)
+        .filter_map(|l| l.split(':').next().map(|n| n.trim().to_string()))
         .collect();
     assert!(
         names.iter().all(|n| n == "lo"),

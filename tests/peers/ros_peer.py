@@ -1,0 +1,143 @@
+"""A ROS 2 peer on Cyclone DDS (pinned to lo by CYCLONEDDS_URI) for the
+end-to-end tests and the latency benchmark.
+
+    ros_peer.py listen OUT_DIR SECONDS [--fire-after S] [--command-after S]
+        subscribes ~/truck/imu, ~/launcher/imu, ~/truck/accel, ~/truck/twist,
+        ~/events, /diagnostics; writes JSON lines per topic into OUT_DIR; with
+        --fire-after calls ~/fire (std_srvs/Trigger, rq/rr topics) that many
+        seconds after the first Imu and writes the reply; with --command-after
+        publishes a LaunchCommand program on ~/command.
+    ros_peer.py latency OUT SECONDS
+        subscribes ~/truck/imu and writes receive time minus header stamp (ns)
+        for every sample.
+"""
+import json
+import os
+import sys
+import time
+
+from cyclonedds.core import Qos, Policy, WaitSet, ReadCondition, SampleState, ViewState, InstanceState
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader, InvalidSample
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+
+import ros_types as R
+
+NODE = "/launchsim"
+
+# Readers take both encodings RustDDS and rmw may write (XCDR1 = "CDR", XCDR2).
+reps = Policy.DataRepresentation(use_cdrv0_representation=True, use_xcdrv2_representation=True)
+best_effort = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(100000), reps)
+reliable = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(10000), reps)
+writer_qos = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(100),
+                 Policy.DataRepresentation(use_cdrv0_representation=True))
+
+
+def vec(v):
+    return [v.x.hex(), v.y.hex(), v.z.hex()]
+
+
+def stamp_ns(h):
+    return h.stamp.sec * 1_000_000_000 + h.stamp.nanosec
+
+
+def imu_json(m):
+    return {
+        "stamp": stamp_ns(m.header), "frame_id": m.header.frame_id,
+        "orientation": [m.orientation.x.hex(), m.orientation.y.hex(), m.orientation.z.hex(), m.orientation.w.hex()],
+        "angular_velocity": vec(m.angular_velocity),
+        "linear_acceleration": vec(m.linear_acceleration),
+        "covariances": list(m.orientation_covariance) + list(m.angular_velocity_covariance)
+        + list(m.linear_acceleration_covariance),
+    }
+
+
+def listen(out_dir, seconds, fire_after, command_after):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    readers = {
+        "truck_imu": DataReader(dp, Topic(dp, f"rt{NODE}/truck/imu", R.Imu), qos=best_effort),
+        "launcher_imu": DataReader(dp, Topic(dp, f"rt{NODE}/launcher/imu", R.Imu), qos=best_effort),
+        "truck_accel": DataReader(dp, Topic(dp, f"rt{NODE}/truck/accel", R.AccelStamped), qos=best_effort),
+        "truck_twist": DataReader(dp, Topic(dp, f"rt{NODE}/truck/twist", R.TwistStamped), qos=best_effort),
+        "events": DataReader(dp, Topic(dp, f"rt{NODE}/events", R.LaunchEvent), qos=reliable),
+        "diagnostics": DataReader(dp, Topic(dp, "rt/diagnostics", R.DiagnosticArray), qos=reliable),
+    }
+    rq = DataWriter(dp, Topic(dp, f"rq{NODE}/fireRequest", R.TriggerRequest), qos=writer_qos)
+    rr = DataReader(dp, Topic(dp, f"rr{NODE}/fireReply", R.TriggerResponse), qos=reliable)
+    cmd = DataWriter(dp, Topic(dp, f"rt{NODE}/command", R.LaunchCommand), qos=writer_qos)
+    files = {k: open(f"{out_dir}/{k}.jsonl", "w") for k in list(readers) + ["fire_reply"]}
+    t_end = time.monotonic() + seconds
+    first_imu = None
+    fired = commanded = False
+    replied = False
+    guid = 0x1234_5678_9ABC_DEF0
+    while time.monotonic() < t_end:
+        time.sleep(0.005)
+        for name, r in readers.items():
+            for m in r.take(N=10000):
+                if isinstance(m, InvalidSample):  # a writer went away
+                    continue
+                if name.endswith("imu"):
+                    files[name].write(json.dumps(imu_json(m)) + "\n")
+                    if first_imu is None:
+                        first_imu = time.monotonic()
+                elif name == "truck_accel":
+                    files[name].write(json.dumps({"stamp": stamp_ns(m.header), "frame_id": m.header.frame_id,
+                                                  "linear": vec(m.accel.linear), "angular": vec(m.accel.angular)}) + "\n")
+                elif name == "truck_twist":
+                    files[name].write(json.dumps({"stamp": stamp_ns(m.header), "frame_id": m.header.frame_id,
+                                                  "linear": vec(m.twist.linear), "angular": vec(m.twist.angular)}) + "\n")
+                elif name == "events":
+                    files[name].write(json.dumps({"seq": m.seq, "kind": m.kind, "tick": m.tick, "sender": m.sender,
+                                                  "request_id": m.request_id, "reason": m.reason,
+                                                  "shots": m.shots, "text": m.text}) + "\n")
+                else:
+                    files[name].write(json.dumps({"stamp": stamp_ns(m.header), "status": [
+                        {"level": s.level, "name": s.name, "message": s.message,
+                         "values": {kv.key: kv.value for kv in s.values}} for s in m.status]}) + "\n")
+        now = time.monotonic()
+        if first_imu is not None and fire_after is not None and not fired and now - first_imu >= fire_after:
+            rq.write(R.TriggerRequest(client_guid=guid, sequence_number=1, structure_needs_at_least_one_member=0))
+            fired = True
+        if first_imu is not None and command_after is not None and not commanded and now - first_imu >= command_after:
+            cmd.write(R.LaunchCommand(request_id=77, kind=4, timing=0, time_ns=0, has_elevation=True,
+                                      elevation_rad=0.5235987755982988, program="pair", shot_offsets_ns=[]))
+            cmd.write(R.LaunchCommand(request_id=78, kind=1, timing=1, time_ns=-5, has_elevation=False,
+                                      elevation_rad=0.0, program="", shot_offsets_ns=[]))
+            commanded = True
+        for m in rr.take(N=10):
+            if isinstance(m, InvalidSample):
+                continue
+            files["fire_reply"].write(json.dumps({"guid": m.client_guid, "seq": m.sequence_number,
+                                                  "success": m.success, "message": m.message}) + "\n")
+            replied = True
+    for f in files.values():
+        f.close()
+    print(f"first imu {'seen' if first_imu else 'never seen'}, fired {fired}, replied {replied}", flush=True)
+
+
+def latency(out, seconds):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    r = DataReader(dp, Topic(dp, f"rt{NODE}/truck/imu", R.Imu), qos=best_effort)
+    ws = WaitSet(dp)
+    ws.attach(ReadCondition(r, SampleState.Any | ViewState.Any | InstanceState.Any))
+    t_end = time.monotonic() + seconds
+    with open(out, "w") as f:
+        while time.monotonic() < t_end:
+            ws.wait(duration(milliseconds=100))
+            for m in r.take(N=1000):
+                if isinstance(m, InvalidSample):
+                    continue
+                f.write(f"{time.time_ns() - stamp_ns(m.header)}\n")
+
+
+def arg(flag):
+    return float(sys.argv[sys.argv.index(flag) + 1]) if flag in sys.argv else None
+
+
+if sys.argv[1] == "listen":
+    listen(sys.argv[2], float(sys.argv[3]), arg("--fire-after"), arg("--command-after"))
+elif sys.argv[1] == "latency":
+    latency(sys.argv[2], float(sys.argv[3]))

@@ -1,0 +1,266 @@
+//! ROS 2 end to end against a real peer: a Python Cyclone DDS participant
+//! using the ROS 2 wire names (`rt/...` topics, `sensor_msgs::msg::dds_::Imu_`
+//! and friends, the `rq/`/`rr/` topics of a service as rmw_cyclonedds lays
+//! them out) receives `~/truck/imu`, `~/launcher/imu`, `~/truck/accel`,
+//! `~/truck/twist`, `~/events` and `/diagnostics` and decodes every field
+//! equal to the frame launchsim computed for the same tick (matched by header
+//! stamp against a Python iceoryx2 subscriber's frames); calls `~/fire`, and
+//! the launch happens; sends programs on `~/command`, one of them bad.
+//! Runs only inside a loopback-only network namespace (scripts/netns-run).
+
+mod common;
+
+use std::collections::HashMap;
+
+use bridges::ros::{ROS_SERVICE_SENDER, ROS_TOPIC_SENDER, rotate};
+use bridges::wire::{event_kind, reason};
+use common::*;
+use rt_core::MotionFrame;
+
+/// A JSON field of the peer's flat output, found by key (the peer writes one
+/// object per line with known keys; values are numbers, strings, booleans or
+/// arrays of hex-float strings).
+fn field<'a>(line: &'a str, key: &str) -> &'a str {
+    let pat = format!("\"{key}\": ");
+    let start = line.find(&pat).unwrap_or_else(|| panic!("{key} in {line}")) + pat.len();
+    let rest = &line[start..];
+    let end = if rest.starts_with('[') {
+        rest.find(']').expect("]") + 1
+    } else if let Some(s) = rest.strip_prefix('"') {
+        s.find('"').expect("\"") + 2
+    } else {
+        rest.find([',', '}']).expect("end")
+    };
+    &rest[..end]
+}
+
+fn hex_f64(s: &str) -> f64 {
+    let s = s.trim().trim_matches('"');
+    let (neg, s) = match s.strip_prefix('-') {
+        Some(r) => (true, r),
+        None => (false, s),
+    };
+    let s = s.strip_prefix("0x").expect("0x");
+    let (mant, exp) = s.split_once('p').expect("p");
+    let (int, frac) = mant.split_once('.').unwrap_or((mant, ""));
+    let mut m = u64::from_str_radix(int, 16).expect("int") as f64;
+    let mut scale = 1.0 / 16.0;
+    for c in frac.chars() {
+        m += c.to_digit(16).expect("hex") as f64 * scale;
+        scale /= 16.0;
+    }
+    let v = m * 2f64.powi(exp.parse::<i32>().expect("exp"));
+    if neg { -v } else { v }
+}
+
+fn floats(s: &str) -> Vec<f64> {
+    s.trim_matches(['[', ']'])
+        .split(',')
+        .filter(|x| !x.trim().is_empty())
+        .map(hex_f64)
+        .collect()
+}
+
+fn same(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+#[test]
+fn a_cyclone_dds_peer_decodes_every_field_and_fires_through_the_service() {
+    assert_loopback_only_namespace();
+    let test = "ros_e2e";
+    let prefix = iox_prefix(test);
+    let domain = ros_domain(test).to_string();
+    let dir = temp_dir(test);
+    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
+    let frames_file = dir.join("frames.hex");
+
+    let mut iox = python();
+    iox.arg(peer("iox_frames.py"))
+        .arg(&frames_file)
+        .arg("4000")
+        .arg("3")
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut iox = spawn(iox);
+    let mut ros = python();
+    ros.arg(peer("ros_peer.py"))
+        .args([
+            "listen",
+            dir.to_str().expect("utf8"),
+            "7",
+            "--fire-after",
+            "1",
+            "--command-after",
+            "1.3",
+        ])
+        .env("PYTHONPATH", peer(""))
+        .env("CYCLONEDDS_URI", &cyclone)
+        .env("ROS_DOMAIN_ID", &domain);
+    let mut ros = spawn(ros);
+    // Cyclone is up before the driver starts publishing.
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let mut drv = launchsim();
+    drv.args(["run", "--no-rt", "--duration", "4s", "--fire-at", "0.5s"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+        .env("ROS_DOMAIN_ID", &domain);
+    let mut drv = spawn(drv);
+    let (ok, dout, derr) = output(drv.take());
+    assert!(ok, "driver: {dout}{derr}");
+    let (ok, rout, rerr) = output(ros.take());
+    assert!(ok, "ros peer: {rout}{rerr}");
+    let (ok, iout, ierr) = output(iox.take());
+    assert!(ok, "iox peer: {iout}{ierr}");
+
+    let frames: Vec<MotionFrame> = frames_from_hex(&read(&frames_file));
+    assert_eq!(frames.len(), 4000, "{iout}");
+    let by_stamp: HashMap<i64, &MotionFrame> = frames.iter().map(|f| (f.wall_time_ns, f)).collect();
+
+    // Imu of both bodies: every field equal to the frame of its stamp.
+    for (file, frame_id, body) in [
+        ("truck_imu", "launchsim_truck_body", 0),
+        ("launcher_imu", "launchsim_launcher", 1),
+    ] {
+        let text = read(&dir.join(format!("{file}.jsonl")));
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(
+            lines.len() >= 2000,
+            "{file}: only {} of 4000 samples",
+            lines.len()
+        );
+        for l in &lines {
+            let stamp: i64 = field(l, "stamp").parse().expect("stamp");
+            let f = by_stamp
+                .get(&stamp)
+                .unwrap_or_else(|| panic!("no frame stamped {stamp}"));
+            let b = if body == 0 { &f.truck } else { &f.launcher };
+            assert_eq!(field(l, "frame_id"), format!("\"{frame_id}\""));
+            assert!(
+                same(&floats(field(l, "orientation")), &b.orientation_xyzw),
+                "{l}"
+            );
+            assert!(
+                same(
+                    &floats(field(l, "angular_velocity")),
+                    &b.angular_velocity_rad_per_s
+                ),
+                "{l}"
+            );
+            assert!(
+                same(
+                    &floats(field(l, "linear_acceleration")),
+                    &b.specific_force_m_per_s2
+                ),
+                "{l}"
+            );
+            let cov = field(l, "covariances");
+            assert!(
+                cov.trim_matches(['[', ']'])
+                    .split(',')
+                    .all(|c| c.trim() == "0.0"),
+                "{cov}"
+            );
+        }
+    }
+    // AccelStamped and TwistStamped in the vehicle frame.
+    for (file, lin, ang) in [("truck_accel", 0, 1), ("truck_twist", 2, 3)] {
+        let text = read(&dir.join(format!("{file}.jsonl")));
+        assert!(text.lines().count() >= 2000, "{file}");
+        for l in text.lines() {
+            let stamp: i64 = field(l, "stamp").parse().expect("stamp");
+            let b = &by_stamp[&stamp].truck;
+            assert_eq!(field(l, "frame_id"), "\"launchsim_vehicle\"");
+            let (want_lin, want_ang) = if lin == 0 {
+                (
+                    b.acceleration_m_per_s2,
+                    rotate(b.orientation_xyzw, b.angular_acceleration_rad_per_s2),
+                )
+            } else {
+                (
+                    b.velocity_m_per_s,
+                    rotate(b.orientation_xyzw, b.angular_velocity_rad_per_s),
+                )
+            };
+            let _ = ang;
+            assert!(same(&floats(field(l, "linear")), &want_lin), "{l}");
+            assert!(same(&floats(field(l, "angular")), &want_ang), "{l}");
+        }
+    }
+
+    // ~/fire answered with success, and the launch is in the frames.
+    let reply = read(&dir.join("fire_reply.jsonl"));
+    assert_eq!(reply.lines().count(), 1, "{reply} {rout}");
+    assert_eq!(field(&reply, "success"), "true", "{reply}");
+    assert!(field(&reply, "message").contains("launch at"), "{reply}");
+    assert_eq!(
+        field(&reply, "seq"),
+        "1",
+        "the reply echoes the request header"
+    );
+
+    // Events: contiguous sequence numbers, the service's launch, the topic's
+    // program (two shots) and its rejected bad command.
+    let events = read(&dir.join("events.jsonl"));
+    let ev: Vec<&str> = events.lines().collect();
+    let seqs: Vec<u64> = ev
+        .iter()
+        .map(|l| field(l, "seq").parse().expect("seq"))
+        .collect();
+    assert!(!seqs.is_empty(), "no events: {rout}");
+    for w in seqs.windows(2) {
+        assert_eq!(w[1], w[0] + 1, "event lost between {} and {}", w[0], w[1]);
+    }
+    let has = |kind: u32, sender: u64, req: Option<u64>| {
+        ev.iter()
+            .filter(|l| {
+                field(l, "kind").parse::<u32>().ok() == Some(kind)
+                    && field(l, "sender").parse::<u64>().ok() == Some(sender)
+                    && req.is_none_or(|r| field(l, "request_id").parse::<u64>().ok() == Some(r))
+            })
+            .count()
+    };
+    assert_eq!(
+        has(event_kind::APPLIED, ROS_SERVICE_SENDER, None),
+        1,
+        "{events}"
+    );
+    assert_eq!(
+        has(event_kind::ACCEPTED, ROS_TOPIC_SENDER, Some(77)),
+        2,
+        "{events}"
+    );
+    assert_eq!(
+        has(event_kind::APPLIED, ROS_TOPIC_SENDER, Some(77)),
+        2,
+        "{events}"
+    );
+    let bad: Vec<&&str> = ev
+        .iter()
+        .filter(|l| field(l, "request_id") == "78")
+        .collect();
+    assert_eq!(bad.len(), 1, "{events}");
+    assert_eq!(
+        field(bad[0], "kind").parse::<u32>().ok(),
+        Some(event_kind::REJECTED)
+    );
+    assert_eq!(
+        field(bad[0], "reason").parse::<u32>().ok(),
+        Some(reason::BAD_TIME)
+    );
+    assert_eq!(
+        frames.last().map(|f| f.shot_index),
+        Some(4),
+        "0.5 s, ~/fire, pair"
+    );
+
+    // /diagnostics at 1 Hz with the three statuses.
+    let diag = read(&dir.join("diagnostics.jsonl"));
+    assert!(diag.lines().count() >= 2, "{diag}");
+    for name in [
+        "launchsim: loop",
+        "launchsim: commands",
+        "launchsim: handoffs",
+    ] {
+        assert!(diag.contains(name), "{name}: {diag}");
+    }
+    assert!(diag.contains("\"wake-up latency p99 [us]\""), "{diag}");
+}
