@@ -26,6 +26,14 @@ pub struct BenchArgs {
 pub enum BenchWhat {
     /// Wake-up latency and tick compute time of the paced loop.
     Loop(LoopArgs),
+    /// Flood a running driver with malformed and out-of-range commands (iceoryx2).
+    Flood(crate::bench_bridges::FloodArgs),
+    /// Tick-to-subscriber latency of the motion stream, in this (other) process.
+    IoxLatency(crate::bench_bridges::LatencyArgs),
+    /// The bare iceoryx2 pair's publisher (compare with a driver).
+    IoxBarePub(crate::bench_bridges::BarePubArgs),
+    /// The bare ros2-client pair's Imu publisher (compare with a driver).
+    RosBarePub(crate::bench_bridges::BarePubArgs),
 }
 
 /// `launchsim bench loop`.
@@ -93,7 +101,13 @@ impl ModelVisitor for Job {
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
-    let BenchWhat::Loop(a) = a.what;
+    let a = match a.what {
+        BenchWhat::Loop(a) => a,
+        BenchWhat::Flood(a) => return crate::bench_bridges::flood(a),
+        BenchWhat::IoxLatency(a) => return crate::bench_bridges::iox_latency(a),
+        BenchWhat::IoxBarePub(a) => return crate::bench_bridges::iox_bare_pub(a),
+        BenchWhat::RosBarePub(a) => return crate::bench_bridges::ros_bare_pub(a),
+    };
     if a.rate_hz == 0 || NS_PER_S % a.rate_hz != 0 {
         bail!(
             "--rate-hz {}: 1 s must divide into whole-ns ticks",

@@ -5,8 +5,10 @@
 //! Runs on the control thread, never on the loop thread. What it checks, in
 //! this order, each failure a `REJECTED` event naming the problem and counted:
 //! 1. rate: at most [`IntakeConfig::rate_per_s`] commands per second with a
-//!    burst of [`IntakeConfig::burst`] (token bucket). Beyond that a command
-//!    is rejected `RATE_LIMITED`; the first [`EVENTS_PER_FLOOD_WINDOW`] of a
+//!    burst of [`IntakeConfig::burst`] per sender (a token bucket for each of
+//!    up to [`MAX_SENDER_BUCKETS`] senders, one shared by any further ones),
+//!    so a flooding console does not lock out the others. Beyond that a
+//!    command is rejected `RATE_LIMITED`; the first [`EVENTS_PER_FLOOD_WINDOW`] of a
 //!    one-second window get an event each, the rest are counted and reported
 //!    in one `FLOOD` event per window, so a flood cannot flood the event
 //!    stream either;
@@ -40,6 +42,8 @@ use crate::wire::{
 
 /// Rate-limited rejections that get an event each per one-second window.
 pub const EVENTS_PER_FLOOD_WINDOW: u64 = 20;
+/// Senders with a rate bucket of their own.
+pub const MAX_SENDER_BUCKETS: usize = 64;
 /// In-flight commands remembered for addressing their events.
 const MAX_INFLIGHT: usize = 4096;
 
@@ -107,6 +111,15 @@ pub struct IntakeStats {
     pub rate_limited: u64,
 }
 
+/// Bucket key of senders beyond [`MAX_SENDER_BUCKETS`].
+const SHARED_BUCKET: u64 = u64::MAX;
+
+#[derive(Clone, Copy, Debug)]
+struct Bucket {
+    tokens: f64,
+    last_ns: u64,
+}
+
 #[derive(Clone, Copy, Debug)]
 struct Origin {
     sender: u64,
@@ -123,8 +136,7 @@ pub struct Intake {
     progress: Arc<AtomicU64>,
     next_id: u64,
     inflight: HashMap<u64, Origin>,
-    tokens: f64,
-    last_refill_ns: u64,
+    buckets: HashMap<u64, Bucket>,
     window_start_ns: u64,
     window_limited: u64,
     stats: IntakeStats,
@@ -150,12 +162,11 @@ impl Intake {
     pub fn new(cfg: IntakeConfig, tx: CommandSender, progress: Arc<AtomicU64>) -> Self {
         Self {
             next_id: cfg.first_id,
-            tokens: cfg.burst as f64,
             cfg,
             tx,
             progress,
             inflight: HashMap::new(),
-            last_refill_ns: 0,
+            buckets: HashMap::new(),
             window_start_ns: 0,
             window_limited: 0,
             stats: IntakeStats::default(),
@@ -172,13 +183,22 @@ impl Intake {
         tick_at_or_after(ns, self.cfg.dt_ns)
     }
 
-    fn take_token(&mut self, now_ns: u64) -> bool {
-        let elapsed = now_ns.saturating_sub(self.last_refill_ns);
-        self.last_refill_ns = now_ns;
-        self.tokens = (self.tokens + elapsed as f64 * self.cfg.rate_per_s as f64 / 1e9)
-            .min(self.cfg.burst as f64);
-        if self.tokens >= 1.0 {
-            self.tokens -= 1.0;
+    fn take_token(&mut self, sender: u64, now_ns: u64) -> bool {
+        let key = if self.buckets.contains_key(&sender) || self.buckets.len() < MAX_SENDER_BUCKETS {
+            sender
+        } else {
+            SHARED_BUCKET
+        };
+        let (rate, burst) = (self.cfg.rate_per_s as f64, self.cfg.burst as f64);
+        let b = self.buckets.entry(key).or_insert(Bucket {
+            tokens: burst,
+            last_ns: now_ns,
+        });
+        let elapsed = now_ns.saturating_sub(b.last_ns);
+        b.last_ns = now_ns;
+        b.tokens = (b.tokens + elapsed as f64 * rate / 1e9).min(burst);
+        if b.tokens >= 1.0 {
+            b.tokens -= 1.0;
             true
         } else {
             false
@@ -219,7 +239,7 @@ impl Intake {
     pub fn submit(&mut self, rec: &CommandRecord, now_ns: u64, out: &mut impl FnMut(EventRecord)) {
         self.stats.received += 1;
         let now_tick = self.progress.load(Ordering::Relaxed);
-        if !self.take_token(now_ns) {
+        if !self.take_token(rec.sender, now_ns) {
             self.stats.rejected += 1;
             self.stats.rate_limited += 1;
             self.window_limited += 1;
@@ -699,5 +719,9 @@ mod tests {
             .collect();
         assert_eq!(flood.len(), 1);
         assert_eq!(flood[0].count + individual, s.rate_limited);
+        // Another sender is not locked out by the flood.
+        let other = CommandRecord::new(command_kind::ABORT, 2, 1, timing::NOW, 0);
+        assert!(submit(&mut i, &other, 2_000_000_001).is_empty());
+        assert_eq!(i.stats().forwarded, s.forwarded + 1);
     }
 }

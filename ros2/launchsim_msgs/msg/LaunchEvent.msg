@@ -1,0 +1,50 @@
+# What the launchsim driver did, on ~/events (reliable, keep last 1000).
+
+uint8 ACCEPTED=1
+uint8 APPLIED=2
+uint8 REJECTED=3
+uint8 CANCELLED=4
+uint8 FAULT=5
+uint8 DROPPED=6
+uint8 STATE=7
+uint8 FLOOD=8
+
+# Reasons of REJECTED.
+uint32 REASON_NONE=0
+uint32 REASON_MALFORMED=1
+uint32 REASON_IN_THE_PAST=2
+uint32 REASON_BEYOND_END=3
+uint32 REASON_BAD_TIME=4
+uint32 REASON_BAD_ANGLE=5
+uint32 REASON_UNKNOWN_PROGRAM=6
+uint32 REASON_PENDING_FULL=7
+uint32 REASON_MODEL_REFUSED=8
+uint32 REASON_RATE_LIMITED=9
+uint32 REASON_QUEUE_FULL=10
+uint32 REASON_STOPPING=11
+
+# States of STATE.
+uint32 STATE_RUNNING=1
+uint32 STATE_STOPPING=2
+
+# Stamp: system clock when the driver published the event.
+std_msgs/Header header
+# 1, 2, 3, ... per driver run: a gap means lost events.
+uint64 seq
+uint8 kind
+# Tick the event refers to; sim time = tick * dt.
+uint64 tick
+uint64 sim_time_ns
+# The command's sender (0: the driver) and request id.
+uint64 sender
+uint64 request_id
+# LaunchCommand kind of the command, 0 if none.
+uint8 command_kind
+# REASON_* for REJECTED, STATE_* for STATE, fault kind for FAULT.
+uint32 reason
+# Dropped ticks (DROPPED), rejected commands (FLOOD).
+uint64 count
+# Shot index within the command's program, and the program's length.
+uint32 shot
+uint32 shots
+string text

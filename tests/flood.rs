@@ -1,0 +1,66 @@
+//! A flood of 100 000 malformed and out-of-range commands per second from
+//! one console: every one is rejected and counted, the events about them are
+//! bounded (rate limit per sender, one summary per second), an operator on
+//! another console still fires during the flood, and the run completes with
+//! every tick. (The flood's effect on wake-up latency is a benchmark:
+//! bench/bridges.sh, BENCHMARKS.md.)
+
+mod common;
+
+use common::*;
+
+fn number_after<'a>(text: &'a str, key: &str) -> u64 {
+    let i = text.find(key).unwrap_or_else(|| panic!("{key} in {text}")) + key.len();
+    text[i..]
+        .trim_start()
+        .split(|c: char| !c.is_ascii_digit())
+        .next()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("number after {key} in {text}"))
+}
+
+#[test]
+fn a_command_flood_is_rejected_counted_and_does_not_lock_out_the_operator() {
+    let prefix = iox_prefix("flood");
+    let mut drv = launchsim();
+    drv.args(["run", "--no-ros", "--no-rt", "--duration", "7s"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut drv = spawn(drv);
+    wait_for_driver(&prefix);
+    let mut flood = launchsim();
+    flood
+        .args(["bench", "flood", "--rate", "100000", "--duration", "3s"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut flood = spawn(flood);
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let o = launchsim()
+        .args(["fire", "--timeout", "2s"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+        .output()
+        .expect("fire");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "the operator's fire during the flood: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (ok, fout, ferr) = output(flood.take());
+    assert!(ok, "{fout}{ferr}");
+    let sent = number_after(&fout, "sent=");
+    assert!(sent >= 200_000, "{fout}");
+    let (ok, out, err) = output(drv.take());
+    assert!(ok, "driver: {out}{err}");
+    let received = number_after(&out, "commands:");
+    let rejected = number_after(&out, "received,");
+    let limited = number_after(&out, "intake (");
+    let events = number_after(&out, "rate limit); ");
+    // Everything the flood sent arrived (iceoryx2 buffer 4096, drained every
+    // millisecond) and all of it but the operator's fire was rejected.
+    assert!(received >= sent * 9 / 10, "sent {sent}: {out}");
+    assert_eq!(rejected, received - 1, "{out}");
+    assert!(limited >= received * 9 / 10, "{out}");
+    // Events: at most ~1000/s from the bucket plus summaries, not one per command.
+    assert!(events < 6_000, "{events} events: {out}");
+    assert!(out.contains("ticks 7000"), "{out}");
+    assert!(out.contains("launches 1"), "{out}");
+}
