@@ -88,7 +88,7 @@ pub fn flood(a: FloodArgs) -> Result<()> {
     }
     let node = iox::node(&format!("launchsim-flood-{}", std::process::id()))?;
     let client = Client::open(&node)?;
-    let sender = 0xF100D_0000_0000 | std::process::id() as u64;
+    let sender = 0x000F_100D_0000_0000 | std::process::id() as u64;
     let batch = (a.rate / 1000).max(1);
     let period = 1_000_000_000 * batch / a.rate;
     let t0 = monotonic_ns();
