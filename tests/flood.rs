@@ -9,7 +9,7 @@ mod common;
 
 use common::*;
 
-fn number_after<'a>(text: &'a str, key: &str) -> u64 {
+fn number_after(text: &str, key: &str) -> u64 {
     let i = text.find(key).unwrap_or_else(|| panic!("{key} in {text}")) + key.len();
     text[i..]
         .trim_start()
