@@ -215,13 +215,22 @@ pub fn echo(a: EchoArgs) -> Result<()> {
     let timeout = Duration::from_nanos(parse_duration_ns(&a.timeout).context("--timeout")?);
     let node = iox::node(&format!("launchsim-echo-{}", std::process::id()))
         .map_err(|e| no_driver(e.to_string()))?;
-    let sub = MotionSubscriber::open(&node).map_err(|e| no_driver(e.to_string()))?;
+    // A driver may be about to start: retry opening until the timeout.
+    let opened = Instant::now();
+    let sub = loop {
+        match MotionSubscriber::open(&node) {
+            Ok(s) => break s,
+            Err(e) if opened.elapsed() >= timeout => return Err(no_driver(e.to_string())),
+            Err(_) => std::thread::sleep(Duration::from_millis(20)),
+        }
+    };
     crate::run::install_stop_signal();
     println!(
         "{:>9} {:>10} {:>5} {:>10} {:>10} {:>10} {:>10} {:>10}",
         "tick", "t[s]", "flags", "z[m]", "pitch", "az[m/s2]", "phi2", "shots"
     );
     let mut seen = 0u64;
+    let mut first: Option<u64> = None;
     let mut last: Option<u64> = None;
     let mut gaps = 0u64;
     let mut idle_since = Instant::now();
@@ -237,6 +246,7 @@ pub fn echo(a: EchoArgs) -> Result<()> {
                     gaps += 1;
                 }
                 last = Some(f.tick);
+                first.get_or_insert(f.tick);
                 if f.tick % a.every == 0 {
                     let fl = format!(
                         "{}{}{}",
@@ -286,6 +296,90 @@ pub fn echo(a: EchoArgs) -> Result<()> {
             break;
         }
     }
-    eprintln!("echo: {seen} frames, {gaps} gap(s) in tick order");
+    eprintln!(
+        "echo: {seen} frames, {gaps} gap(s) in tick order, ticks {} to {}",
+        first.map_or("-".into(), |t| t.to_string()),
+        last.map_or("-".into(), |t| t.to_string())
+    );
+    Ok(())
+}
+
+/// `launchsim events`.
+#[derive(Args, Clone, Debug)]
+pub struct EventsArgs {
+    /// Stop after this many events.
+    #[arg(long)]
+    pub count: Option<u64>,
+    /// Stop when no event arrives for this long (default: until Ctrl-C or the driver stops).
+    #[arg(long)]
+    pub idle: Option<String>,
+    /// How long to wait for a driver to appear.
+    #[arg(long, default_value = "2s")]
+    pub timeout: String,
+}
+
+/// `launchsim events`: prints the driver's event stream and checks its
+/// sequence numbers.
+pub fn events(a: EventsArgs) -> Result<()> {
+    let timeout = Duration::from_nanos(parse_duration_ns(&a.timeout).context("--timeout")?);
+    let idle = match &a.idle {
+        Some(s) => Some(Duration::from_nanos(
+            parse_duration_ns(s).context("--idle")?,
+        )),
+        None => None,
+    };
+    let node = iox::node(&format!("launchsim-events-{}", std::process::id()))
+        .map_err(|e| no_driver(e.to_string()))?;
+    let opened = Instant::now();
+    let client = loop {
+        match Client::open(&node) {
+            Ok(c) => break c,
+            Err(e) if opened.elapsed() >= timeout => return Err(no_driver(e.to_string())),
+            Err(_) => std::thread::sleep(Duration::from_millis(20)),
+        }
+    };
+    crate::run::install_stop_signal();
+    let (mut n, mut gaps, mut last_seq) = (0u64, 0u64, None::<u64>);
+    let mut last_event = Instant::now();
+    let mut stopped = false;
+    while !stopped && !crate::run::stop_flag().load(std::sync::atomic::Ordering::Relaxed) {
+        let evs = client
+            .wait_events(Duration::from_millis(100))
+            .map_err(|e| no_driver(e.to_string()))?;
+        if !evs.is_empty() {
+            last_event = Instant::now();
+        }
+        for e in evs {
+            if let Some(l) = last_seq
+                && e.seq != l + 1
+            {
+                // A driver restart starts again at 1.
+                if e.seq != 1 {
+                    gaps += 1;
+                }
+            }
+            last_seq = Some(e.seq);
+            n += 1;
+            println!(
+                "#{} {:>10} tick {} {} {}",
+                e.seq,
+                e.kind_name(),
+                e.tick,
+                bridges::wire::command_kind_name(e.command_kind),
+                e.text()
+            );
+            if e.kind == event_kind::STATE && e.reason == bridges::wire::state::STOPPING {
+                stopped = true;
+            }
+            if a.count.is_some_and(|c| n >= c) {
+                stopped = true;
+                break;
+            }
+        }
+        if idle.is_some_and(|d| last_event.elapsed() >= d) {
+            break;
+        }
+    }
+    eprintln!("events: {n} received, {gaps} gap(s) in sequence numbers");
     Ok(())
 }

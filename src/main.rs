@@ -43,6 +43,8 @@ enum Verb {
     Reset(client::ClientArgs),
     /// Print live motion frames from the running driver (iceoryx2).
     Echo(client::EchoArgs),
+    /// Print the running driver's events (iceoryx2), checking their sequence numbers.
+    Events(client::EventsArgs),
 }
 
 fn main() -> ExitCode {
@@ -72,6 +74,7 @@ fn main() -> ExitCode {
         Verb::Abort(a) => client::simple(bridges::wire::command_kind::ABORT, a),
         Verb::Reset(a) => client::simple(bridges::wire::command_kind::RESET, a),
         Verb::Echo(a) => client::echo(a),
+        Verb::Events(a) => client::events(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -192,7 +192,7 @@ fn profiles_lists_the_default() {
 #[test]
 fn every_verb_has_help() {
     for verb in [
-        "run", "sim", "modes", "profiles", "bench", "fire", "abort", "reset", "echo",
+        "run", "sim", "modes", "profiles", "bench", "fire", "abort", "reset", "echo", "events",
     ] {
         let o = launchsim(&[verb, "--help"]);
         assert!(o.status.success(), "{verb}");

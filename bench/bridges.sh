@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# Bridge benchmarks, each measured side by side in one run, A B A B:
+#  1. iceoryx2 tick-to-subscriber latency: `launchsim run` vs the bare
+#     iceoryx2 pair (`bench iox-bare-pub`), same subscriber process
+#     (`bench iox-latency`, woken by the event service);
+#  2. ROS 2 tick-to-subscriber latency: `launchsim run` vs the bare
+#     ros2-client Imu publisher (`bench ros-bare-pub`), same Cyclone DDS
+#     subscriber (tests/peers/ros_peer.py latency), inside a loopback-only
+#     network namespace;
+#  3. the loop's wake-up latency with both bridges on (and a subscriber on
+#     each) vs both off;
+#  4. the loop's wake-up latency under a flood of 100 000 bad commands/s vs quiet.
+#   bench/bridges.sh [SECONDS]    (default 20 per run)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:-20}
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_LOCALHOST_ONLY=1 ROS_DOMAIN_ID=42
+command -v ip >/dev/null || { apt-get update -qq && apt-get install -y -qq iproute2; }
+scripts/python-env
+cargo build --release --locked --quiet
+out=$(mktemp -d)
+export LS=target/release/launchsim OUT=$out SECS=$secs
+export CYCLONEDDS_URI="file://$PWD/tests/peers/cyclonedds-lo.xml" PYTHONPATH="$PWD/tests/peers:$PWD/bridges/python"
+run=$((secs + 2))
+
+for round in 1 2; do
+  # 1. iceoryx2 latency, driver then bare pair.
+  LAUNCHSIM_IOX_PREFIX=lsb_d${round}_ $LS bench iox-latency --duration "${secs}s" > "$out/iox_driver.$round" &
+  sleep 0.3
+  LAUNCHSIM_IOX_PREFIX=lsb_d${round}_ $LS run --no-ros --duration "${run}s" --fire-at 1s > "$out/iox_driver_run.$round"
+  wait
+  LAUNCHSIM_IOX_PREFIX=lsb_b${round}_ $LS bench iox-latency --duration "${secs}s" > "$out/iox_bare.$round" &
+  sleep 0.3
+  LAUNCHSIM_IOX_PREFIX=lsb_b${round}_ $LS bench iox-bare-pub --duration "${run}s" > "$out/iox_bare_run.$round"
+  wait
+done
+
+# 2. and 3. need DDS: inside the namespace.
+scripts/netns-run bash -c '
+set -euo pipefail
+for round in 1 2; do
+  .venv/bin/python tests/peers/ros_peer.py latency "$OUT/ros_driver.$round" "$SECS" &
+  sleep 1
+  LAUNCHSIM_IOX_PREFIX=lsb_r${round}_ $LS run --no-iceoryx --duration "$((SECS + 2))s" --fire-at 1s > "$OUT/ros_driver_run.$round"
+  wait
+  .venv/bin/python tests/peers/ros_peer.py latency "$OUT/ros_bare.$round" "$SECS" &
+  sleep 1
+  $LS bench ros-bare-pub --duration "$((SECS + 2))s" > "$OUT/ros_bare_run.$round"
+  wait
+  # 3. bridges off, then on with a subscriber on each.
+  LAUNCHSIM_IOX_PREFIX=lsb_w${round}_ $LS run --no-ros --no-iceoryx --duration "${SECS}s" --fire-at 1s > "$OUT/wake_off.$round"
+  .venv/bin/python tests/peers/ros_peer.py latency "$OUT/wake_on_ros.$round" "$((SECS + 2))" &
+  LAUNCHSIM_IOX_PREFIX=lsb_w${round}_ $LS echo --every 1000000000 --timeout 5s 2> "$OUT/wake_on_echo.$round" > /dev/null &
+  sleep 1
+  LAUNCHSIM_IOX_PREFIX=lsb_w${round}_ $LS run --duration "${SECS}s" --fire-at 1s > "$OUT/wake_on.$round"
+  wait
+done
+'
+
+for round in 1 2; do
+  # 4. quiet, then flooded.
+  LAUNCHSIM_IOX_PREFIX=lsb_f${round}_ $LS run --no-ros --duration "${secs}s" --fire-at 1s > "$out/flood_off.$round"
+  (sleep 1; LAUNCHSIM_IOX_PREFIX=lsb_f${round}_ $LS bench flood --rate 100000 --duration "$((secs - 2))s" > "$out/flood_sender.$round") &
+  LAUNCHSIM_IOX_PREFIX=lsb_f${round}_ $LS run --no-ros --duration "${secs}s" --fire-at 1s > "$out/flood_on.$round"
+  wait
+done
+
+python3 - "$out" <<'PY'
+import sys
+out = sys.argv[1]
+def result(path, key):
+    for line in open(path):
+        if line.startswith("RESULT " + key):
+            return {k: float(v) for k, v in (kv.split("=") for kv in line.split()[2:])}
+    raise SystemExit(f"no RESULT {key} in {path}")
+def ns_file(path):
+    v = sorted(int(x) for x in open(path) if x.strip())
+    q = lambda p: v[min(len(v) - 1, max(0, int(p * len(v) + 0.999999) - 1))] / 1e3
+    return {"p50": q(0.5), "p99": q(0.99), "p99.9": q(0.999), "max": v[-1] / 1e3, "n": len(v)}
+def row(name, d):
+    print(f"  {name:<34}{d['p50']:>9.1f}{d['p99']:>9.1f}{d['p99.9']:>10.1f}{d['max']:>9.1f}{int(d['n']):>8}")
+hdr = f"  {'':<34}{'p50 µs':>9}{'p99 µs':>9}{'p99.9 µs':>10}{'max µs':>9}{'n':>8}"
+for r in (1, 2):
+    print(f"round {r}")
+    print("1. iceoryx2 tick-to-subscriber" + hdr[len('1. iceoryx2 tick-to-subscriber') - 2:])
+    a, b = result(f"{out}/iox_driver.{r}", "iox_latency"), result(f"{out}/iox_bare.{r}", "iox_latency")
+    row("launchsim run", a); row("bare iceoryx2 pair", b)
+    print(f"  ratio launchsim/bare: p50 {a['p50']/b['p50']:.2f}x, p99 {a['p99']/b['p99']:.2f}x; gaps {int(a['gaps'])} / {int(b['gaps'])}")
+    print("2. ROS 2 tick-to-Cyclone-subscriber")
+    a, b = ns_file(f"{out}/ros_driver.{r}"), ns_file(f"{out}/ros_bare.{r}")
+    row("launchsim run", a); row("bare ros2-client publisher", b)
+    print(f"  ratio launchsim/bare: p50 {a['p50']/b['p50']:.2f}x, p99 {a['p99']/b['p99']:.2f}x")
+    print("3. loop wake-up latency, bridges")
+    a, b = result(f"{out}/wake_off.{r}", "wake_latency"), result(f"{out}/wake_on.{r}", "wake_latency")
+    a["n"], b["n"] = a["ticks"], b["ticks"]
+    row("both off", a); row("both on, a subscriber on each", b)
+    print(f"  ratio on/off: p50 {b['p50']/a['p50']:.2f}x, p99 {b['p99']/a['p99']:.2f}x")
+    print("4. loop wake-up latency, command flood")
+    a, b = result(f"{out}/flood_off.{r}", "wake_latency"), result(f"{out}/flood_on.{r}", "wake_latency")
+    a["n"], b["n"] = a["ticks"], b["ticks"]
+    row("quiet", a); row("100 000 bad commands/s", b)
+    f = result(f"{out}/flood_sender.{r}", "flood")
+    print(f"  ratio flood/quiet: p50 {b['p50']/a['p50']:.2f}x, p99 {b['p99']/a['p99']:.2f}x; flood sent {int(f['sent'])} at {f['rate']:.0f}/s")
+PY
+echo "raw output: $out"
