@@ -10,20 +10,26 @@
 #  3. the loop's wake-up latency with both bridges on (and a subscriber on
 #     each) vs both off;
 #  4. the loop's wake-up latency under a flood of 100 000 bad commands/s vs quiet.
-#   bench/bridges.sh [SECONDS]    (default 20 per run)
+#   bench/bridges.sh [SECONDS [PARTS [ROUNDS]]]
+#     SECONDS per run (default 20); PARTS a comma list of iox,ros,wake,flood
+#     (default all); ROUNDS of A B pairs (default 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-20}
+parts=${2:-iox,ros,wake,flood}
+rounds=${3:-2}
+has() { [[ ",$parts," == *",$1,"* ]]; }
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_LOCALHOST_ONLY=1 ROS_DOMAIN_ID=42
 command -v ip >/dev/null || { apt-get update -qq && apt-get install -y -qq iproute2; }
 scripts/python-env
 cargo build --release --locked --quiet
 out=$(mktemp -d)
-export LS=target/release/launchsim OUT=$out SECS=$secs
+export LS=target/release/launchsim OUT=$out SECS=$secs ROUNDS=$rounds PARTS=$parts
 export CYCLONEDDS_URI="file://$PWD/tests/peers/cyclonedds-lo.xml" PYTHONPATH="$PWD/tests/peers:$PWD/bridges/python"
 run=$((secs + 2))
 
-for round in 1 2; do
+for round in $(seq "$rounds"); do
+  has iox || break
   # 1. iceoryx2 latency, driver then bare pair.
   LAUNCHSIM_IOX_PREFIX=lsb_d${round}_ $LS bench iox-latency --duration "${secs}s" > "$out/iox_driver.$round" &
   sleep 0.3
@@ -36,9 +42,11 @@ for round in 1 2; do
 done
 
 # 2. and 3. need DDS: inside the namespace.
-scripts/netns-run bash -c '
+has ros || has wake && scripts/netns-run bash -c '
 set -euo pipefail
-for round in 1 2; do
+has() { [[ ",$PARTS," == *",$1,"* ]]; }
+for round in $(seq "$ROUNDS"); do
+  if has ros; then
   .venv/bin/python tests/peers/ros_peer.py latency "$OUT/ros_driver.$round" "$SECS" &
   sleep 1
   LAUNCHSIM_IOX_PREFIX=lsb_r${round}_ $LS run --no-iceoryx --duration "$((SECS + 2))s" --fire-at 1s > "$OUT/ros_driver_run.$round"
@@ -47,6 +55,8 @@ for round in 1 2; do
   sleep 1
   $LS bench ros-bare-pub --duration "$((SECS + 2))s" > "$OUT/ros_bare_run.$round"
   wait
+  fi
+  has wake || continue
   # 3. bridges off, then on with a subscriber on each.
   LAUNCHSIM_IOX_PREFIX=lsb_w${round}_ $LS run --no-ros --no-iceoryx --duration "${SECS}s" --fire-at 1s > "$OUT/wake_off.$round"
   .venv/bin/python tests/peers/ros_peer.py latency "$OUT/wake_on_ros.$round" "$((SECS + 2))" &
@@ -57,7 +67,8 @@ for round in 1 2; do
 done
 '
 
-for round in 1 2; do
+for round in $(seq "$rounds"); do
+  has flood || break
   # 4. quiet, then flooded.
   LAUNCHSIM_IOX_PREFIX=lsb_f${round}_ $LS run --no-ros --duration "${secs}s" --fire-at 1s > "$out/flood_off.$round"
   (sleep 1; LAUNCHSIM_IOX_PREFIX=lsb_f${round}_ $LS bench flood --rate 100000 --duration "$((secs - 2))s" > "$out/flood_sender.$round") &
@@ -65,9 +76,9 @@ for round in 1 2; do
   wait
 done
 
-python3 - "$out" <<'PY'
-import sys
-out = sys.argv[1]
+python3 - "$out" "$rounds" <<'PY'
+import os, sys
+out, rounds = sys.argv[1], int(sys.argv[2])
 def result(path, key):
     for line in open(path):
         if line.startswith("RESULT " + key):
@@ -80,26 +91,31 @@ def ns_file(path):
 def row(name, d):
     print(f"  {name:<34}{d['p50']:>9.1f}{d['p99']:>9.1f}{d['p99.9']:>10.1f}{d['max']:>9.1f}{int(d['n']):>8}")
 hdr = f"  {'':<34}{'p50 µs':>9}{'p99 µs':>9}{'p99.9 µs':>10}{'max µs':>9}{'n':>8}"
-for r in (1, 2):
+for r in range(1, rounds + 1):
     print(f"round {r}")
-    print("1. iceoryx2 tick-to-subscriber" + hdr[len('1. iceoryx2 tick-to-subscriber') - 2:])
-    a, b = result(f"{out}/iox_driver.{r}", "iox_latency"), result(f"{out}/iox_bare.{r}", "iox_latency")
-    row("launchsim run", a); row("bare iceoryx2 pair", b)
-    print(f"  ratio launchsim/bare: p50 {a['p50']/b['p50']:.2f}x, p99 {a['p99']/b['p99']:.2f}x; gaps {int(a['gaps'])} / {int(b['gaps'])}")
-    print("2. ROS 2 tick-to-Cyclone-subscriber")
-    a, b = ns_file(f"{out}/ros_driver.{r}"), ns_file(f"{out}/ros_bare.{r}")
-    row("launchsim run", a); row("bare ros2-client publisher", b)
-    print(f"  ratio launchsim/bare: p50 {a['p50']/b['p50']:.2f}x, p99 {a['p99']/b['p99']:.2f}x")
-    print("3. loop wake-up latency, bridges")
-    a, b = result(f"{out}/wake_off.{r}", "wake_latency"), result(f"{out}/wake_on.{r}", "wake_latency")
-    a["n"], b["n"] = a["ticks"], b["ticks"]
-    row("both off", a); row("both on, a subscriber on each", b)
-    print(f"  ratio on/off: p50 {b['p50']/a['p50']:.2f}x, p99 {b['p99']/a['p99']:.2f}x")
-    print("4. loop wake-up latency, command flood")
-    a, b = result(f"{out}/flood_off.{r}", "wake_latency"), result(f"{out}/flood_on.{r}", "wake_latency")
-    a["n"], b["n"] = a["ticks"], b["ticks"]
-    row("quiet", a); row("100 000 bad commands/s", b)
-    f = result(f"{out}/flood_sender.{r}", "flood")
-    print(f"  ratio flood/quiet: p50 {b['p50']/a['p50']:.2f}x, p99 {b['p99']/a['p99']:.2f}x; flood sent {int(f['sent'])} at {f['rate']:.0f}/s")
+    print(hdr)
+    if os.path.exists(f"{out}/iox_driver.{r}"):
+      print("1. iceoryx2 tick-to-subscriber")
+      a, b = result(f"{out}/iox_driver.{r}", "iox_latency"), result(f"{out}/iox_bare.{r}", "iox_latency")
+      row("launchsim run", a); row("bare iceoryx2 pair", b)
+      print(f"  ratio launchsim/bare: p50 {a['p50']/b['p50']:.2f}x, p99 {a['p99']/b['p99']:.2f}x; gaps {int(a['gaps'])} / {int(b['gaps'])}")
+    if os.path.exists(f"{out}/ros_driver.{r}"):
+      print("2. ROS 2 tick-to-Cyclone-subscriber")
+      a, b = ns_file(f"{out}/ros_driver.{r}"), ns_file(f"{out}/ros_bare.{r}")
+      row("launchsim run", a); row("bare ros2-client publisher", b)
+      print(f"  ratio launchsim/bare: p50 {a['p50']/b['p50']:.2f}x, p99 {a['p99']/b['p99']:.2f}x")
+    if os.path.exists(f"{out}/wake_on.{r}"):
+      print("3. loop wake-up latency, bridges")
+      a, b = result(f"{out}/wake_off.{r}", "wake_latency"), result(f"{out}/wake_on.{r}", "wake_latency")
+      a["n"], b["n"] = a["ticks"], b["ticks"]
+      row("both off", a); row("both on, a subscriber on each", b)
+      print(f"  ratio on/off: p50 {b['p50']/a['p50']:.2f}x, p99 {b['p99']/a['p99']:.2f}x")
+    if os.path.exists(f"{out}/flood_on.{r}"):
+      print("4. loop wake-up latency, command flood")
+      a, b = result(f"{out}/flood_off.{r}", "wake_latency"), result(f"{out}/flood_on.{r}", "wake_latency")
+      a["n"], b["n"] = a["ticks"], b["ticks"]
+      row("quiet", a); row("100 000 bad commands/s", b)
+      f = result(f"{out}/flood_sender.{r}", "flood")
+      print(f"  ratio flood/quiet: p50 {b['p50']/a['p50']:.2f}x, p99 {b['p99']/a['p99']:.2f}x; flood sent {int(f['sent'])} at {f['rate']:.0f}/s")
 PY
 echo "raw output: $out"

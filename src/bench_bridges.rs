@@ -108,7 +108,7 @@ pub fn flood(a: FloodArgs) -> Result<()> {
     }
     let secs = (monotonic_ns() - t0) as f64 / 1e9;
     println!(
-        "RESULT flood sent={sent} failed={failed} seconds={secs:.2} rate={:.0}/s",
+        "RESULT flood sent={sent} failed={failed} seconds={secs:.2} rate={:.0}",
         sent as f64 / secs
     );
     Ok(())

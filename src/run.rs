@@ -444,12 +444,12 @@ impl ModelVisitor for PacedJob {
             }
         };
         spec.counters = counters;
-        let control = control::spawn(intake, spec, dt_ns)?;
+        let control = control::spawn(intake, spec)?;
         let drain = drain::spawn(
             collector_frames,
             collector_events,
             self.collector,
-            Duration::from_millis(2),
+            Duration::from_millis(10),
         )?;
         install_stop_signal();
         let policy = self.policy;

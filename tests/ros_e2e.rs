@@ -162,14 +162,14 @@ fn a_cyclone_dds_peer_decodes_every_field_and_fires_through_the_service() {
         }
     }
     // AccelStamped and TwistStamped in the vehicle frame.
-    for (file, lin, ang) in [("truck_accel", 0, 1), ("truck_twist", 2, 3)] {
+    for (file, accel) in [("truck_accel", true), ("truck_twist", false)] {
         let text = read(&dir.join(format!("{file}.jsonl")));
         assert!(text.lines().count() >= 2000, "{file}");
         for l in text.lines() {
             let stamp: i64 = field(l, "stamp").parse().expect("stamp");
             let b = &by_stamp[&stamp].truck;
             assert_eq!(field(l, "frame_id"), "\"launchsim_vehicle\"");
-            let (want_lin, want_ang) = if lin == 0 {
+            let (want_lin, want_ang) = if accel {
                 (
                     b.acceleration_m_per_s2,
                     rotate(b.orientation_xyzw, b.angular_acceleration_rad_per_s2),
@@ -180,7 +180,6 @@ fn a_cyclone_dds_peer_decodes_every_field_and_fires_through_the_service() {
                     rotate(b.orientation_xyzw, b.angular_velocity_rad_per_s),
                 )
             };
-            let _ = ang;
             assert!(same(&floats(field(l, "linear")), &want_lin), "{l}");
             assert!(same(&floats(field(l, "angular")), &want_ang), "{l}");
         }

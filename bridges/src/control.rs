@@ -136,7 +136,7 @@ impl Emitter {
 }
 
 /// Starts the control thread; returns once its iceoryx2 services exist.
-pub fn spawn(mut intake: Intake, spec: ControlPortsSpec, dt_ns: u64) -> Result<Control, IoxError> {
+pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxError> {
     let stop = Arc::new(AtomicBool::new(false));
     let stop_in = stop.clone();
     let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<(), IoxError>>();
@@ -238,14 +238,13 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec, dt_ns: u64) -> Result<C
                 }
                 if !any {
                     match &em.ports {
-                        Some(p) => p.wait_for_commands(Duration::from_millis(1)),
-                        None => std::thread::sleep(Duration::from_millis(1)),
+                        Some(p) => p.wait_for_commands(Duration::from_millis(10)),
+                        None => std::thread::sleep(Duration::from_millis(10)),
                     }
                 }
             }
         })
         .map_err(|e| IoxError(format!("spawning the control thread: {e}")))?;
-    let _ = dt_ns;
     match ready_rx.recv() {
         Ok(Ok(())) => Ok(Control { stop, handle }),
         Ok(Err(e)) => {

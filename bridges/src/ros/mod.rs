@@ -100,12 +100,11 @@ pub enum RosError {
 
 /// The distribution this build speaks on the wire.
 pub fn built_distro() -> &'static str {
-    if cfg!(feature = "jazzy") {
-        "jazzy"
-    } else {
-        "humble"
-    }
+    ros2_client::COMPILED_ROS_DISTRO.as_str()
 }
+
+#[cfg(not(any(feature = "jazzy", feature = "humble")))]
+compile_error!("select a ROS 2 distribution: feature `jazzy` (default) or `humble`");
 
 /// Checks `ROS_DISTRO` (if set) against the build.
 pub fn check_distro(env: Option<&str>) -> Result<(), RosError> {
@@ -236,7 +235,6 @@ struct BodyTopics {
 struct Pending {
     server: usize,
     id: ros2_client::RmwRequestId,
-    kind: u32,
     deadline: Instant,
 }
 
@@ -564,7 +562,6 @@ impl Bridge {
         if let Some(success) = done
             && let Some(p) = self.pending.remove(&e.request_id)
         {
-            let _ = p.kind;
             self.respond(p.server, p.id, success, e.text());
         }
     }
@@ -589,7 +586,6 @@ impl Bridge {
                         Pending {
                             server: s,
                             id,
-                            kind,
                             deadline: Instant::now() + SERVICE_TIMEOUT,
                         },
                     );
