@@ -90,6 +90,9 @@ def ns_file(path):
     return {"p50": q(0.5), "p99": q(0.99), "p99.9": q(0.999), "max": v[-1] / 1e3, "n": len(v)}
 def row(name, d):
     print(f"  {name:<34}{d['p50']:>9.1f}{d['p99']:>9.1f}{d['p99.9']:>10.1f}{d['max']:>9.1f}{int(d['n']):>8}")
+ratios = {}
+def note(section, a, b):
+    ratios.setdefault(section, []).append((a["p50"] / b["p50"], a["p99"] / b["p99"]))
 hdr = f"  {'':<34}{'p50 µs':>9}{'p99 µs':>9}{'p99.9 µs':>10}{'max µs':>9}{'n':>8}"
 for r in range(1, rounds + 1):
     print(f"round {r}")
@@ -97,25 +100,29 @@ for r in range(1, rounds + 1):
     if os.path.exists(f"{out}/iox_driver.{r}"):
       print("1. iceoryx2 tick-to-subscriber")
       a, b = result(f"{out}/iox_driver.{r}", "iox_latency"), result(f"{out}/iox_bare.{r}", "iox_latency")
-      row("launchsim run", a); row("bare iceoryx2 pair", b)
+      row("launchsim run", a); row("bare iceoryx2 pair", b); note("iceoryx2 launchsim/bare", a, b)
       print(f"  ratio launchsim/bare: p50 {a['p50']/b['p50']:.2f}x, p99 {a['p99']/b['p99']:.2f}x; gaps {int(a['gaps'])} / {int(b['gaps'])}")
     if os.path.exists(f"{out}/ros_driver.{r}"):
       print("2. ROS 2 tick-to-Cyclone-subscriber")
       a, b = ns_file(f"{out}/ros_driver.{r}"), ns_file(f"{out}/ros_bare.{r}")
-      row("launchsim run", a); row("bare ros2-client publisher", b)
+      row("launchsim run", a); row("bare ros2-client publisher", b); note("ROS 2 launchsim/bare", a, b)
       print(f"  ratio launchsim/bare: p50 {a['p50']/b['p50']:.2f}x, p99 {a['p99']/b['p99']:.2f}x")
     if os.path.exists(f"{out}/wake_on.{r}"):
       print("3. loop wake-up latency, bridges")
       a, b = result(f"{out}/wake_off.{r}", "wake_latency"), result(f"{out}/wake_on.{r}", "wake_latency")
       a["n"], b["n"] = a["ticks"], b["ticks"]
-      row("both off", a); row("both on, a subscriber on each", b)
+      row("both off", a); row("both on, a subscriber on each", b); note("wake-up bridges on/off", b, a)
       print(f"  ratio on/off: p50 {b['p50']/a['p50']:.2f}x, p99 {b['p99']/a['p99']:.2f}x")
     if os.path.exists(f"{out}/flood_on.{r}"):
       print("4. loop wake-up latency, command flood")
       a, b = result(f"{out}/flood_off.{r}", "wake_latency"), result(f"{out}/flood_on.{r}", "wake_latency")
       a["n"], b["n"] = a["ticks"], b["ticks"]
-      row("quiet", a); row("100 000 bad commands/s", b)
+      row("quiet", a); row("100 000 bad commands/s", b); note("wake-up flood/quiet", b, a)
       f = result(f"{out}/flood_sender.{r}", "flood")
       print(f"  ratio flood/quiet: p50 {b['p50']/a['p50']:.2f}x, p99 {b['p99']/a['p99']:.2f}x; flood sent {int(f['sent'])} at {f['rate']:.0f}/s")
+import statistics
+print("median over rounds of the per-round ratios (p50, p99):")
+for k, v in ratios.items():
+    print(f"  {k:<26} p50 {statistics.median(x[0] for x in v):.2f}x  p99 {statistics.median(x[1] for x in v):.2f}x  ({len(v)} rounds; p99 from {min(x[1] for x in v):.2f}x to {max(x[1] for x in v):.2f}x)")
 PY
 echo "raw output: $out"

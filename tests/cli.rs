@@ -200,3 +200,30 @@ fn every_verb_has_help() {
     }
     assert!(launchsim(&["bench", "loop", "--help"]).status.success());
 }
+
+#[test]
+fn a_ros_distro_mismatch_is_refused_before_any_dds_starts() {
+    let o = Command::new(env!("CARGO_BIN_EXE_launchsim"))
+        .args(["run", "--duration", "100ms", "--no-rt", "--no-iceoryx"])
+        .env("ROS_DISTRO", "rolling")
+        .output()
+        .expect("runs");
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("ROS_DISTRO=rolling") && err.contains("--no-ros"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_bad_ros_domain_is_named() {
+    let o = Command::new(env!("CARGO_BIN_EXE_launchsim"))
+        .args(["run", "--duration", "100ms", "--no-rt", "--no-iceoryx"])
+        .env("ROS_DOMAIN_ID", "999")
+        .output()
+        .expect("runs");
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("ROS_DOMAIN_ID=999"), "{err}");
+}

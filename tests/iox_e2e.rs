@@ -78,6 +78,24 @@ fn commands_are_acknowledged_or_rejected_with_the_reason() {
     let (code, out, err) = client(&prefix, &["fire", "--program", "pair"]);
     assert_eq!(code, Some(0), "{out}{err}");
     assert!(out.contains("2 shots scheduled"), "{out}");
+    let program = temp_dir("commands").join("burst.toml");
+    std::fs::write(
+        &program,
+        "name = \"burst-3\"\nshots = 3\ninterval = \"0.25s\"\n",
+    )
+    .expect("write");
+    let (code, out, err) = client(
+        &prefix,
+        &[
+            "fire",
+            "--after",
+            "0.5s",
+            "--program",
+            program.to_str().expect("utf8"),
+        ],
+    );
+    assert_eq!(code, Some(0), "{out}{err}");
+    assert!(out.contains("3 shots scheduled"), "{out}");
     let (code, _, err) = client(&prefix, &["fire", "--at", "0.001s"]);
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("in the past"), "{err}");

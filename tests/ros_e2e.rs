@@ -263,3 +263,80 @@ fn a_cyclone_dds_peer_decodes_every_field_and_fires_through_the_service() {
     }
     assert!(diag.contains("\"wake-up latency p99 [us]\""), "{diag}");
 }
+
+#[test]
+fn name_namespace_domain_and_decimation_are_honoured_and_a_killed_reader_does_not_stop_the_loop() {
+    assert_loopback_only_namespace();
+    let test = "ros_names";
+    let domain = ros_domain(test).to_string();
+    let dir = temp_dir(test);
+    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
+    let mut ros = python();
+    ros.arg(peer("ros_peer.py"))
+        .args(["listen", dir.to_str().expect("utf8"), "5"])
+        .env("PYTHONPATH", peer(""))
+        .env("CYCLONEDDS_URI", &cyclone)
+        .env("ROS_DOMAIN_ID", &domain)
+        .env("LAUNCHSIM_ROS_NODE", "/trainer/bay2");
+    let mut ros = spawn(ros);
+    // A second reader of the same topics, killed with SIGKILL mid-run.
+    let doomed_dir = temp_dir("ros_names_doomed");
+    let mut doomed = python();
+    doomed
+        .arg(peer("ros_peer.py"))
+        .args(["listen", doomed_dir.to_str().expect("utf8"), "30"])
+        .env("PYTHONPATH", peer(""))
+        .env("CYCLONEDDS_URI", &cyclone)
+        .env("ROS_DOMAIN_ID", &domain)
+        .env("LAUNCHSIM_ROS_NODE", "/trainer/bay2");
+    let mut doomed = spawn(doomed);
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let mut drv = launchsim();
+    drv.args([
+        "run",
+        "--no-rt",
+        "--no-iceoryx",
+        "--duration",
+        "3s",
+        "--ros-namespace",
+        "/trainer",
+        "--ros-node-name",
+        "bay2",
+        "--ros-decimation",
+        "10",
+        "--ros-domain-id",
+        &domain,
+    ]);
+    let mut drv = spawn(drv);
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let mut d = doomed.take();
+    d.kill().expect("kill -9 the reader");
+    let _ = d.wait();
+    let (ok, out, err) = output(drv.take());
+    assert!(ok, "driver: {out}{err}");
+    assert!(
+        out.contains("ticks 3000") && out.contains("dropped 0"),
+        "{out}"
+    );
+    assert!(out.contains("300 frames published of 3000 taken"), "{out}");
+    let (ok, rout, rerr) = output(ros.take());
+    assert!(ok, "{rout}{rerr}");
+    let imu = read(&dir.join("truck_imu.jsonl"));
+    let stamps: Vec<i64> = imu
+        .lines()
+        .map(|l| field(l, "stamp").parse().expect("stamp"))
+        .collect();
+    assert!(
+        stamps.len() >= 150 && stamps.len() <= 300,
+        "{} samples",
+        stamps.len()
+    );
+    // Every 10th tick: consecutive samples are 10 ms apart (nominally).
+    let spacing = (stamps[stamps.len() - 1] - stamps[0]) as f64 / (stamps.len() - 1) as f64;
+    assert!((spacing - 10e6).abs() < 2e6, "mean spacing {spacing} ns");
+    let diag = read(&dir.join("diagnostics.jsonl"));
+    assert!(
+        diag.contains("launchsim: loop"),
+        "/diagnostics stays absolute: {diag}"
+    );
+}

@@ -25,7 +25,8 @@ from cyclonedds.util import duration
 
 import ros_types as R
 
-NODE = "/launchsim"
+# The driver node's full name (--ros-namespace + --ros-node-name).
+NODE = os.environ.get("LAUNCHSIM_ROS_NODE", "/launchsim")
 
 # Readers take both encodings RustDDS and rmw may write (XCDR1 = "CDR", XCDR2).
 reps = Policy.DataRepresentation(use_cdrv0_representation=True, use_xcdrv2_representation=True)
