@@ -9,7 +9,9 @@
 #     network namespace;
 #  3. the loop's wake-up latency with both bridges on (and a subscriber on
 #     each) vs both off;
-#  4. the loop's wake-up latency under a flood of 100 000 bad commands/s vs quiet.
+#  4. the loop's wake-up latency under a flood of 100 000 bad commands/s vs quiet
+#     (part `flood`; part `floodpin` the same with the flooding process kept
+#     off the loop's CPU by taskset).
 #   bench/bridges.sh [SECONDS [PARTS [ROUNDS]]]
 #     SECONDS per run (default 20); PARTS a comma list of iox,ros,wake,flood
 #     (default all); ROUNDS of A B pairs (default 2).
@@ -17,6 +19,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-20}
 parts=${2:-iox,ros,wake,flood}
+other_cpu=0  # the loop runs on the last CPU
 rounds=${3:-2}
 has() { [[ ",$parts," == *",$1,"* ]]; }
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_LOCALHOST_ONLY=1 ROS_DOMAIN_ID=42
@@ -68,10 +71,12 @@ done
 '
 
 for round in $(seq "$rounds"); do
-  has flood || break
+  has flood || has floodpin || break
+  pin=""
+  has floodpin && pin="taskset -c $other_cpu"
   # 4. quiet, then flooded.
   LAUNCHSIM_IOX_PREFIX=lsb_f${round}_ $LS run --no-ros --duration "${secs}s" --fire-at 1s > "$out/flood_off.$round"
-  (sleep 1; LAUNCHSIM_IOX_PREFIX=lsb_f${round}_ $LS bench flood --rate 100000 --duration "$((secs - 2))s" > "$out/flood_sender.$round") &
+  (sleep 1; LAUNCHSIM_IOX_PREFIX=lsb_f${round}_ $pin $LS bench flood --rate 100000 --duration "$((secs - 2))s" > "$out/flood_sender.$round") &
   LAUNCHSIM_IOX_PREFIX=lsb_f${round}_ $LS run --no-ros --duration "${secs}s" --fire-at 1s > "$out/flood_on.$round"
   wait
 done
@@ -91,8 +96,10 @@ def ns_file(path):
 def row(name, d):
     print(f"  {name:<34}{d['p50']:>9.1f}{d['p99']:>9.1f}{d['p99.9']:>10.1f}{d['max']:>9.1f}{int(d['n']):>8}")
 ratios = {}
+pcts = {}
 def note(section, a, b):
     ratios.setdefault(section, []).append((a["p50"] / b["p50"], a["p99"] / b["p99"]))
+    pcts.setdefault(section, []).append((a["p50"], a["p99"], b["p50"], b["p99"]))
 hdr = f"  {'':<34}{'p50 µs':>9}{'p99 µs':>9}{'p99.9 µs':>10}{'max µs':>9}{'n':>8}"
 for r in range(1, rounds + 1):
     print(f"round {r}")
@@ -124,5 +131,9 @@ import statistics
 print("median over rounds of the per-round ratios (p50, p99):")
 for k, v in ratios.items():
     print(f"  {k:<26} p50 {statistics.median(x[0] for x in v):.2f}x  p99 {statistics.median(x[1] for x in v):.2f}x  ({len(v)} rounds; p99 from {min(x[1] for x in v):.2f}x to {max(x[1] for x in v):.2f}x)")
+print("ratio of the medians over rounds (numerator / denominator, µs):")
+for k, v in pcts.items():
+    m = [statistics.median(x[i] for x in v) for i in range(4)]
+    print(f"  {k:<26} p50 {m[0]:.1f}/{m[2]:.1f} = {m[0]/m[2]:.2f}x  p99 {m[1]:.1f}/{m[3]:.1f} = {m[1]/m[3]:.2f}x")
 PY
 echo "raw output: $out"
