@@ -65,6 +65,30 @@ fn a_python_subscriber_receives_every_frame_bit_for_bit() {
 }
 
 #[test]
+fn a_subscriber_lagging_by_more_than_100_ms_loses_nothing() {
+    let prefix = iox_prefix("lag");
+    let dir = temp_dir("lag");
+    let out = dir.join("frames.hex");
+    let mut py = python();
+    // Drains only every 150 ms: up to 150 frames wait in its buffer.
+    py.arg(peer("iox_frames.py"))
+        .arg(&out)
+        .arg("2000")
+        .arg("3")
+        .arg("0.15")
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut py = spawn(py);
+    let mut drv = spawn(driver(&prefix, "2s", &[]));
+    let (ok, dout, derr) = output(drv.take());
+    assert!(ok, "driver: {dout}{derr}");
+    let (ok, pout, perr) = output(py.take());
+    assert!(ok, "python: {pout}{perr}");
+    let got = frames_from_hex(&read(&out));
+    let ticks: Vec<u64> = got.iter().map(|f| f.tick).collect();
+    assert_eq!(ticks, (0..2000).collect::<Vec<u64>>(), "{pout}");
+}
+
+#[test]
 fn commands_are_acknowledged_or_rejected_with_the_reason() {
     let prefix = iox_prefix("commands");
     let mut drv = spawn(driver(&prefix, "8s", &[]));

@@ -3,7 +3,10 @@ woken by the motion event service. Writes each received frame as the hex of
 its 392 bytes, one per line, to OUT; stops after COUNT frames or when no
 frame arrives for TIMEOUT seconds.
 
-    iox_frames.py OUT COUNT TIMEOUT
+    iox_frames.py OUT COUNT TIMEOUT [LAG]
+
+With LAG (seconds) it is a lagging consumer: it sleeps LAG between drains
+instead of waiting for the event.
 """
 import ctypes
 import sys
@@ -13,6 +16,7 @@ import iceoryx2 as iox2
 import launchsim_types as t
 
 out_path, count, timeout = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+lag = float(sys.argv[4]) if len(sys.argv) > 4 else None
 node = t.node("launchsim-py-frames")
 name = iox2.ServiceName.new(t.MOTION_SERVICE)
 deadline = time.monotonic() + 20.0
@@ -33,7 +37,10 @@ got = 0
 last_frame = time.monotonic()
 with open(out_path, "w") as out:
     while got < count and time.monotonic() - last_frame < timeout:
-        listener.timed_wait(iox2.Duration.from_millis(100))
+        if lag is None:
+            listener.timed_wait(iox2.Duration.from_millis(100))
+        else:
+            time.sleep(lag)
         while True:
             s = sub.receive()
             if s is None:

@@ -27,7 +27,12 @@
 //! absent or its readers crash, that handoff fills and overflows (counted,
 //! on `/diagnostics`), and the loop never waits.
 
+pub mod bare;
+pub mod convert;
 pub mod msgs;
+
+pub use bare::BarePublisher;
+pub use convert::{accel_of, imu_of, launch_event_of, record_of, rotate, twist_of};
 
 use std::collections::HashMap;
 use std::net::{IpAddr, Ipv4Addr};
@@ -44,7 +49,7 @@ use ros2_client::{
 };
 
 use rt_core::command::Handoff;
-use rt_core::frame::{BodyKinematics, MotionFrame};
+use rt_core::frame::MotionFrame;
 use rt_core::pacing::realtime_ns;
 
 use crate::diag::Diagnostics;
@@ -253,124 +258,8 @@ struct Bridge {
     stats: RosStats,
 }
 
-fn dds<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> RosError + '_ {
+pub(crate) fn dds<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> RosError + '_ {
     move |e| RosError::Dds(format!("{what}: {e:?}"))
-}
-
-/// Rotates `v` by the unit quaternion `q` (x, y, z, w).
-pub fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
-    let [x, y, z, w] = q;
-    let u = [x, y, z];
-    let cross = |a: [f64; 3], b: [f64; 3]| {
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
-    };
-    // v' = v + 2w(u×v) + 2u×(u×v)
-    let t = cross(u, v).map(|c| 2.0 * c);
-    let ut = cross(u, t);
-    [
-        v[0] + w * t[0] + ut[0],
-        v[1] + w * t[1] + ut[1],
-        v[2] + w * t[2] + ut[2],
-    ]
-}
-
-/// The `Imu` message of one body.
-pub fn imu_of(b: &BodyKinematics, stamp: Time, frame_id: &str) -> Imu {
-    let [x, y, z, w] = b.orientation_xyzw;
-    Imu {
-        header: Header {
-            stamp,
-            frame_id: frame_id.to_string(),
-        },
-        orientation: Quaternion { x, y, z, w },
-        orientation_covariance: [0.0; 9],
-        angular_velocity: b.angular_velocity_rad_per_s.into(),
-        angular_velocity_covariance: [0.0; 9],
-        linear_acceleration: b.specific_force_m_per_s2.into(),
-        linear_acceleration_covariance: [0.0; 9],
-    }
-}
-
-/// `AccelStamped` of one body, in the vehicle frame.
-pub fn accel_of(b: &BodyKinematics, stamp: Time, frame_id: &str) -> AccelStamped {
-    AccelStamped {
-        header: Header {
-            stamp,
-            frame_id: frame_id.to_string(),
-        },
-        accel: Accel {
-            linear: b.acceleration_m_per_s2.into(),
-            angular: rotate(b.orientation_xyzw, b.angular_acceleration_rad_per_s2).into(),
-        },
-    }
-}
-
-/// `TwistStamped` of one body, in the vehicle frame.
-pub fn twist_of(b: &BodyKinematics, stamp: Time, frame_id: &str) -> TwistStamped {
-    TwistStamped {
-        header: Header {
-            stamp,
-            frame_id: frame_id.to_string(),
-        },
-        twist: Twist {
-            linear: b.velocity_m_per_s.into(),
-            angular: rotate(b.orientation_xyzw, b.angular_velocity_rad_per_s).into(),
-        },
-    }
-}
-
-/// The `LaunchEvent` of an event record.
-pub fn launch_event_of(e: &EventRecord) -> LaunchEvent {
-    LaunchEvent {
-        header: Header {
-            stamp: Time::from_ns(e.wall_time_ns),
-            frame_id: String::new(),
-        },
-        seq: e.seq,
-        kind: e.kind as u8,
-        tick: e.tick,
-        sim_time_ns: e.sim_time_ns,
-        sender: e.sender,
-        request_id: e.request_id,
-        command_kind: e.command_kind as u8,
-        reason: e.reason,
-        count: e.count,
-        shot: e.shot,
-        shots: e.shots,
-        text: e.text(),
-    }
-}
-
-/// The command record of a `LaunchCommand`.
-pub fn record_of(c: &LaunchCommand, sender: u64) -> CommandRecord {
-    let mut r = CommandRecord::new(
-        c.kind as u32,
-        sender,
-        c.request_id,
-        c.timing as u32,
-        c.time_ns,
-    );
-    if c.has_elevation {
-        r.flags |= crate::wire::command_flags::HAS_ELEVATION;
-        r.elevation_rad = c.elevation_rad;
-    }
-    if c.program.len() > crate::wire::PROGRAM_NAME_LEN - 1 {
-        // Too long to be any profile's program: keep it unknown, not truncated to a known one.
-        r.set_program_name("<name too long>");
-    } else {
-        r.set_program_name(&c.program);
-    }
-    if c.shot_offsets_ns.len() > crate::wire::MAX_PROGRAM_SHOTS {
-        r.shot_count = c.shot_offsets_ns.len().min(u32::MAX as usize) as u32;
-    } else {
-        r.shot_count = c.shot_offsets_ns.len() as u32;
-        r.shot_offsets_ns[..c.shot_offsets_ns.len()].copy_from_slice(&c.shot_offsets_ns);
-    }
-    r
 }
 
 impl Bridge {
@@ -680,56 +569,6 @@ pub fn spawn(cfg: RosConfig, ports: RosPorts) -> Result<RosBridge, RosError> {
             Err(e)
         }
         Err(_) => Err(RosError::Dds("the ROS thread ended while starting".into())),
-    }
-}
-
-/// The bare ros2-client pair's publisher for the latency benchmark: one
-/// `sensor_msgs/Imu` topic, `/launchsim/truck/imu`, with the driver's QoS and
-/// participant settings, and nothing else.
-pub struct BarePublisher {
-    _node: Node,
-    imu: Publisher<Imu>,
-}
-
-impl BarePublisher {
-    /// A node `/launchsim` in `domain_id`, loopback-only if asked.
-    pub fn new(domain_id: u16, localhost_only: bool) -> Result<Self, RosError> {
-        check_distro(std::env::var("ROS_DISTRO").ok().as_deref())?;
-        let mut b = DomainParticipantBuilder::new(domain_id);
-        if localhost_only {
-            b = b.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
-        }
-        let participant = b.build().map_err(dds("creating the DDS participant"))?;
-        let ctx = Context::from_domain_participant(participant).map_err(dds("ROS 2 context"))?;
-        let mut node = ctx
-            .new_node(
-                NodeName::new("/", "launchsim").map_err(dds("node name"))?,
-                NodeOptions::new()
-                    .enable_rosout(false)
-                    .start_parameter_services(false),
-            )
-            .map_err(dds("creating the node"))?;
-        let sensor = QosProfile::subscription_default()
-            .reliability_best_effort()
-            .history(History::KeepLast { depth: 1 });
-        let topic = node
-            .create_topic(
-                &Name::new("/launchsim/truck", "imu").map_err(dds("name"))?,
-                MessageTypeName::new("sensor_msgs", "Imu"),
-                &sensor,
-            )
-            .map_err(dds("topic imu"))?;
-        let imu = node
-            .create_publisher(&topic, None)
-            .map_err(dds("imu publisher"))?;
-        Ok(Self { _node: node, imu })
-    }
-
-    /// Publishes one Imu of `b` stamped `wall_ns`; false if the write failed.
-    pub fn publish(&self, b: &BodyKinematics, wall_ns: i64) -> bool {
-        self.imu
-            .publish(imu_of(b, Time::from_ns(wall_ns), "launchsim_truck_body"))
-            .is_ok()
     }
 }
 
