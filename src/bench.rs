@@ -132,17 +132,6 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     println!("real-time: {}", report.granted.join(", "));
     println!("{stats}");
-    let w = &stats.wake_latency_ns;
-    println!(
-        "RESULT wake_latency_us p50={:.1} p99={:.1} p99.9={:.1} max={:.1} ticks={} late={} overruns={} dropped={}",
-        w.quantile(0.5) as f64 / 1e3,
-        w.quantile(0.99) as f64 / 1e3,
-        w.quantile(0.999) as f64 / 1e3,
-        w.max() as f64 / 1e3,
-        stats.ticks,
-        stats.late,
-        stats.overruns,
-        stats.dropped
-    );
+    println!("{}", stats.result_line());
     Ok(())
 }

@@ -5,6 +5,7 @@ mod bench;
 mod bench_bridges;
 mod client;
 mod modes;
+mod paced;
 mod run;
 
 use std::process::ExitCode;
@@ -50,7 +51,7 @@ enum Verb {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Verb::Run(a) => run::paced(a),
+        Verb::Run(a) => paced::paced(a),
         Verb::Sim(a) => run::offline(a),
         Verb::Modes(a) => modes::print(a),
         Verb::Profiles => {

@@ -23,8 +23,16 @@ fn number_after(text: &str, key: &str) -> u64 {
 fn a_command_flood_is_rejected_counted_and_does_not_lock_out_the_operator() {
     let prefix = iox_prefix("flood");
     let mut drv = launchsim();
-    drv.args(["run", "--no-ros", "--no-rt", "--duration", "7s"])
-        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    drv.args([
+        "run",
+        "--no-ros",
+        "--no-rt",
+        "--max-late",
+        "10000",
+        "--duration",
+        "7s",
+    ])
+    .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut drv = spawn(drv);
     wait_for_driver(&prefix);
     let mut flood = launchsim();

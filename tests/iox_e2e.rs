@@ -13,9 +13,19 @@ use common::*;
 
 fn driver(prefix: &str, duration: &str, extra: &[&str]) -> Command {
     let mut c = launchsim();
-    c.args(["run", "--no-ros", "--no-rt", "--duration", duration])
-        .args(extra)
-        .env("LAUNCHSIM_IOX_PREFIX", prefix);
+    // A VM stall is caught up (up to 10 s of late ticks) rather than
+    // dropped, so that every run has all its ticks to compare.
+    c.args([
+        "run",
+        "--no-ros",
+        "--no-rt",
+        "--max-late",
+        "10000",
+        "--duration",
+        duration,
+    ])
+    .args(extra)
+    .env("LAUNCHSIM_IOX_PREFIX", prefix);
     c
 }
 

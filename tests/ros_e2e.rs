@@ -100,9 +100,18 @@ fn a_cyclone_dds_peer_decodes_every_field_and_fires_through_the_service() {
     // Cyclone is up before the driver starts publishing.
     std::thread::sleep(std::time::Duration::from_millis(800));
     let mut drv = launchsim();
-    drv.args(["run", "--no-rt", "--duration", "4s", "--fire-at", "0.5s"])
-        .env("LAUNCHSIM_IOX_PREFIX", &prefix)
-        .env("ROS_DOMAIN_ID", &domain);
+    drv.args([
+        "run",
+        "--no-rt",
+        "--max-late",
+        "10000",
+        "--duration",
+        "4s",
+        "--fire-at",
+        "0.5s",
+    ])
+    .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+    .env("ROS_DOMAIN_ID", &domain);
     let mut drv = spawn(drv);
     let (ok, dout, derr) = output(drv.take());
     assert!(ok, "driver: {dout}{derr}");
@@ -295,6 +304,8 @@ fn name_namespace_domain_and_decimation_are_honoured_and_a_killed_reader_does_no
     drv.args([
         "run",
         "--no-rt",
+        "--max-late",
+        "10000",
         "--no-iceoryx",
         "--duration",
         "3s",

@@ -234,6 +234,26 @@ impl LoopStats {
     }
 }
 
+impl LoopStats {
+    /// The machine-readable line the benchmark scripts parse:
+    /// `RESULT wake_latency_us p50=… p99=… p99.9=… max=… ticks=… late=… overruns=… dropped=…`.
+    pub fn result_line(&self) -> String {
+        let w = &self.wake_latency_ns;
+        let [p50, p99, p999] = w.quantiles([0.5, 0.99, 0.999]);
+        format!(
+            "RESULT wake_latency_us p50={:.1} p99={:.1} p99.9={:.1} max={:.1} ticks={} late={} overruns={} dropped={}",
+            p50 as f64 / 1e3,
+            p99 as f64 / 1e3,
+            p999 as f64 / 1e3,
+            w.max() as f64 / 1e3,
+            self.ticks,
+            self.late,
+            self.overruns,
+            self.dropped
+        )
+    }
+}
+
 impl fmt::Display for LoopStats {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(

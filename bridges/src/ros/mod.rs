@@ -265,24 +265,13 @@ pub(crate) fn dds<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> RosError 
 impl Bridge {
     fn new(cfg: RosConfig) -> Result<Self, RosError> {
         cfg.check()?;
-        let mut b = DomainParticipantBuilder::new(cfg.domain_id);
-        if cfg.localhost_only {
-            b = b.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
-        }
-        let participant = b.build().map_err(dds("creating the DDS participant"))?;
-        let ctx = Context::from_domain_participant(participant).map_err(dds("ROS 2 context"))?;
-        let mut node = ctx
-            .new_node(
-                NodeName::new(&cfg.namespace, &cfg.node_name)
-                    .map_err(|e| RosError::Config(format!("node name: {e:?}")))?,
-                NodeOptions::new()
-                    .enable_rosout(false)
-                    .start_parameter_services(false),
-            )
-            .map_err(dds("creating the node"))?;
-        let sensor = QosProfile::subscription_default()
-            .reliability_best_effort()
-            .history(History::KeepLast { depth: 1 });
+        let mut node = node_in(
+            cfg.domain_id,
+            cfg.localhost_only,
+            &cfg.namespace,
+            &cfg.node_name,
+        )?;
+        let sensor = sensor_qos();
         let reliable = |depth| {
             QosProfile::publisher_default()
                 .reliability_reliable(WhenFull::Wait(Duration::from_millis(5)))
@@ -512,6 +501,38 @@ impl Bridge {
             self.stats.write_failures += 1;
         }
     }
+}
+
+/// A ROS 2 node in its own DDS participant, restricted to loopback if asked
+/// (RustDDS `with_only_networks`); rosout and parameter services off (they
+/// would need a spinner).
+pub(crate) fn node_in(
+    domain_id: u16,
+    localhost_only: bool,
+    namespace: &str,
+    name: &str,
+) -> Result<Node, RosError> {
+    let mut b = DomainParticipantBuilder::new(domain_id);
+    if localhost_only {
+        b = b.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
+    }
+    let participant = b.build().map_err(dds("creating the DDS participant"))?;
+    let ctx = Context::from_domain_participant(participant).map_err(dds("ROS 2 context"))?;
+    ctx.new_node(
+        NodeName::new(namespace, name)
+            .map_err(|e| RosError::Config(format!("node name {namespace}/{name}: {e:?}")))?,
+        NodeOptions::new()
+            .enable_rosout(false)
+            .start_parameter_services(false),
+    )
+    .map_err(dds("creating the node"))
+}
+
+/// Sensor-data QoS of the per-tick topics: best effort, keep last 1.
+pub(crate) fn sensor_qos() -> QosProfile {
+    QosProfile::subscription_default()
+        .reliability_best_effort()
+        .history(History::KeepLast { depth: 1 })
 }
 
 /// Starts the ROS 2 bridge thread; returns once its node and endpoints exist

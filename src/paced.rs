@@ -1,0 +1,348 @@
+//! `launchsim run`: the paced executive with its bridges — the loop thread
+//! (iceoryx2 publisher and frame handoffs), the control thread (commands in,
+//! events out), the ROS 2 thread and the collector — started, joined and
+//! reported in that order.
+
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::time::Duration;
+
+use anyhow::{Result, bail};
+use clap::Args;
+
+use bridges::control::{self, ControlPortsSpec, ControlReport, OverflowCounter};
+use bridges::drain;
+use bridges::fanout::LoopSink;
+use bridges::intake::{Intake, IntakeConfig, NamedProgram};
+use bridges::iox::{self, COMMAND_SERVICE, EVENT_SERVICE, MOTION_SERVICE, MotionPublisher};
+use bridges::ros::{self, RosConfig, RosPorts, RosStats};
+use motion_profiles::ModelVisitor;
+use rt_core::command::{Event, Handoff, command_queue};
+use rt_core::executive::Executive;
+use rt_core::pacing::{self, OverrunPolicy};
+use rt_core::rt_setup::RtConfig;
+use rt_core::time::NS_PER_S;
+use rt_core::{LiveStats, LoopStats, Model, MotionFrame};
+
+use crate::run::{
+    Collector, Overrun, PacedArgs, STOP, finish_report, install_stop_signal, plan, schedule_fires,
+};
+
+/// Transports of `launchsim run`.
+#[derive(Args, Clone, Debug)]
+pub struct BridgeArgs {
+    /// Do not publish on ROS 2 (no DDS participant is created).
+    #[arg(long)]
+    pub no_ros: bool,
+    /// Do not publish on iceoryx2 nor take commands from it.
+    #[arg(long)]
+    pub no_iceoryx: bool,
+    /// ROS 2 node name.
+    #[arg(long, default_value = "launchsim")]
+    pub ros_node_name: String,
+    /// ROS 2 namespace (`/` or `/a/b`).
+    #[arg(long, default_value = "/")]
+    pub ros_namespace: String,
+    /// ROS 2 domain id (default: ROS_DOMAIN_ID, else 0).
+    #[arg(long)]
+    pub ros_domain_id: Option<u16>,
+    /// Publish every n-th tick on the per-tick ROS 2 topics.
+    #[arg(long, default_value_t = 1)]
+    pub ros_decimation: u32,
+    /// Prefix of the ROS 2 frame ids (`vehicle`, `truck_body`, `launcher`).
+    #[arg(long, default_value = "launchsim_")]
+    pub frame_prefix: String,
+}
+
+impl BridgeArgs {
+    fn ros_config(&self) -> Result<Option<RosConfig>> {
+        if self.no_ros {
+            return Ok(None);
+        }
+        let domain_id = match self.ros_domain_id {
+            Some(d) => d,
+            None => ros::domain_id_from_env()?,
+        };
+        Ok(Some(RosConfig {
+            node_name: self.ros_node_name.clone(),
+            namespace: self.ros_namespace.clone(),
+            domain_id,
+            decimation: self.ros_decimation,
+            localhost_only: ros::localhost_only_from_env(),
+            frame_prefix: self.frame_prefix.clone(),
+        }))
+    }
+}
+
+struct PacedJob {
+    plan_ticks: u64,
+    fire_ticks: Vec<u64>,
+    policy: OverrunPolicy,
+    rt: RtConfig,
+    collector: Collector,
+    iceoryx: bool,
+    ros: Option<RosConfig>,
+    intake: IntakeConfig,
+}
+
+/// What a paced run reports besides the loop statistics.
+struct BridgeReport {
+    control: ControlReport,
+    ros: Option<RosStats>,
+    iox_send_failures: u64,
+    iox_notify_failures: u64,
+    iceoryx: bool,
+}
+
+fn handoff_counter<T: Send + 'static>(name: &'static str, h: &Arc<Handoff<T>>) -> OverflowCounter {
+    let h = h.clone();
+    (name, Arc::new(move || h.overflows()))
+}
+
+type LoopResult<M> = Option<(Executive<M>, rt_core::rt_setup::RtReport, (u64, u64))>;
+
+impl ModelVisitor for PacedJob {
+    type Output = Result<(LoopStats, Collector, BridgeReport)>;
+
+    fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
+        let dt_ns = model.dt_ns();
+        let exec_events = Handoff::<Event>::new(4096);
+        let collector_events = Handoff::<Event>::new(8192);
+        let collector_frames = Handoff::<MotionFrame>::new(8192);
+        let live = Handoff::<LiveStats>::new(4);
+        let (tx, rx) = command_queue(256);
+        schedule_fires(&tx, &self.fire_ticks)?;
+        let mut exec = Executive::new(model, self.plan_ticks - 1, Some(rx), exec_events.clone());
+        exec.set_live_stats(live.clone(), (NS_PER_S / dt_ns).max(1));
+        let mut intake_cfg = self.intake;
+        intake_cfg.first_id = self.fire_ticks.len() as u64 + 1;
+        let intake = Intake::new(intake_cfg, tx, exec.progress());
+
+        let mut handoffs = vec![collector_frames.clone()];
+        let mut counters = vec![
+            handoff_counter("collector frame overflows", &collector_frames),
+            handoff_counter("loop event handoff overflows", &exec_events),
+        ];
+        let mut spec = ControlPortsSpec {
+            exec_events: exec_events.clone(),
+            live: live.clone(),
+            collector_events: collector_events.clone(),
+            ros_commands: None,
+            ros_events: None,
+            ros_diagnostics: None,
+            counters: Vec::new(),
+            iceoryx: self.iceoryx,
+        };
+        let ros_bridge = match self.ros {
+            None => None,
+            Some(cfg) => {
+                // 8 s of frames at 1 kHz: DDS may stall that long before frames are lost.
+                let frames = Handoff::<MotionFrame>::new(8192);
+                let ports = RosPorts {
+                    frames: frames.clone(),
+                    events: Handoff::new(8192),
+                    diagnostics: Handoff::new(4),
+                    commands: Handoff::new(1024),
+                };
+                counters.push(handoff_counter("ROS frame overflows", &frames));
+                counters.push(handoff_counter("ROS command overflows", &ports.commands));
+                spec.ros_commands = Some(ports.commands.clone());
+                spec.ros_events = Some(ports.events.clone());
+                spec.ros_diagnostics = Some(ports.diagnostics.clone());
+                handoffs.push(frames);
+                let desc = format!(
+                    "ROS 2 node {}/{} (domain {}{})",
+                    cfg.namespace.trim_end_matches('/'),
+                    cfg.node_name,
+                    cfg.domain_id,
+                    if cfg.localhost_only {
+                        ", localhost only"
+                    } else {
+                        ""
+                    }
+                );
+                let b = ros::spawn(cfg, ports)?;
+                println!("publishing on {desc}");
+                Some(b)
+            }
+        };
+        spec.counters = counters;
+        let control = control::spawn(intake, spec)?;
+        let drain = drain::spawn(
+            collector_frames,
+            collector_events,
+            self.collector,
+            Duration::from_millis(10),
+        )?;
+        install_stop_signal();
+        let policy = self.policy;
+        let rt = self.rt;
+        let iceoryx = self.iceoryx;
+        let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<(), String>>();
+        let loop_thread = std::thread::Builder::new()
+            .name("launchsim-loop".into())
+            .stack_size(8 << 20)
+            .spawn(move || -> LoopResult<M> {
+                // The publisher is created on the loop thread (iceoryx2 ports stay on their thread).
+                let (node, publisher) = if iceoryx {
+                    match iox::node("launchsim-loop")
+                        .and_then(|n| MotionPublisher::create(&n, dt_ns).map(|p| (n, p)))
+                    {
+                        Ok((n, p)) => (Some(n), Some(p)),
+                        Err(e) => {
+                            let _ = ready_tx.send(Err(e.to_string()));
+                            return None;
+                        }
+                    }
+                } else {
+                    (None, None)
+                };
+                let _ = ready_tx.send(Ok(()));
+                let mut sink = LoopSink {
+                    iox: publisher,
+                    handoffs,
+                };
+                let report = pacing::run_paced(&mut exec, &mut sink, policy, &rt, &STOP);
+                let fails = sink
+                    .iox
+                    .as_ref()
+                    .map_or((0, 0), |p| (p.send_failures, p.notify_failures));
+                drop(sink);
+                drop(node);
+                Some((exec, report, fails))
+            })?;
+        let started = ready_rx.recv();
+        if iceoryx && matches!(started, Ok(Ok(()))) {
+            println!(
+                "publishing on iceoryx2 {MOTION_SERVICE}, commands on {COMMAND_SERVICE}, events on {EVENT_SERVICE}"
+            );
+        }
+        let joined = loop_thread.join();
+        let control_report = control
+            .finish()
+            .map_err(|_| anyhow::anyhow!("control thread panicked"))?;
+        let ros_stats = match ros_bridge {
+            Some(b) => Some(
+                b.finish()
+                    .map_err(|_| anyhow::anyhow!("ROS thread panicked"))?,
+            ),
+            None => None,
+        };
+        let collector = drain
+            .finish()
+            .map_err(|_| anyhow::anyhow!("drain thread panicked"))?;
+        match started {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => bail!("{e}"),
+            Err(_) => bail!("the loop thread ended while starting"),
+        }
+        let (exec, report, (iox_send_failures, iox_notify_failures)) = joined
+            .map_err(|_| anyhow::anyhow!("loop thread panicked"))?
+            .ok_or_else(|| anyhow::anyhow!("the loop thread did not run"))?;
+        if let Some(w) = report.warning() {
+            eprintln!("launchsim: {w}");
+        }
+        if !report.granted.is_empty() {
+            println!("real-time: {}", report.granted.join(", "));
+        }
+        Ok((
+            exec.stats().clone(),
+            collector,
+            BridgeReport {
+                control: control_report,
+                ros: ros_stats,
+                iox_send_failures,
+                iox_notify_failures,
+                iceoryx,
+            },
+        ))
+    }
+}
+
+fn print_bridges(b: &BridgeReport) {
+    let c = &b.control;
+    println!(
+        "loop heap: {} system allocations, {} from the RT pool (iceoryx2 sample state)",
+        rt_core::rt_alloc::system_allocations_on_rt_threads(),
+        rt_core::rt_alloc::pool_allocations()
+    );
+    println!("bridges:");
+    println!(
+        "  commands: {} received, {} rejected at intake ({} by the rate limit); {} events published",
+        c.intake.received, c.intake.rejected, c.intake.rate_limited, c.events
+    );
+    if b.iceoryx {
+        println!(
+            "  iceoryx2: frame send failures {}, notify failures {}, event send failures {}",
+            b.iox_send_failures, b.iox_notify_failures, c.iox_event_failures
+        );
+    }
+    if let Some(r) = &b.ros {
+        println!(
+            "  ROS 2: {} frames published of {} taken, {} events, {} service calls ({} succeeded), {} topic commands, {} write failures",
+            r.published,
+            r.frames,
+            r.events,
+            r.service_calls,
+            r.service_successes,
+            r.topic_commands,
+            r.write_failures
+        );
+    }
+    if let Some(d) = &c.last_diagnostics {
+        let lost: Vec<String> = d
+            .overflows
+            .iter()
+            .filter(|(_, v)| *v > 0)
+            .map(|(n, v)| format!("{n} {v}"))
+            .collect();
+        if !lost.is_empty() {
+            println!("  overflows: {}", lost.join(", "));
+        }
+    }
+}
+
+pub fn paced(a: PacedArgs) -> Result<()> {
+    let plan = plan(&a.common)?;
+    let ros = a.bridges.ros_config()?;
+    if ros.is_some() {
+        bridges::ros::check_distro(std::env::var("ROS_DISTRO").ok().as_deref())?;
+    }
+    let mut intake = IntakeConfig::new(
+        plan.dt_ns,
+        plan.ticks - 1,
+        plan.profile.elevation_deg().to_radians(),
+    );
+    intake.programs = plan
+        .profile
+        .programs
+        .iter()
+        .map(|p| NamedProgram {
+            name: p.name.clone(),
+            offsets_ns: p.offsets_ns.clone(),
+        })
+        .collect();
+    let job = PacedJob {
+        plan_ticks: plan.ticks,
+        fire_ticks: plan.fire_ticks.clone(),
+        policy: match a.overrun {
+            Overrun::CatchUp => OverrunPolicy::CatchUp {
+                max_late: a.max_late,
+            },
+            Overrun::Skip => OverrunPolicy::Skip,
+        },
+        rt: a.rt.config(),
+        collector: Collector::new(a.common.csv.as_ref(), plan.dt_ns)?,
+        iceoryx: !a.bridges.no_iceoryx,
+        ros,
+        intake,
+    };
+    let (stats, collector, bridges) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
+    if STOP.load(Ordering::Relaxed) {
+        println!("stopped by signal at tick {}", stats.ticks + stats.dropped);
+    }
+    let r = finish_report(&plan, collector, &stats);
+    print_bridges(&bridges);
+    println!("{}", stats.result_line());
+    r
+}
