@@ -120,8 +120,8 @@ impl ModelVisitor for PacedJob {
 
         let mut handoffs = vec![collector_frames.clone()];
         let mut counters = vec![
-            handoff_counter("collector frame overflows", &collector_frames),
-            handoff_counter("loop event handoff overflows", &exec_events),
+            handoff_counter("frames not taken by the collector", &collector_frames),
+            handoff_counter("statistics snapshots superseded", &live),
         ];
         let mut spec = ControlPortsSpec {
             exec_events: exec_events.clone(),
@@ -144,8 +144,14 @@ impl ModelVisitor for PacedJob {
                     diagnostics: Handoff::new(4),
                     commands: Handoff::new(1024),
                 };
-                counters.push(handoff_counter("ROS frame overflows", &frames));
-                counters.push(handoff_counter("ROS command overflows", &ports.commands));
+                counters.push(handoff_counter(
+                    "frames not taken by the ROS thread",
+                    &frames,
+                ));
+                counters.push(handoff_counter(
+                    "diagnostics snapshots superseded",
+                    &ports.diagnostics,
+                ));
                 spec.ros_commands = Some(ports.commands.clone());
                 spec.ros_events = Some(ports.events.clone());
                 spec.ros_diagnostics = Some(ports.diagnostics.clone());
@@ -167,13 +173,31 @@ impl ModelVisitor for PacedJob {
             }
         };
         spec.counters = counters;
-        let control = control::spawn(intake, spec)?;
-        let drain = drain::spawn(
+        // A failure to start one thread stops those already started.
+        let control = match control::spawn(intake, spec) {
+            Ok(c) => c,
+            Err(e) => {
+                if let Some(b) = ros_bridge {
+                    let _ = b.finish();
+                }
+                return Err(e.into());
+            }
+        };
+        let drain = match drain::spawn(
             collector_frames,
             collector_events,
             self.collector,
             Duration::from_millis(10),
-        )?;
+        ) {
+            Ok(d) => d,
+            Err(e) => {
+                let _ = control.finish();
+                if let Some(b) = ros_bridge {
+                    let _ = b.finish();
+                }
+                return Err(e.into());
+            }
+        };
         install_stop_signal();
         let policy = self.policy;
         let rt = self.rt;

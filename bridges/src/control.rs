@@ -9,7 +9,9 @@
 //!    bridge and passes them through the [`Intake`];
 //! 3. turns the loop's 1 Hz [`LiveStats`] into a [`Diagnostics`] snapshot for
 //!    `/diagnostics`;
-//! 4. sleeps up to 1 ms, woken early by a client's notification.
+//! 4. sleeps up to 10 ms, woken early by a client's notification (not by the
+//!    loop's events: those wait at most 10 ms; waking every millisecond cost
+//!    iceoryx2 subscribers on the other core latency, BENCHMARKS.md).
 //!
 //! It is a normal thread; the loop never waits for it (all its inputs are
 //! bounded lock-free handoffs whose overflows are counted).
@@ -26,7 +28,7 @@ use rt_core::stats::LiveStats;
 use crate::diag::Diagnostics;
 use crate::intake::{Intake, IntakeStats};
 use crate::iox::{self, ControlPorts, IoxError};
-use crate::wire::{CommandRecord, EventRecord, event_kind, reason, state};
+use crate::wire::{CommandRecord, EventRecord, event_kind, state};
 
 /// Most iceoryx2 commands taken per iteration (the rest wait in its buffer).
 const MAX_COMMANDS_PER_ITERATION: usize = 20_000;
@@ -89,6 +91,7 @@ impl Control {
 }
 
 struct Emitter {
+    dt_ns: u64,
     ports: Option<ControlPorts>,
     ros: Option<Arc<Handoff<EventRecord>>>,
     report: ControlReport,
@@ -100,6 +103,7 @@ impl Emitter {
         self.report.events += 1;
         r.seq = self.report.events;
         r.wall_time_ns = realtime_ns();
+        r.sim_time_ns = r.tick.saturating_mul(self.dt_ns);
         if let Some(p) = &self.ports
             && p.publish_event(&r).is_err()
         {
@@ -163,6 +167,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
             };
             let _ = ready_tx.send(Ok(()));
             let mut em = Emitter {
+                dt_ns: intake.dt_ns(),
                 ports,
                 ros: spec.ros_events.clone(),
                 report: ControlReport::default(),
@@ -171,6 +176,8 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
             em.state(state::RUNNING, 0, "driver running");
             loop {
                 let stopping = stop_in.load(Ordering::Acquire);
+                // Only the loop's events keep a stopping thread alive: commands
+                // still arriving then are rejected, but cannot hold it up.
                 let mut any = false;
                 while let Some(e) = spec.exec_events.pop() {
                     any = true;
@@ -183,7 +190,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                 let now = monotonic_ns();
                 if let Some(rc) = &spec.ros_commands {
                     while let Some(c) = rc.pop() {
-                        any = true;
+                        any |= !stopping;
                         submit(&mut intake, &mut em, &c, now, stopping);
                     }
                 }
@@ -192,7 +199,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                         let next = em.ports.as_ref().map(|p| p.next_command());
                         match next {
                             Some(Ok(Some(c))) => {
-                                any = true;
+                                any |= !stopping;
                                 submit(&mut intake, &mut em, &c, now, stopping);
                             }
                             Some(Err(_)) => {
@@ -231,7 +238,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                 }
                 em.flush();
                 if stopping && !any {
-                    let tick = intake_tick(&em);
+                    let tick = intake.now_tick();
                     em.state(state::STOPPING, tick, "driver stopping");
                     em.report.intake = intake.stats();
                     return em.report;
@@ -255,27 +262,10 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
     }
 }
 
-fn intake_tick(em: &Emitter) -> u64 {
-    em.report
-        .last_diagnostics
-        .as_ref()
-        .map_or(0, |d| d.live.next_tick)
-}
-
 fn submit(intake: &mut Intake, em: &mut Emitter, c: &CommandRecord, now: u64, stopping: bool) {
     if stopping {
-        let mut e = EventRecord {
-            kind: event_kind::REJECTED,
-            sender: c.sender,
-            request_id: c.request_id,
-            command_kind: c.kind,
-            reason: reason::STOPPING,
-            shots: 1,
-            ..EventRecord::default()
-        };
-        e.set_text("the driver is stopping");
-        em.emit(e);
-        return;
+        intake.reject_stopping(c, now, &mut |r| em.emit(r));
+    } else {
+        intake.submit(c, now, &mut |r| em.emit(r));
     }
-    intake.submit(c, now, &mut |r| em.emit(r));
 }

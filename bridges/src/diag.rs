@@ -110,17 +110,28 @@ impl Diagnostics {
                 kv("ROS service calls", ros.service_calls),
             ],
         };
+        // Frames: `sink_overflows` counts ticks whose frame some sink could
+        // not take; the per-handoff counters in `overflows` break that down,
+        // so only the former enters the total.
         let mut values = vec![
-            kv("loop frame sink failures", l.sink_overflows),
-            kv("loop event overflows", l.event_overflows),
+            kv(
+                "loop ticks with a frame not taken (any sink)",
+                l.sink_overflows,
+            ),
+            kv("loop events not taken", l.event_overflows),
             kv("ROS write failures", ros.write_failures),
-            kv("ROS command overflows", ros.command_overflows),
+            kv("ROS commands not taken", ros.command_overflows),
         ];
         values.extend(self.overflows.iter().map(|(n, v)| kv(n, v)));
         let total: u64 = l.sink_overflows
             + l.event_overflows
             + ros.command_overflows
-            + self.overflows.iter().map(|(_, v)| v).sum::<u64>();
+            + self
+                .overflows
+                .iter()
+                .filter(|(n, _)| n.starts_with("control:"))
+                .map(|(_, v)| v)
+                .sum::<u64>();
         let handoff_status = DiagnosticStatus {
             level: if total > 0 { level::WARN } else { level::OK },
             name: "launchsim: handoffs".into(),

@@ -13,16 +13,19 @@
 //!    in one `FLOOD` event per window, so a flood cannot flood the event
 //!    stream either;
 //! 2. form: version, kind, timing, flags, reserved fields, program length;
-//! 3. times: negative times are `BAD_TIME`; times before the current tick
-//!    `IN_THE_PAST`; after the run's last tick `BEYOND_END` (for programs,
-//!    the whole program is refused if any shot would be);
-//! 4. elevation: non-finite or outside [0°, 90°] is `BAD_ANGLE`; so is an
+//! 3. elevation: non-finite or outside [0°, 90°] is `BAD_ANGLE`; so is an
 //!    elevation that differs from the one the running model is built for
 //!    by more than [`IntakeConfig::elevation_tolerance_rad`] (the model's
 //!    matrices depend on it; re-laying the launcher needs another profile);
+//! 4. times: negative times, and programs longer than 600 s, are `BAD_TIME`;
+//!    times before the current tick `IN_THE_PAST`; after the run's last tick
+//!    `BEYOND_END` (for programs, the whole program is refused if any shot
+//!    would be);
 //! 5. programs: an unknown name is `UNKNOWN_PROGRAM`; a program is sent only
-//!    if the queue has room for all its shots (`QUEUE_FULL` otherwise), so it
-//!    is never cut in half here.
+//!    if the queue has room for all its shots (`QUEUE_FULL`) and the
+//!    executive's table of scheduled commands will have room for them
+//!    (`PENDING_FULL`, counting every command sent and not yet applied,
+//!    rejected or cancelled), so a program is never cut in half.
 //!
 //! Relative times (`NOW` programs, `AFTER`) start [`IntakeConfig::lead_ticks`]
 //! after the tick the loop has reached, so every shot of a program lands on
@@ -33,6 +36,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use rt_core::command::{Command, CommandKind, CommandSender, Event, FaultKind, RejectReason, When};
+use rt_core::executive::PENDING_CAPACITY;
 use rt_core::time::{NS_PER_S, format_ns_as_s, tick_at_or_after};
 
 use crate::wire::{
@@ -42,6 +46,8 @@ use crate::wire::{
 
 /// Rate-limited rejections that get an event each per one-second window.
 pub const EVENTS_PER_FLOOD_WINDOW: u64 = 20;
+/// Longest inline program, first to last shot, ns (as for profile programs).
+pub const MAX_PROGRAM_SPAN_NS: u64 = 600_000_000_000;
 /// Senders with a rate bucket of their own.
 pub const MAX_SENDER_BUCKETS: usize = 64;
 /// In-flight commands remembered for addressing their events.
@@ -136,6 +142,8 @@ pub struct Intake {
     progress: Arc<AtomicU64>,
     next_id: u64,
     inflight: HashMap<u64, Origin>,
+    /// The driver's own commands (ids below `first_id`) not yet final.
+    own_pending: usize,
     buckets: HashMap<u64, Bucket>,
     window_start_ns: u64,
     window_limited: u64,
@@ -162,6 +170,7 @@ impl Intake {
     pub fn new(cfg: IntakeConfig, tx: CommandSender, progress: Arc<AtomicU64>) -> Self {
         Self {
             next_id: cfg.first_id,
+            own_pending: cfg.first_id.saturating_sub(1) as usize,
             cfg,
             tx,
             progress,
@@ -178,12 +187,56 @@ impl Intake {
         self.stats
     }
 
+    /// The tick length, ns.
+    pub fn dt_ns(&self) -> u64 {
+        self.cfg.dt_ns
+    }
+
+    /// The next tick the loop will execute.
+    pub fn now_tick(&self) -> u64 {
+        self.progress.load(Ordering::Relaxed)
+    }
+
+    /// Rejects a record because the driver is stopping: counted, and through
+    /// the same rate limit and flood summary as any other rejection.
+    pub fn reject_stopping(
+        &mut self,
+        rec: &CommandRecord,
+        now_ns: u64,
+        out: &mut impl FnMut(EventRecord),
+    ) {
+        self.stats.received += 1;
+        self.stats.rejected += 1;
+        let now_tick = self.now_tick();
+        if !self.take_token(rec.sender, now_ns) {
+            self.stats.rate_limited += 1;
+            self.window_limited += 1;
+            if self.window_limited > EVENTS_PER_FLOOD_WINDOW {
+                return;
+            }
+        }
+        out(rejected(
+            rec,
+            now_tick,
+            reason::STOPPING,
+            "the driver is stopping",
+        ));
+    }
+
     /// The tick of sim time `ns` (rounded up to a tick boundary).
     fn tick_of(&self, ns: u64) -> u64 {
         tick_at_or_after(ns, self.cfg.dt_ns)
     }
 
     fn take_token(&mut self, sender: u64, now_ns: u64) -> bool {
+        if !self.buckets.contains_key(&sender) && self.buckets.len() >= MAX_SENDER_BUCKETS {
+            // A bucket idle long enough to be full again holds nothing: forget it.
+            let full_after_ns = (self.cfg.burst as u64).saturating_mul(1_000_000_000)
+                / (self.cfg.rate_per_s as u64).max(1);
+            self.buckets.retain(|&k, b| {
+                k == SHARED_BUCKET || now_ns.saturating_sub(b.last_ns) < full_after_ns
+            });
+        }
         let key = if self.buckets.contains_key(&sender) || self.buckets.len() < MAX_SENDER_BUCKETS {
             sender
         } else {
@@ -345,12 +398,21 @@ impl Intake {
                 reason::BEYOND_END,
                 format!(
                     "{} is after the run's end at {}",
-                    format_ns_as_s(last * self.cfg.dt_ns),
-                    format_ns_as_s(self.cfg.last_tick * self.cfg.dt_ns)
+                    format_ns_as_s(last.saturating_mul(self.cfg.dt_ns)),
+                    format_ns_as_s(self.cfg.last_tick.saturating_mul(self.cfg.dt_ns))
                 ),
             ));
         }
         let n = ticks.len().max(1);
+        let scheduled = self.inflight.len() + self.own_pending;
+        if scheduled + n > PENDING_CAPACITY {
+            return Err((
+                reason::PENDING_FULL,
+                format!(
+                    "{n} more command(s) would exceed the {PENDING_CAPACITY} the driver schedules at once ({scheduled} waiting)"
+                ),
+            ));
+        }
         if self.tx.free_slots() < n {
             return Err((
                 reason::QUEUE_FULL,
@@ -467,6 +529,16 @@ impl Intake {
             }
             out.push(o as u64);
         }
+        if out[n - 1] - out[0] > MAX_PROGRAM_SPAN_NS {
+            return Err((
+                reason::BAD_TIME,
+                format!(
+                    "program lasts {} (at most {})",
+                    format_ns_as_s(out[n - 1] - out[0]),
+                    format_ns_as_s(MAX_PROGRAM_SPAN_NS)
+                ),
+            ));
+        }
         Ok(out)
     }
 
@@ -476,7 +548,11 @@ impl Intake {
         let mut r = EventRecord::default();
         let mut address = |r: &mut EventRecord, c: &Command, last: bool| {
             let o = if last {
-                self.inflight.remove(&c.id)
+                let o = self.inflight.remove(&c.id);
+                if o.is_none() && c.id < self.cfg.first_id {
+                    self.own_pending = self.own_pending.saturating_sub(1);
+                }
+                o
             } else {
                 self.inflight.get(&c.id).copied()
             };
@@ -602,6 +678,17 @@ mod tests {
         v
     }
 
+    /// What the executive would report: every queued command applied.
+    fn apply_all(i: &mut Intake, rx: &rt_core::command::CommandReceiver) {
+        while let Some(c) = rx.pop() {
+            i.translate(&Event::Applied(rt_core::command::StampedCommand {
+                tick: 0,
+                kind: c.kind,
+                id: c.id,
+            }));
+        }
+    }
+
     #[test]
     fn a_fire_at_a_time_becomes_a_command_at_its_tick() {
         let (mut i, rx, _) = intake(16);
@@ -694,13 +781,73 @@ mod tests {
     }
 
     #[test]
+    fn programs_that_would_overfill_the_schedule_are_refused_whole() {
+        let (mut i, rx, _) = intake(1000);
+        let mut r = CommandRecord::new(command_kind::PROGRAM, 3, 1, timing::AT, 5_000_000_000);
+        r.shot_count = 40;
+        for (k, o) in r.shot_offsets_ns.iter_mut().enumerate() {
+            *o = k as i64 * 1_000_000;
+        }
+        assert!(submit(&mut i, &r, 0).is_empty());
+        r.request_id = 2;
+        let ev = submit(&mut i, &r, 1);
+        assert_eq!(ev.len(), 1);
+        assert_eq!(ev[0].reason, reason::PENDING_FULL, "{}", ev[0].text());
+        let mut queued = 0;
+        while rx.pop().is_some() {
+            queued += 1;
+        }
+        assert_eq!(queued, 40, "only the first program");
+    }
+
+    #[test]
+    fn huge_times_are_refused_without_overflow() {
+        let (mut i, _rx, _) = intake(16);
+        let mut r = CommandRecord::new(command_kind::PROGRAM, 3, 1, timing::AT, i64::MAX);
+        r.shot_count = 2;
+        r.shot_offsets_ns[1] = i64::MAX;
+        let ev = submit(&mut i, &r, 0);
+        assert_eq!(ev[0].reason, reason::BAD_TIME, "{}", ev[0].text());
+        let far = CommandRecord::new(command_kind::FIRE, 3, 2, timing::AT, i64::MAX);
+        let ev = submit(&mut i, &far, 1);
+        assert_eq!(ev[0].reason, reason::BEYOND_END, "{}", ev[0].text());
+        let after = CommandRecord::new(command_kind::FIRE, 3, 3, timing::AFTER, i64::MAX);
+        let ev = submit(&mut i, &after, 2);
+        assert_eq!(ev[0].reason, reason::BEYOND_END, "{}", ev[0].text());
+    }
+
+    #[test]
+    fn idle_senders_give_their_rate_bucket_back() {
+        let (mut i, rx, _) = intake(100_000);
+        // 64 one-shot senders, then a flooder, then a new operator later.
+        for s in 0..MAX_SENDER_BUCKETS as u64 {
+            let r = CommandRecord::new(command_kind::ABORT, 1000 + s, 1, timing::NOW, 0);
+            assert!(submit(&mut i, &r, s).is_empty());
+            apply_all(&mut i, &rx);
+        }
+        let t = 2_000_000_000;
+        for k in 0..1000 {
+            let r = CommandRecord::new(command_kind::ABORT, 7, k, timing::NOW, 0);
+            submit(&mut i, &r, t + k);
+            apply_all(&mut i, &rx);
+        }
+        let op = CommandRecord::new(command_kind::ABORT, 99, 1, timing::NOW, 0);
+        assert!(
+            submit(&mut i, &op, t + 2_000).is_empty(),
+            "the operator gets through"
+        );
+        while rx.pop().is_some() {}
+    }
+
+    #[test]
     fn a_flood_is_rate_limited_and_summarised() {
-        let (mut i, _rx, _) = intake(100_000);
+        let (mut i, rx, _) = intake(100_000);
         let r = CommandRecord::new(command_kind::ABORT, 1, 1, timing::NOW, 0);
         let mut events = Vec::new();
         // 10 000 commands within 10 ms.
         for k in 0..10_000u64 {
             i.submit(&r, k * 1_000, &mut |e| events.push(e));
+            apply_all(&mut i, &rx);
         }
         i.poll(2_000_000_000, &mut |e| events.push(e));
         let s = i.stats();

@@ -50,7 +50,7 @@ pub const PREFIX_ENV: &str = "LAUNCHSIM_IOX_PREFIX";
 
 /// Clients that may send commands at once.
 pub const MAX_COMMAND_PUBLISHERS: usize = 16;
-/// Commands buffered for the control thread (it drains every millisecond).
+/// Commands buffered for the control thread (woken by each client notification, at least every 10 ms).
 pub const COMMAND_BUFFER: usize = 4096;
 /// Events buffered per event subscriber.
 pub const EVENT_BUFFER: usize = 4096;

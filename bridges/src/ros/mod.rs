@@ -495,6 +495,13 @@ impl Bridge {
         }
     }
 
+    fn fail_pending(&mut self, why: &str) {
+        let all: Vec<Pending> = self.pending.drain().map(|(_, p)| p).collect();
+        for p in all {
+            self.respond(p.server, p.id, false, why.to_string());
+        }
+    }
+
     fn publish_diagnostics(&mut self, d: &Diagnostics) {
         let msg = d.to_ros(Time::from_ns(realtime_ns()), &self.stats);
         if self.diagnostics.publish(msg).is_err() {
@@ -573,6 +580,9 @@ pub fn spawn(cfg: RosConfig, ports: RosPorts) -> Result<RosBridge, RosError> {
                 }
                 bridge.poll_inputs(&ports.commands);
                 if stopping && !any {
+                    // The control thread has stopped: nothing will answer
+                    // these any more.
+                    bridge.fail_pending("the driver is stopping");
                     return bridge.stats;
                 }
                 if !any {
