@@ -3,6 +3,7 @@
 //! events out), the ROS 2 thread and the collector — started, joined and
 //! reported in that order.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
@@ -24,13 +25,22 @@ use rt_core::rt_setup::RtConfig;
 use rt_core::time::NS_PER_S;
 use rt_core::{LiveStats, LoopStats, Model, MotionFrame};
 
+use recordings::recorder::{self, RecordReport, RecorderConfig, RecorderPorts};
+
 use crate::run::{
-    Collector, Overrun, PacedArgs, STOP, finish_report, install_stop_signal, plan, schedule_fires,
+    Collector, Overrun, PacedArgs, Plan, STOP, finish_report, install_stop_signal, plan,
+    schedule_fires,
 };
 
 /// Transports of `launchsim run`.
 #[derive(Args, Clone, Debug)]
 pub struct BridgeArgs {
+    /// Do not record the run to MCAP.
+    #[arg(long)]
+    pub no_record: bool,
+    /// Directory of the recordings (default: $XDG_DATA_HOME/launchsim/recordings).
+    #[arg(long, value_name = "DIR")]
+    pub record_dir: Option<PathBuf>,
     /// Do not publish on ROS 2 (no DDS participant is created).
     #[arg(long)]
     pub no_ros: bool,
@@ -83,10 +93,12 @@ struct PacedJob {
     iceoryx: bool,
     ros: Option<RosConfig>,
     intake: IntakeConfig,
+    record: Option<RecorderConfig>,
 }
 
 /// What a paced run reports besides the loop statistics.
 struct BridgeReport {
+    record: Option<RecordReport>,
     control: ControlReport,
     ros: Option<RosStats>,
     iox_send_failures: u64,
@@ -130,6 +142,8 @@ impl ModelVisitor for PacedJob {
             ros_commands: None,
             ros_events: None,
             ros_diagnostics: None,
+            recorder_events: None,
+            recorder_diagnostics: None,
             counters: Vec::new(),
             iceoryx: self.iceoryx,
         };
@@ -170,6 +184,36 @@ impl ModelVisitor for PacedJob {
                 let b = ros::spawn(cfg, ports)?;
                 println!("publishing on {desc}");
                 Some(b)
+            }
+        };
+        let recorder = match self.record {
+            None => None,
+            Some(cfg) => {
+                let ports = RecorderPorts {
+                    frames: Handoff::new(16_384),
+                    events: Handoff::new(8192),
+                    diagnostics: Handoff::new(4),
+                };
+                counters.push(handoff_counter(
+                    "frames not taken by the recorder",
+                    &ports.frames,
+                ));
+                spec.recorder_events = Some(ports.events.clone());
+                spec.recorder_diagnostics = Some(ports.diagnostics.clone());
+                handoffs.push(ports.frames.clone());
+                let path = cfg.path.clone();
+                match recorder::spawn(cfg, ports) {
+                    Ok(r) => {
+                        println!("recording to {}", path.display());
+                        Some(r)
+                    }
+                    Err(e) => {
+                        if let Some(b) = ros_bridge {
+                            let _ = b.finish();
+                        }
+                        return Err(e.into());
+                    }
+                }
             }
         };
         spec.counters = counters;
@@ -245,6 +289,34 @@ impl ModelVisitor for PacedJob {
         let control_report = control
             .finish()
             .map_err(|_| anyhow::anyhow!("control thread panicked"))?;
+        let mut end = std::collections::BTreeMap::new();
+        let record_report = match recorder {
+            Some(r) => {
+                if let Ok(Some((exec, report, _))) = joined.as_ref() {
+                    let st = exec.stats();
+                    end.insert("real-time granted".into(), report.granted.join(", "));
+                    if let Some(w) = report.warning() {
+                        end.insert("real-time warning".into(), w);
+                    }
+                    end.insert("ticks".into(), st.ticks.to_string());
+                    end.insert("late ticks".into(), st.late.to_string());
+                    end.insert("overruns".into(), st.overruns.to_string());
+                    end.insert("dropped ticks".into(), st.dropped.to_string());
+                    end.insert("faults".into(), st.faults.to_string());
+                    end.insert("wake-up latency".into(), st.wake_latency_ns.summary());
+                    end.insert("tick compute".into(), st.compute_ns.summary());
+                }
+                end.insert(
+                    "stopped by signal".into(),
+                    STOP.load(Ordering::Relaxed).to_string(),
+                );
+                Some(
+                    r.finish(end)
+                        .map_err(|_| anyhow::anyhow!("recorder thread panicked"))?,
+                )
+            }
+            None => None,
+        };
         let ros_stats = match ros_bridge {
             Some(b) => Some(
                 b.finish()
@@ -273,6 +345,7 @@ impl ModelVisitor for PacedJob {
             exec.stats().clone(),
             collector,
             BridgeReport {
+                record: record_report,
                 control: control_report,
                 ros: ros_stats,
                 iox_send_failures,
@@ -285,6 +358,20 @@ impl ModelVisitor for PacedJob {
 
 fn print_bridges(b: &BridgeReport) {
     let c = &b.control;
+    if let Some(r) = &b.record {
+        println!(
+            "recording: {} ({} frames, {} messages, {:.1} MB; {} frames not taken, {} write errors{})",
+            r.path.display(),
+            r.frames,
+            r.messages,
+            r.bytes as f64 / 1e6,
+            r.frames_lost,
+            r.write_errors,
+            r.first_error
+                .as_ref()
+                .map_or(String::new(), |e| format!(": {e}"))
+        );
+    }
     println!(
         "loop heap: {} system allocations, {} from the RT pool (iceoryx2 sample state)",
         rt_core::rt_alloc::system_allocations_on_rt_threads(),
@@ -346,7 +433,13 @@ pub fn paced(a: PacedArgs) -> Result<()> {
             offsets_ns: p.offsets_ns.clone(),
         })
         .collect();
+    let record = if a.bridges.no_record {
+        None
+    } else {
+        Some(record_config(&a, &plan, ros.as_ref()))
+    };
     let job = PacedJob {
+        record,
         plan_ticks: plan.ticks,
         fire_ticks: plan.fire_ticks.clone(),
         policy: match a.overrun {
@@ -369,4 +462,88 @@ pub fn paced(a: PacedArgs) -> Result<()> {
     print_bridges(&bridges);
     println!("{}", stats.result_line());
     r
+}
+
+fn host_name() -> String {
+    let mut buf = [0u8; 256];
+    // SAFETY: the buffer is valid for its length; gethostname NUL-terminates
+    // on success (truncation is cut at the first NUL below).
+    let rc = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) };
+    if rc != 0 {
+        return "unknown".into();
+    }
+    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
+    String::from_utf8_lossy(&buf[..end]).into_owned()
+}
+
+/// Everything needed to re-run the session, as the recording's metadata.
+fn record_config(a: &PacedArgs, plan: &Plan, ros: Option<&RosConfig>) -> RecorderConfig {
+    let now_s = rt_core::pacing::realtime_ns().div_euclid(1_000_000_000);
+    let dir = a
+        .bridges
+        .record_dir
+        .clone()
+        .unwrap_or_else(recorder::default_dir);
+    let name = plan
+        .profile
+        .source
+        .trim_start_matches("<bundled ")
+        .trim_end_matches('>')
+        .rsplit('/')
+        .next()
+        .unwrap_or("profile")
+        .trim_end_matches(".toml")
+        .to_string();
+    let namespace = match ros {
+        Some(r) if r.namespace != "/" => format!("{}/{}", r.namespace, r.node_name),
+        Some(r) => format!("/{}", r.node_name),
+        None => format!("/{}", a.bridges.ros_node_name),
+    };
+    let mut m = std::collections::BTreeMap::new();
+    m.insert("launchsim version".into(), env!("CARGO_PKG_VERSION").into());
+    m.insert("profile".into(), plan.profile.source.clone());
+    m.insert("profile model".into(), plan.profile.model_name().into());
+    m.insert(
+        "profile fnv1a64".into(),
+        recorder::fnv1a64(plan.profile.text.as_bytes()),
+    );
+    m.insert("dt_ns".into(), plan.dt_ns.to_string());
+    m.insert("rate_hz".into(), format!("{}", 1e9 / plan.dt_ns as f64));
+    m.insert("ticks".into(), plan.ticks.to_string());
+    m.insert(
+        "fire-at ticks".into(),
+        plan.fire_ticks
+            .iter()
+            .map(|t| t.to_string())
+            .collect::<Vec<_>>()
+            .join(","),
+    );
+    m.insert(
+        "overrun policy".into(),
+        match a.overrun {
+            Overrun::CatchUp => format!("catch-up, max {} late", a.max_late),
+            Overrun::Skip => "skip".into(),
+        },
+    );
+    m.insert("real-time requested".into(), format!("{:?}", a.rt.config()));
+    m.insert("host".into(), host_name());
+    m.insert("start (unix s)".into(), now_s.to_string());
+    m.insert("iceoryx2".into(), (!a.bridges.no_iceoryx).to_string());
+    m.insert(
+        "ROS 2".into(),
+        ros.map_or("off".into(), |r| {
+            format!(
+                "{namespace} domain {} decimation {}",
+                r.domain_id, r.decimation
+            )
+        }),
+    );
+    RecorderConfig {
+        path: recorder::file_name(&dir, now_s, &name),
+        namespace,
+        frame_prefix: a.bridges.frame_prefix.clone(),
+        metadata: m,
+        profile_text: plan.profile.text.clone(),
+        flush_every: Duration::from_millis(100),
+    }
 }

@@ -162,6 +162,7 @@ fn run_paces_a_launch_and_prints_loop_statistics() {
         "--no-rt",
         "--no-ros",
         "--no-iceoryx",
+        "--no-record",
     ]);
     let (out, err) = text(&o);
     assert!(o.status.success(), "{err}");
@@ -204,7 +205,14 @@ fn every_verb_has_help() {
 #[test]
 fn a_ros_distro_mismatch_is_refused_before_any_dds_starts() {
     let o = Command::new(env!("CARGO_BIN_EXE_launchsim"))
-        .args(["run", "--duration", "100ms", "--no-rt", "--no-iceoryx"])
+        .args([
+            "run",
+            "--duration",
+            "100ms",
+            "--no-rt",
+            "--no-iceoryx",
+            "--no-record",
+        ])
         .env("ROS_DISTRO", "rolling")
         .output()
         .expect("runs");
@@ -219,7 +227,14 @@ fn a_ros_distro_mismatch_is_refused_before_any_dds_starts() {
 #[test]
 fn a_bad_ros_domain_is_named() {
     let o = Command::new(env!("CARGO_BIN_EXE_launchsim"))
-        .args(["run", "--duration", "100ms", "--no-rt", "--no-iceoryx"])
+        .args([
+            "run",
+            "--duration",
+            "100ms",
+            "--no-rt",
+            "--no-iceoryx",
+            "--no-record",
+        ])
         .env("ROS_DOMAIN_ID", "999")
         .output()
         .expect("runs");

@@ -50,6 +50,10 @@ pub struct ControlPortsSpec {
     pub ros_events: Option<Arc<Handoff<EventRecord>>>,
     /// Diagnostics to the ROS bridge.
     pub ros_diagnostics: Option<Arc<Handoff<Diagnostics>>>,
+    /// Events to the recorder.
+    pub recorder_events: Option<Arc<Handoff<EventRecord>>>,
+    /// Diagnostics to the recorder.
+    pub recorder_diagnostics: Option<Arc<Handoff<Diagnostics>>>,
     /// Overflow counters reported in diagnostics.
     pub counters: Vec<OverflowCounter>,
     /// Serve iceoryx2 commands and events.
@@ -71,6 +75,8 @@ pub struct ControlReport {
     pub collector_overflows: u64,
     /// Events the ROS handoff could not take.
     pub ros_event_overflows: u64,
+    /// Events the recorder's handoff could not take.
+    pub recorder_event_overflows: u64,
     /// The last diagnostics snapshot.
     pub last_diagnostics: Option<Diagnostics>,
 }
@@ -94,6 +100,7 @@ struct Emitter {
     dt_ns: u64,
     ports: Option<ControlPorts>,
     ros: Option<Arc<Handoff<EventRecord>>>,
+    recorder: Option<Arc<Handoff<EventRecord>>>,
     report: ControlReport,
     dirty: bool,
 }
@@ -113,6 +120,11 @@ impl Emitter {
             && !h.push(r)
         {
             self.report.ros_event_overflows += 1;
+        }
+        if let Some(h) = &self.recorder
+            && !h.push(r)
+        {
+            self.report.recorder_event_overflows += 1;
         }
         self.dirty = true;
     }
@@ -170,6 +182,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                 dt_ns: intake.dt_ns(),
                 ports,
                 ros: spec.ros_events.clone(),
+                recorder: spec.recorder_events.clone(),
                 report: ControlReport::default(),
                 dirty: false,
             };
@@ -232,6 +245,9 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                             .collect(),
                     };
                     if let Some(h) = &spec.ros_diagnostics {
+                        h.push(d.clone());
+                    }
+                    if let Some(h) = &spec.recorder_diagnostics {
                         h.push(d.clone());
                     }
                     em.report.last_diagnostics = Some(d);

@@ -1,5 +1,4 @@
-//! recordings: what leaves a run for later use. Here, the CSV export of
-//! frames (`launchsim sim --csv`, `launchsim run --csv`); MCAP comes with its
-//! own issue.
+//! recordings: the MCAP recorder of paced runs (and the CSV export).
 
 pub mod csv;
+pub mod recorder;

@@ -13,9 +13,15 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The launchsim binary.
+/// The launchsim binary; recordings of its runs go to a temporary data
+/// directory of this test process, not the user's.
 pub fn launchsim() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_launchsim"))
+    let mut c = Command::new(env!("CARGO_BIN_EXE_launchsim"));
+    c.env(
+        "XDG_DATA_HOME",
+        std::env::temp_dir().join(format!("launchsim-data-{}", std::process::id())),
+    );
+    c
 }
 
 /// The venv's Python (LAUNCHSIM_PYTHON overrides). Panics with the fix when absent.

@@ -30,6 +30,7 @@
 pub mod bare;
 pub mod convert;
 pub mod msgs;
+pub mod schema;
 
 pub use bare::BarePublisher;
 pub use convert::{accel_of, imu_of, launch_event_of, record_of, rotate, twist_of};
@@ -107,9 +108,6 @@ pub enum RosError {
 pub fn built_distro() -> &'static str {
     ros2_client::COMPILED_ROS_DISTRO.as_str()
 }
-
-#[cfg(not(any(feature = "jazzy", feature = "humble")))]
-compile_error!("select a ROS 2 distribution: feature `jazzy` (default) or `humble`");
 
 /// Checks `ROS_DISTRO` (if set) against the build.
 pub fn check_distro(env: Option<&str>) -> Result<(), RosError> {

@@ -1,0 +1,488 @@
+//! The MCAP recorder: a non-real-time thread that writes every frame, the
+//! ROS 2 messages launchsim publishes for it, the event log and the
+//! diagnostics of a paced run into one MCAP file, from bounded lock-free
+//! handoffs that never block the loop.
+//!
+//! File layout (rosbag2 style, so Foxglove and rosbag2 read it):
+//! - header profile `ros2`; zstd chunks, closed at least every
+//!   [`RecorderConfig::flush_every`] (100 ms) so that a crash loses at most
+//!   that much;
+//! - channels, message encoding `cdr`, schemas `ros2msg` with their
+//!   dependencies: `<ns>/truck/imu`, `<ns>/launcher/imu` (`sensor_msgs/msg/Imu`),
+//!   `<ns>/{truck,launcher}/accel` (`AccelStamped`), `<ns>/{truck,launcher}/twist`
+//!   (`TwistStamped`), `<ns>/events` (`launchsim_msgs/msg/LaunchEvent`: every
+//!   command with the tick it took effect at, rejections, drops, faults),
+//!   `/diagnostics` (`DiagnosticArray`, 1 Hz); the bytes are those the ROS 2
+//!   bridge sends (`bridges::ros::schema::encode`, the serializer RustDDS uses);
+//! - `<ns>/motion_frame`: every `MotionFrame` as its 392 raw bytes
+//!   (schemaless, message encoding [`MOTION_FRAME_ENCODING`]), for replay and
+//!   bit-exact re-simulation;
+//! - metadata `launchsim` (version, profile, its FNV-1a hash, tick, overrun
+//!   policy, host, start time) written first, `launchsim.end` (real-time
+//!   settings granted, counts, overflows) at the end; the profile TOML as the
+//!   attachment `profile.toml`.
+//!
+//! Log and publish times are the frame's system-clock stamp (events: the time
+//! the driver published them).
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use bridges::diag::Diagnostics;
+use bridges::ros::msgs::Time;
+use bridges::ros::schema::{definitions, encode};
+use bridges::ros::{RosStats, accel_of, imu_of, launch_event_of, twist_of};
+use bridges::wire::EventRecord;
+use rt_core::command::Handoff;
+use rt_core::frame::MotionFrame;
+
+/// Message encoding of the raw frame channel.
+pub const MOTION_FRAME_ENCODING: &str = "launchsim.MotionFrame.v1";
+
+/// Settings of one recording.
+#[derive(Clone, Debug)]
+pub struct RecorderConfig {
+    /// The file to create.
+    pub path: PathBuf,
+    /// Topic namespace: the ROS node's full name, e.g. `/launchsim`.
+    pub namespace: String,
+    /// Frame id prefix (as the ROS bridge's).
+    pub frame_prefix: String,
+    /// Metadata `launchsim` (name → value).
+    pub metadata: BTreeMap<String, String>,
+    /// The profile's TOML text, attached.
+    pub profile_text: String,
+    /// How often the open chunk is closed and written.
+    pub flush_every: Duration,
+}
+
+/// A recording could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// File system.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// OS error.
+        source: std::io::Error,
+    },
+    /// The MCAP writer.
+    #[error("{path}: writing MCAP: {message}")]
+    Mcap {
+        /// The file.
+        path: String,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// What the recorder wrote.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RecordReport {
+    /// The file.
+    pub path: PathBuf,
+    /// Messages written, all channels.
+    pub messages: u64,
+    /// Frames written.
+    pub frames: u64,
+    /// Bytes of the finished file.
+    pub bytes: u64,
+    /// Frames the recorder's handoff could not take (the recording says so).
+    pub frames_lost: u64,
+    /// Write errors after the start (the recording is then incomplete).
+    pub write_errors: u64,
+    /// The first write error.
+    pub first_error: Option<String>,
+}
+
+/// Inputs of the recorder thread.
+pub struct RecorderPorts {
+    /// Frames (its own handoff from the loop).
+    pub frames: Arc<Handoff<MotionFrame>>,
+    /// Events (from the control thread).
+    pub events: Arc<Handoff<EventRecord>>,
+    /// Diagnostics snapshots (from the control thread).
+    pub diagnostics: Arc<Handoff<Diagnostics>>,
+}
+
+/// A running recorder.
+pub struct Recorder {
+    stop: Arc<AtomicBool>,
+    end_metadata: Arc<std::sync::Mutex<BTreeMap<String, String>>>,
+    handle: JoinHandle<RecordReport>,
+}
+
+impl Recorder {
+    /// Writes what is left, the end metadata (plus `extra`) and the summary;
+    /// returns the report.
+    pub fn finish(self, extra: BTreeMap<String, String>) -> std::thread::Result<RecordReport> {
+        if let Ok(mut m) = self.end_metadata.lock() {
+            m.extend(extra);
+        }
+        self.stop.store(true, Ordering::Release);
+        self.handle.join()
+    }
+}
+
+/// 64-bit FNV-1a of `bytes`, as 16 hex digits (the profile's content hash).
+pub fn fnv1a64(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// `YYYYMMDDTHHMMSSZ` of a Unix time in seconds (UTC).
+pub fn utc_stamp(unix_s: i64) -> String {
+    let days = unix_s.div_euclid(86_400);
+    let secs = unix_s.rem_euclid(86_400);
+    // Civil from days (H. Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + if m <= 2 { 1 } else { 0 };
+    format!(
+        "{y:04}{m:02}{d:02}T{:02}{:02}{:02}Z",
+        secs / 3600,
+        secs % 3600 / 60,
+        secs % 60
+    )
+}
+
+/// The default directory: `$XDG_DATA_HOME/launchsim/recordings`, else
+/// `~/.local/share/launchsim/recordings`.
+pub fn default_dir() -> PathBuf {
+    match std::env::var_os("XDG_DATA_HOME").filter(|v| !v.is_empty()) {
+        Some(d) => PathBuf::from(d),
+        None => PathBuf::from(std::env::var_os("HOME").unwrap_or_else(|| ".".into()))
+            .join(".local/share"),
+    }
+    .join("launchsim/recordings")
+}
+
+/// `<dir>/<UTC start>-<profile>.mcap`.
+pub fn file_name(dir: &Path, unix_s: i64, profile: &str) -> PathBuf {
+    let safe: String = profile
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    dir.join(format!("{}-{safe}.mcap", utc_stamp(unix_s)))
+}
+
+struct Channels {
+    frame: u16,
+    imu: [u16; 2],
+    accel: [u16; 2],
+    twist: [u16; 2],
+    events: u16,
+    diagnostics: u16,
+}
+
+struct State {
+    writer: mcap::Writer<BufWriter<File>>,
+    ch: Channels,
+    seq: u32,
+    report: RecordReport,
+    frame_prefix: String,
+}
+
+fn mcap_err(path: &Path) -> impl Fn(mcap::McapError) -> RecordError + '_ {
+    move |e| RecordError::Mcap {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+impl State {
+    fn open(cfg: &RecorderConfig) -> Result<Self, RecordError> {
+        let io = |source| RecordError::Io {
+            path: cfg.path.display().to_string(),
+            source,
+        };
+        if let Some(dir) = cfg.path.parent() {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let file = File::create(&cfg.path).map_err(io)?;
+        let me = mcap_err(&cfg.path);
+        let mut writer = mcap::WriteOptions::new()
+            .profile("ros2")
+            .library(format!("launchsim {}", env!("CARGO_PKG_VERSION")))
+            .compression(Some(mcap::Compression::Zstd))
+            // Chunks close on the flush timer, not on size (unless huge).
+            .chunk_size(Some(64 << 20))
+            .create(BufWriter::new(file))
+            .map_err(&me)?;
+        let mut schema = BTreeMap::new();
+        for (name, text) in definitions() {
+            let id = writer
+                .add_schema(name, "ros2msg", text.as_bytes())
+                .map_err(&me)?;
+            schema.insert(name, id);
+        }
+        let none = BTreeMap::new();
+        let ns = cfg.namespace.trim_end_matches('/');
+        let mut chan = |schema_name: &str, topic: String| -> Result<u16, RecordError> {
+            writer
+                .add_channel(schema[schema_name], &topic, "cdr", &none)
+                .map_err(&me)
+        };
+        let imu = [
+            chan("sensor_msgs/msg/Imu", format!("{ns}/truck/imu"))?,
+            chan("sensor_msgs/msg/Imu", format!("{ns}/launcher/imu"))?,
+        ];
+        let accel = [
+            chan(
+                "geometry_msgs/msg/AccelStamped",
+                format!("{ns}/truck/accel"),
+            )?,
+            chan(
+                "geometry_msgs/msg/AccelStamped",
+                format!("{ns}/launcher/accel"),
+            )?,
+        ];
+        let twist = [
+            chan(
+                "geometry_msgs/msg/TwistStamped",
+                format!("{ns}/truck/twist"),
+            )?,
+            chan(
+                "geometry_msgs/msg/TwistStamped",
+                format!("{ns}/launcher/twist"),
+            )?,
+        ];
+        let events = chan("launchsim_msgs/msg/LaunchEvent", format!("{ns}/events"))?;
+        let diagnostics = chan("diagnostic_msgs/msg/DiagnosticArray", "/diagnostics".into())?;
+        let frame = writer
+            .add_channel(
+                0,
+                &format!("{ns}/motion_frame"),
+                MOTION_FRAME_ENCODING,
+                &none,
+            )
+            .map_err(&me)?;
+        writer
+            .write_metadata(&mcap::records::Metadata {
+                name: "launchsim".into(),
+                metadata: cfg.metadata.clone(),
+            })
+            .map_err(&me)?;
+        let now = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64);
+        writer
+            .attach(&mcap::Attachment {
+                log_time: now,
+                create_time: now,
+                name: "profile.toml".into(),
+                media_type: "application/toml".into(),
+                data: std::borrow::Cow::Borrowed(cfg.profile_text.as_bytes()),
+            })
+            .map_err(&me)?;
+        Ok(Self {
+            writer,
+            ch: Channels {
+                frame,
+                imu,
+                accel,
+                twist,
+                events,
+                diagnostics,
+            },
+            seq: 0,
+            report: RecordReport {
+                path: cfg.path.clone(),
+                ..RecordReport::default()
+            },
+            frame_prefix: cfg.frame_prefix.clone(),
+        })
+    }
+
+    fn put(&mut self, channel: u16, time_ns: i64, data: &[u8]) {
+        self.seq = self.seq.wrapping_add(1);
+        let t = time_ns.max(0) as u64;
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: self.seq,
+            log_time: t,
+            publish_time: t,
+        };
+        match self.writer.write_to_known_channel(&header, data) {
+            Ok(()) => self.report.messages += 1,
+            Err(e) => self.fail(e.to_string()),
+        }
+    }
+
+    fn fail(&mut self, e: String) {
+        self.report.write_errors += 1;
+        if self.report.first_error.is_none() {
+            self.report.first_error = Some(e);
+        }
+    }
+
+    fn put_msg<T: serde::Serialize>(&mut self, channel: u16, time_ns: i64, msg: &T) {
+        match encode(msg) {
+            Ok(b) => self.put(channel, time_ns, &b),
+            Err(e) => self.fail(format!("CDR: {e}")),
+        }
+    }
+
+    fn frame(&mut self, f: &MotionFrame) {
+        // SAFETY: MotionFrame is repr(C) plain data without padding (its
+        // layout test); the slice covers exactly the value.
+        let raw = unsafe {
+            std::slice::from_raw_parts(
+                (f as *const MotionFrame).cast::<u8>(),
+                std::mem::size_of::<MotionFrame>(),
+            )
+        };
+        self.put(self.ch.frame, f.wall_time_ns, raw);
+        self.report.frames += 1;
+        let stamp = Time::from_ns(f.wall_time_ns);
+        let vehicle = format!("{}vehicle", self.frame_prefix);
+        let bodies = [
+            (&f.truck, format!("{}truck_body", self.frame_prefix)),
+            (&f.launcher, format!("{}launcher", self.frame_prefix)),
+        ];
+        for (i, (b, body_frame)) in bodies.iter().enumerate() {
+            let (imu, accel, twist) = (self.ch.imu[i], self.ch.accel[i], self.ch.twist[i]);
+            self.put_msg(imu, f.wall_time_ns, &imu_of(b, stamp, body_frame));
+            self.put_msg(accel, f.wall_time_ns, &accel_of(b, stamp, &vehicle));
+            self.put_msg(twist, f.wall_time_ns, &twist_of(b, stamp, &vehicle));
+        }
+    }
+
+    fn event(&mut self, e: &EventRecord) {
+        let ch = self.ch.events;
+        self.put_msg(ch, e.wall_time_ns, &launch_event_of(e));
+    }
+
+    fn diagnostics(&mut self, d: &Diagnostics) {
+        let now = rt_core::pacing::realtime_ns();
+        let msg = d.to_ros(Time::from_ns(now), &RosStats::default());
+        let ch = self.ch.diagnostics;
+        self.put_msg(ch, now, &msg);
+    }
+}
+
+/// Starts the recorder: the file, its schemas, channels, metadata and
+/// attachment are written before this returns (so a bad directory is an
+/// error at start, not a silent loss).
+pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, RecordError> {
+    let mut state = State::open(&cfg)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let stop_in = stop.clone();
+    let end_metadata = Arc::new(std::sync::Mutex::new(BTreeMap::new()));
+    let end_in = end_metadata.clone();
+    let flush_every = cfg.flush_every;
+    let path = cfg.path.clone();
+    let handle = std::thread::Builder::new()
+        .name("launchsim-recorder".into())
+        .spawn(move || {
+            let mut last_flush = Instant::now();
+            loop {
+                let stopping = stop_in.load(Ordering::Acquire);
+                let mut any = false;
+                while let Some(e) = ports.events.pop() {
+                    state.event(&e);
+                    any = true;
+                }
+                while let Some(f) = ports.frames.pop() {
+                    state.frame(&f);
+                    any = true;
+                }
+                while let Some(d) = ports.diagnostics.pop() {
+                    state.diagnostics(&d);
+                    any = true;
+                }
+                if last_flush.elapsed() >= flush_every {
+                    if let Err(e) = state.writer.flush() {
+                        state.fail(e.to_string());
+                    }
+                    last_flush = Instant::now();
+                }
+                if stopping && !any {
+                    break;
+                }
+                if !any {
+                    std::thread::sleep(Duration::from_millis(5));
+                }
+            }
+            state.report.frames_lost = ports.frames.overflows();
+            let mut end = end_in.lock().map(|m| m.clone()).unwrap_or_default();
+            end.insert("frames".into(), state.report.frames.to_string());
+            end.insert("messages".into(), state.report.messages.to_string());
+            end.insert(
+                "frames not taken by the recorder".into(),
+                state.report.frames_lost.to_string(),
+            );
+            end.insert(
+                "events not taken by the recorder".into(),
+                ports.events.overflows().to_string(),
+            );
+            end.insert("write errors".into(), state.report.write_errors.to_string());
+            if let Err(e) = state.writer.write_metadata(&mcap::records::Metadata {
+                name: "launchsim.end".into(),
+                metadata: end,
+            }) {
+                state.fail(e.to_string());
+            }
+            if let Err(e) = state.writer.finish() {
+                state.fail(e.to_string());
+            }
+            state.report.bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
+            state.report
+        })
+        .map_err(|source| RecordError::Io {
+            path: cfg.path.display().to_string(),
+            source,
+        })?;
+    Ok(Recorder {
+        stop,
+        end_metadata,
+        handle,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn utc_stamps_match_known_dates() {
+        assert_eq!(utc_stamp(0), "19700101T000000Z");
+        assert_eq!(utc_stamp(951_782_400), "20000229T000000Z");
+        assert_eq!(utc_stamp(1_797_163_200), "20261213T120000Z");
+    }
+
+    #[test]
+    fn fnv1a_of_known_inputs() {
+        assert_eq!(fnv1a64(b""), "cbf29ce484222325");
+        assert_eq!(fnv1a64(b"a"), "af63dc4c8601ec8c");
+    }
+
+    #[test]
+    fn file_names_carry_time_and_a_safe_profile_name() {
+        let p = file_name(Path::new("/r"), 0, "my profile/x");
+        assert_eq!(p, PathBuf::from("/r/19700101T000000Z-my_profile_x.mcap"));
+    }
+}

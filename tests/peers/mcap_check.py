@@ -1,0 +1,80 @@
+"""Reads a launchsim recording with the official readers (mcap,
+mcap-ros2-support), decodes every message, and checks the ROS 2 messages
+against the raw MotionFrame of the same stamp. Writes a JSON summary and the
+frames as hex lines (for the Rust side's bit-exact comparison).
+
+    mcap_check.py FILE SUMMARY_JSON FRAMES_HEX
+"""
+import ctypes
+import json
+import sys
+from collections import Counter
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+import launchsim_types as t
+
+path, out_json, out_hex = sys.argv[1:4]
+summary = {"counts": Counter(), "mismatches": [], "events": [], "diagnostics": 0}
+frames = {}
+msgs = []
+with open(path, "rb") as f:
+    reader = make_reader(f, decoder_factories=[DecoderFactory()])
+    header = reader.get_header()
+    s = reader.get_summary()
+    summary["profile"] = header.profile
+    summary["channels"] = {c.topic: [c.message_encoding, s.schemas[c.schema_id].name if c.schema_id else ""]
+                           for c in s.channels.values()}
+    summary["schema_encodings"] = sorted({sc.encoding for sc in s.schemas.values()})
+    summary["chunk_compression"] = sorted({ci.compression for ci in s.chunk_indexes})
+    summary["metadata"] = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+    summary["attachments"] = {a.name: bytes(a.data).decode() for a in reader.iter_attachments()}
+    # Raw frames first (schemaless channel), then everything decodable.
+    f.seek(0)
+    raw_topics = [c.topic for c in s.channels.values() if c.message_encoding == "launchsim.MotionFrame.v1"]
+    for _, channel, message in reader.iter_messages(topics=raw_topics):
+        fr = t.MotionFrame.from_buffer_copy(message.data)
+        frames[fr.wall_time_ns] = fr
+        summary["counts"][channel.topic] += 1
+    ros_topics = [c.topic for c in s.channels.values() if c.message_encoding == "cdr"]
+    for _, channel, message, m in reader.iter_decoded_messages(topics=ros_topics):
+        topic = channel.topic
+        summary["counts"][topic] += 1
+        if topic.endswith("/events"):
+            summary["events"].append({"seq": m.seq, "kind": m.kind, "tick": m.tick, "sim_time_ns": m.sim_time_ns,
+                                      "command_kind": m.command_kind, "request_id": m.request_id,
+                                      "sender": m.sender, "text": m.text})
+            continue
+        if topic == "/diagnostics":
+            summary["diagnostics"] += 1
+            continue
+        stamp = m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+        if message.log_time != stamp:
+            summary["mismatches"].append(f"{topic}: log time {message.log_time} != stamp {stamp}")
+        fr = frames.get(stamp)
+        if fr is None:
+            summary["mismatches"].append(f"{topic}: no frame at {stamp}")
+            continue
+        body = fr.truck if "/truck/" in topic else fr.launcher
+        if topic.endswith("/imu"):
+            got = [m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w,
+                   m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z,
+                   m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z]
+            want = list(body.orientation_xyzw) + list(body.angular_velocity_rad_per_s) + list(body.specific_force_m_per_s2)
+        elif topic.endswith("/accel"):
+            got = [m.accel.linear.x, m.accel.linear.y, m.accel.linear.z]
+            want = list(body.acceleration_m_per_s2)
+        else:
+            got = [m.twist.linear.x, m.twist.linear.y, m.twist.linear.z]
+            want = list(body.velocity_m_per_s)
+        if [g.hex() for g in got] != [w.hex() for w in want]:
+            summary["mismatches"].append(f"{topic} at {stamp}: {got} != {want}")
+with open(out_hex, "w") as h:
+    for stamp in sorted(frames):
+        fr = frames[stamp]
+        h.write(bytes(ctypes.string_at(ctypes.addressof(fr), ctypes.sizeof(fr))).hex() + "\n")
+summary["counts"] = dict(summary["counts"])
+summary["mismatches"] = summary["mismatches"][:20]
+json.dump(summary, open(out_json, "w"), indent=1)
+print(f"{sum(summary['counts'].values())} messages, {len(summary['mismatches'])} mismatches")
