@@ -6,6 +6,7 @@ mod bench_bridges;
 mod client;
 mod modes;
 mod paced;
+mod recording;
 mod run;
 
 use std::process::ExitCode;
@@ -46,6 +47,10 @@ enum Verb {
     Echo(client::EchoArgs),
     /// Print the running driver's events (iceoryx2), checking their sequence numbers.
     Events(client::EventsArgs),
+    /// Re-simulate a recording offline and compare every frame bit for bit.
+    Resim(recording::ResimArgs),
+    /// Rewrite a recording without footer (a crashed run) as a valid, indexed file.
+    Recover(recording::RecoverArgs),
 }
 
 fn main() -> ExitCode {
@@ -76,6 +81,8 @@ fn main() -> ExitCode {
         Verb::Reset(a) => client::simple(bridges::wire::command_kind::RESET, a),
         Verb::Echo(a) => client::echo(a),
         Verb::Events(a) => client::events(a),
+        Verb::Resim(a) => recording::resim(a),
+        Verb::Recover(a) => recording::recover(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

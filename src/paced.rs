@@ -544,6 +544,8 @@ fn record_config(a: &PacedArgs, plan: &Plan, ros: Option<&RosConfig>) -> Recorde
         frame_prefix: a.bridges.frame_prefix.clone(),
         metadata: m,
         profile_text: plan.profile.text.clone(),
-        flush_every: Duration::from_millis(100),
+        // 80 ms: with the recorder's 5 ms polling, the last flushed chunk is never
+        // more than 100 ms old (issue 4: a crash loses at most 100 ms).
+        flush_every: Duration::from_millis(80),
     }
 }

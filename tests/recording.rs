@@ -163,3 +163,172 @@ fn a_recorded_run_reads_back_with_the_official_readers_and_resimulates_bit_for_b
     }
     assert_eq!(got[2999].shot_index, 3);
 }
+
+fn count(mode: &str, file: &std::path::Path) -> (u64, u64) {
+    let o = python()
+        .arg(peer("mcap_count.py"))
+        .arg(mode)
+        .arg(file)
+        .output()
+        .expect("python");
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{mode}: {out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v: Vec<u64> = out
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    (v[0], v[1])
+}
+
+fn one_file(dir: &std::path::Path) -> std::path::PathBuf {
+    let files: Vec<_> = std::fs::read_dir(dir)
+        .expect("dir")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    files[0].clone()
+}
+
+#[test]
+fn resim_passes_on_a_recording_and_fails_on_a_tampered_one_at_its_tick() {
+    let dir = temp_dir("resim");
+    let rec_dir = dir.join("rec");
+    let o = launchsim()
+        .args([
+            "run",
+            "--no-ros",
+            "--no-iceoryx",
+            "--no-rt",
+            "--max-late",
+            "10000",
+        ])
+        .args(["--duration", "2s", "--fire-at", "0.3s", "--fire-at", "1.2s"])
+        .args(["--record-dir", rec_dir.to_str().expect("utf8")])
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let file = one_file(&rec_dir);
+    let o = launchsim().arg("resim").arg(&file).output().expect("resim");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("2000 recorded frames (ticks 0 to 1999) identical"),
+        "{out}"
+    );
+    assert!(out.contains("2 commands"), "{out}");
+    // One bit of the truck's vertical acceleration at tick 1234.
+    let tampered = dir.join("tampered.mcap");
+    let (n, damage) = recordings::reader::copy(&file, &tampered, |topic, d| {
+        if topic.ends_with("/motion_frame") && d[8..16] == 1234u64.to_le_bytes() {
+            d[160] ^= 1;
+        }
+    })
+    .expect("copy");
+    assert!(n > 14_000 && damage.is_none());
+    let o = launchsim()
+        .arg("resim")
+        .arg(&tampered)
+        .output()
+        .expect("resim");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("tick 1234") && err.contains("truck.acceleration_m_per_s2[2]"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_killed_recording_keeps_all_but_the_last_100_ms_and_recovers() {
+    let prefix = iox_prefix("crash");
+    let dir = temp_dir("crash");
+    let rec_dir = dir.join("rec");
+    let mut drv = launchsim();
+    drv.args([
+        "run",
+        "--no-ros",
+        "--no-rt",
+        "--max-late",
+        "10000",
+        "--duration",
+        "30s",
+    ])
+    .args([
+        "--fire-at",
+        "0.2s",
+        "--record-dir",
+        rec_dir.to_str().expect("utf8"),
+    ])
+    .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut drv = spawn(drv);
+    wait_for_driver(&prefix);
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let mut c = drv.take();
+    let killed_at = rt_core::pacing::realtime_ns() as u64;
+    c.kill().expect("SIGKILL");
+    let _ = c.wait();
+    let file = one_file(&rec_dir);
+    let (n, last) = count("stream", &file);
+    assert!(n > 7 * 1000, "{n} messages");
+    assert!(
+        last + 100_000_000 >= killed_at,
+        "the last message is {} ms before the kill",
+        (killed_at - last) / 1_000_000
+    );
+    // The indexed reader cannot open it; after recover it can, with the same messages.
+    let o = python()
+        .arg(peer("mcap_count.py"))
+        .arg("indexed")
+        .arg(&file)
+        .output()
+        .expect("python");
+    assert!(!o.status.success(), "a crashed file has no summary");
+    let fixed = dir.join("fixed.mcap");
+    let o = launchsim()
+        .args(["recover", "-o"])
+        .arg(&fixed)
+        .arg(&file)
+        .output()
+        .expect("recover");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(count("indexed", &fixed), (n, last));
+    let o = launchsim()
+        .arg("resim")
+        .arg(&fixed)
+        .output()
+        .expect("resim");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn bad_files_are_refused_with_a_clear_error() {
+    let dir = temp_dir("badfiles");
+    let empty = dir.join("empty.mcap");
+    std::fs::write(&empty, b"").expect("write");
+    let text = dir.join("text.mcap");
+    std::fs::write(&text, b"not an mcap file at all").expect("write");
+    let missing = dir.join("missing.mcap");
+    for (f, want) in [
+        (&empty, "the file is empty"),
+        (&text, "no MCAP magic"),
+        (&missing, "No such file"),
+    ] {
+        for verb in ["resim", "recover"] {
+            let o = launchsim().arg(verb).arg(f).output().expect("runs");
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(1), "{verb} {f:?}: {err}");
+            assert!(
+                err.contains(want) && !err.contains("panicked"),
+                "{verb}: {err}"
+            );
+        }
+    }
+}

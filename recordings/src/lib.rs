@@ -1,4 +1,5 @@
 //! recordings: the MCAP recorder of paced runs (and the CSV export).
 
 pub mod csv;
+pub mod reader;
 pub mod recorder;

@@ -183,6 +183,78 @@ impl MotionFrame {
     }
 }
 
+impl MotionFrame {
+    /// The first field in which `self` and `other` differ, compared as
+    /// [`MotionFrame::deterministic_bytes`] does (bits; `wall_time_ns` and the
+    /// pacing flags excluded), with both values: for reports of re-simulation.
+    pub fn first_difference(&self, other: &MotionFrame) -> Option<String> {
+        let pacing = flags::LATE | flags::AFTER_DROP;
+        let ints: [(&str, u64, u64); 6] = [
+            ("version", self.version as u64, other.version as u64),
+            (
+                "flags",
+                (self.flags & !pacing) as u64,
+                (other.flags & !pacing) as u64,
+            ),
+            ("tick", self.tick, other.tick),
+            ("sim_time_ns", self.sim_time_ns, other.sim_time_ns),
+            (
+                "shot_index",
+                self.shot_index as u64,
+                other.shot_index as u64,
+            ),
+            (
+                "firing_phase",
+                self.firing_phase as u64,
+                other.firing_phase as u64,
+            ),
+        ];
+        for (name, a, b) in ints {
+            if a != b {
+                return Some(format!("{name}: {a} vs {b}"));
+            }
+        }
+        for (body, a, b) in [
+            ("truck", &self.truck, &other.truck),
+            ("launcher", &self.launcher, &other.launcher),
+        ] {
+            let fields: [(&str, &[f64], &[f64]); 7] = [
+                ("position_m", &a.position_m, &b.position_m),
+                ("orientation_xyzw", &a.orientation_xyzw, &b.orientation_xyzw),
+                ("velocity_m_per_s", &a.velocity_m_per_s, &b.velocity_m_per_s),
+                (
+                    "angular_velocity_rad_per_s",
+                    &a.angular_velocity_rad_per_s,
+                    &b.angular_velocity_rad_per_s,
+                ),
+                (
+                    "acceleration_m_per_s2",
+                    &a.acceleration_m_per_s2,
+                    &b.acceleration_m_per_s2,
+                ),
+                (
+                    "angular_acceleration_rad_per_s2",
+                    &a.angular_acceleration_rad_per_s2,
+                    &b.angular_acceleration_rad_per_s2,
+                ),
+                (
+                    "specific_force_m_per_s2",
+                    &a.specific_force_m_per_s2,
+                    &b.specific_force_m_per_s2,
+                ),
+            ];
+            for (name, x, y) in fields {
+                for (i, (u, v)) in x.iter().zip(y).enumerate() {
+                    if u.to_bits() != v.to_bits() {
+                        return Some(format!("{body}.{name}[{i}]: {u:e} vs {v:e}"));
+                    }
+                }
+            }
+        }
+        None
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -208,6 +280,25 @@ mod tests {
     fn iceoryx2_type_name_is_the_documented_one() {
         // SAFETY: type_name only returns a static string.
         assert_eq!(unsafe { MotionFrame::type_name() }, MOTION_FRAME_TYPE_NAME);
+    }
+
+    #[test]
+    fn the_first_difference_is_named() {
+        let a = MotionFrame::default();
+        let mut b = a;
+        assert_eq!(a.first_difference(&b), None);
+        b.wall_time_ns = 5;
+        b.flags = flags::LATE;
+        assert_eq!(
+            a.first_difference(&b),
+            None,
+            "stamps and pacing flags do not count"
+        );
+        b.launcher.acceleration_m_per_s2[2] = 1.5;
+        assert_eq!(
+            a.first_difference(&b).as_deref(),
+            Some("launcher.acceleration_m_per_s2[2]: 0e0 vs 1.5e0")
+        );
     }
 
     #[test]

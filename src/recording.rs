@@ -1,0 +1,166 @@
+//! `launchsim resim` and `launchsim recover`: re-simulating a recording
+//! offline bit for bit, and closing a recording that lost its end.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, anyhow, bail};
+use clap::Args;
+
+use bridges::wire::{command_kind, event_kind};
+use motion_profiles::ModelVisitor;
+use recordings::reader;
+use rt_core::command::{CommandKind, Handoff, StampedCommand};
+use rt_core::executive::{Executive, RunLog};
+use rt_core::{Model, MotionFrame};
+
+use crate::client::ClientError;
+
+/// `launchsim resim`.
+#[derive(Args, Clone, Debug)]
+pub struct ResimArgs {
+    /// The recording.
+    pub file: PathBuf,
+}
+
+/// `launchsim recover`.
+#[derive(Args, Clone, Debug)]
+pub struct RecoverArgs {
+    /// The damaged recording.
+    pub file: PathBuf,
+    /// Where to write the recovered file (default: FILE with `.recovered.mcap`).
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
+}
+
+/// The run log of a recording: the commands as they took effect, in order,
+/// and the dropped tick ranges, from its event stream.
+pub fn run_log(events: &[bridges::ros::msgs::LaunchEvent]) -> RunLog {
+    let mut log = RunLog::default();
+    for e in events {
+        match e.kind as u32 {
+            event_kind::APPLIED => log.commands.push(StampedCommand {
+                tick: e.tick,
+                kind: match e.command_kind as u32 {
+                    command_kind::ABORT => CommandKind::Abort,
+                    command_kind::RESET => CommandKind::Reset,
+                    _ => CommandKind::Fire,
+                },
+                id: log.commands.len() as u64 + 1,
+            }),
+            event_kind::DROPPED => log.drops.push((e.tick, e.count)),
+            _ => {}
+        }
+    }
+    log
+}
+
+struct Resim {
+    last_tick: u64,
+    log: RunLog,
+}
+
+impl ModelVisitor for Resim {
+    type Output = Vec<MotionFrame>;
+    fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
+        let mut exec = Executive::new(model, self.last_tick, None, Handoff::new(1 << 16));
+        let mut out = Vec::new();
+        exec.replay_log(&self.log, 0, &mut out);
+        out
+    }
+}
+
+/// `launchsim resim FILE`.
+pub fn resim(a: ResimArgs) -> Result<()> {
+    let rec = reader::read_file(&a.file)?;
+    let name = a.file.display().to_string();
+    let meta = rec
+        .metadata
+        .get("launchsim")
+        .ok_or_else(|| anyhow!("{name}: not a launchsim recording (no `launchsim` metadata)"))?;
+    let num = |k: &str| -> Result<u64> {
+        meta.get(k)
+            .ok_or_else(|| anyhow!("{name}: metadata `{k}` missing"))?
+            .parse()
+            .with_context(|| format!("{name}: metadata `{k}`"))
+    };
+    let (dt_ns, ticks) = (num("dt_ns")?, num("ticks")?);
+    if ticks == 0 {
+        bail!("{name}: metadata `ticks` is 0");
+    }
+    let text = rec
+        .attachments
+        .iter()
+        .find(|(n, _)| n == "profile.toml")
+        .map(|(_, d)| String::from_utf8_lossy(d).into_owned())
+        .ok_or_else(|| anyhow!("{name}: the profile attachment is missing"))?;
+    let profile = motion_profiles::profile::from_text(&format!("{name}: profile.toml"), &text)?;
+    if rec.frames.is_empty() {
+        bail!("{name}: no frames recorded");
+    }
+    let log = run_log(&rec.events);
+    let job = Resim {
+        last_tick: ticks - 1,
+        log: log.clone(),
+    };
+    let want = motion_profiles::build(&profile, dt_ns, job)?;
+    let mut w = want.iter().peekable();
+    for (i, got) in rec.frames.iter().enumerate() {
+        while w.next_if(|f| f.tick < got.tick).is_some() {}
+        let Some(exp) = w.next() else {
+            return Err(ClientError {
+                message: format!(
+                    "resim: recorded frame {i} has tick {} beyond the re-simulation's last",
+                    got.tick
+                ),
+                code: 1,
+            }
+            .into());
+        };
+        if let Some(d) = got.first_difference(exp) {
+            return Err(ClientError {
+                message: format!(
+                    "resim: tick {} (frame {i}) differs: {d} (recorded vs re-simulated)",
+                    got.tick
+                ),
+                code: 1,
+            }
+            .into());
+        }
+    }
+    let first = rec.frames[0].tick;
+    let last = rec.frames[rec.frames.len() - 1].tick;
+    println!(
+        "resim: {} recorded frames (ticks {first} to {last}) identical to the re-simulation; {} commands, {} dropped ranges replayed{}",
+        rec.frames.len(),
+        log.commands.len(),
+        log.drops.len(),
+        match (&rec.damage, rec.complete) {
+            (Some(d), _) => format!("; the recording ends early: {d}"),
+            (None, false) => "; the recording has no footer (not closed)".into(),
+            _ => String::new(),
+        }
+    );
+    Ok(())
+}
+
+/// `launchsim recover FILE`.
+pub fn recover(a: RecoverArgs) -> Result<()> {
+    let out = a.output.clone().unwrap_or_else(|| {
+        let mut p = a.file.clone().into_os_string();
+        p.push(".recovered.mcap");
+        PathBuf::from(p)
+    });
+    if out == a.file {
+        bail!("--output must differ from the input");
+    }
+    let (n, damage) =
+        reader::copy(&a.file, &out, |_, _| {}).map_err(|e| anyhow!("{}: {e}", a.file.display()))?;
+    println!(
+        "recover: {n} messages written to {}{}",
+        out.display(),
+        damage.map_or(String::new(), |d| format!(
+            " (the input ends in a damaged record: {d})"
+        ))
+    );
+    Ok(())
+}
