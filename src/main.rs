@@ -51,6 +51,8 @@ enum Verb {
     Resim(recording::ResimArgs),
     /// Rewrite a recording without footer (a crashed run) as a valid, indexed file.
     Recover(recording::RecoverArgs),
+    /// Summarise a recording: topics, launches with their peaks, loop statistics, drops.
+    Inspect(recording::InspectArgs),
 }
 
 fn main() -> ExitCode {
@@ -83,6 +85,7 @@ fn main() -> ExitCode {
         Verb::Events(a) => client::events(a),
         Verb::Resim(a) => recording::resim(a),
         Verb::Recover(a) => recording::recover(a),
+        Verb::Inspect(a) => recording::inspect(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -22,6 +22,16 @@ pub struct ResimArgs {
     pub file: PathBuf,
 }
 
+/// `launchsim inspect`.
+#[derive(Args, Clone, Debug)]
+pub struct InspectArgs {
+    /// The recording.
+    pub file: PathBuf,
+    /// Export one topic as CSV to stdout (the raw frame topic `<ns>/motion_frame`).
+    #[arg(long, value_name = "TOPIC")]
+    pub csv: Option<String>,
+}
+
 /// `launchsim recover`.
 #[derive(Args, Clone, Debug)]
 pub struct RecoverArgs {
@@ -162,5 +172,117 @@ pub fn recover(a: RecoverArgs) -> Result<()> {
             " (the input ends in a damaged record: {d})"
         ))
     );
+    Ok(())
+}
+
+/// `launchsim inspect FILE`.
+pub fn inspect(a: InspectArgs) -> Result<()> {
+    let rec = reader::read_file(&a.file)?;
+    let name = a.file.display().to_string();
+    if let Some(topic) = &a.csv {
+        if !topic.ends_with("/motion_frame") {
+            bail!(
+                "--csv {topic}: only the frame topic exports as CSV (here: {})",
+                rec.counts
+                    .keys()
+                    .filter(|t| t.ends_with("/motion_frame"))
+                    .cloned()
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        if !rec.counts.contains_key(topic) {
+            bail!("--csv {topic}: no such topic in {name}");
+        }
+        let mut w = recordings::csv::CsvWriter::new(std::io::BufWriter::new(std::io::stdout()))?;
+        for f in &rec.frames {
+            w.write(f)?;
+        }
+        w.finish()?;
+        return Ok(());
+    }
+    let meta = rec.metadata.get("launchsim");
+    println!("{name}");
+    if let Some(m) = meta {
+        for k in [
+            "profile",
+            "dt_ns",
+            "ticks",
+            "overrun policy",
+            "host",
+            "launchsim version",
+        ] {
+            if let Some(v) = m.get(k) {
+                println!("  {k}: {v}");
+            }
+        }
+    } else {
+        println!("  (no launchsim metadata: not a launchsim recording?)");
+    }
+    let (t0, t1) = match (rec.frames.first(), rec.frames.last()) {
+        (Some(a), Some(b)) => (a.wall_time_ns, b.wall_time_ns),
+        _ => (0, 0),
+    };
+    let secs = (t1 - t0).max(0) as f64 / 1e9;
+    println!(
+        "  duration {secs:.3} s, {} frames{}",
+        rec.frames.len(),
+        match (&rec.damage, rec.complete) {
+            (Some(d), _) => format!(", ends early: {d} (launchsim recover makes it indexed)"),
+            (None, false) => ", no footer (launchsim recover makes it indexed)".into(),
+            _ => String::new(),
+        }
+    );
+    println!("topics:");
+    for (t, n) in &rec.counts {
+        let rate = if secs > 0.0 { *n as f64 / secs } else { 0.0 };
+        println!("  {t:<32} {n:>8} messages {rate:>9.1} /s");
+    }
+    let launches: Vec<u64> = rec
+        .events
+        .iter()
+        .filter(|e| {
+            e.kind as u32 == event_kind::APPLIED
+                && !matches!(
+                    e.command_kind as u32,
+                    command_kind::ABORT | command_kind::RESET
+                )
+        })
+        .map(|e| e.tick)
+        .collect();
+    println!("launches: {}", launches.len());
+    for (i, &t) in launches.iter().enumerate() {
+        let end = launches.get(i + 1).copied().unwrap_or(u64::MAX);
+        let mut p = rt_core::summary::Peaks::default();
+        for f in rec.frames.iter().filter(|f| f.tick >= t && f.tick < end) {
+            p.note(f);
+        }
+        println!("  launch {} at tick {t}:", i + 1);
+        for line in p.to_string().lines().skip(1) {
+            println!("    {line}");
+        }
+    }
+    let dropped: Vec<String> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind as u32 == event_kind::DROPPED)
+        .map(|e| format!("{} from tick {}", e.count, e.tick))
+        .collect();
+    println!(
+        "dropped ticks: {}",
+        if dropped.is_empty() {
+            "none".into()
+        } else {
+            dropped.join(", ")
+        }
+    );
+    if let Some(end) = rec.metadata.get("launchsim.end") {
+        println!("loop and recorder (end of run):");
+        for (k, v) in end {
+            println!("  {k}: {v}");
+        }
+    } else {
+        println!("loop and recorder: no end-of-run metadata (the run did not end cleanly)");
+    }
     Ok(())
 }

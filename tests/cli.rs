@@ -194,6 +194,7 @@ fn profiles_lists_the_default() {
 fn every_verb_has_help() {
     for verb in [
         "run", "sim", "modes", "profiles", "bench", "fire", "abort", "reset", "echo", "events",
+        "resim", "recover", "inspect",
     ] {
         let o = launchsim(&[verb, "--help"]);
         assert!(o.status.success(), "{verb}");

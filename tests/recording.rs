@@ -224,6 +224,31 @@ fn resim_passes_on_a_recording_and_fails_on_a_tampered_one_at_its_tick() {
         "{out}"
     );
     assert!(out.contains("2 commands"), "{out}");
+    // inspect: topics with counts, the two launches, no drops; --csv of the frames.
+    let o = launchsim()
+        .arg("inspect")
+        .arg(&file)
+        .output()
+        .expect("inspect");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}");
+    assert!(
+        out.contains("launches: 2") && out.contains("launch 2 at tick 1200"),
+        "{out}"
+    );
+    assert!(out.contains("dropped ticks: none"), "{out}");
+    assert!(
+        out.lines()
+            .any(|l| l.contains("/launchsim/truck/imu") && l.contains(" 2000 messages")),
+        "{out}"
+    );
+    let o = launchsim()
+        .args(["inspect", "--csv", "/launchsim/motion_frame"])
+        .arg(&file)
+        .output()
+        .expect("inspect --csv");
+    assert!(o.status.success());
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 2001);
     // One bit of the truck's vertical acceleration at tick 1234.
     let tampered = dir.join("tampered.mcap");
     let (n, damage) = recordings::reader::copy(&file, &tampered, |topic, d| {
@@ -321,7 +346,7 @@ fn bad_files_are_refused_with_a_clear_error() {
         (&text, "no MCAP magic"),
         (&missing, "No such file"),
     ] {
-        for verb in ["resim", "recover"] {
+        for verb in ["resim", "recover", "inspect"] {
             let o = launchsim().arg(verb).arg(f).output().expect("runs");
             let err = String::from_utf8_lossy(&o.stderr);
             assert_eq!(o.status.code(), Some(1), "{verb} {f:?}: {err}");
