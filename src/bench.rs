@@ -34,6 +34,8 @@ pub enum BenchWhat {
     IoxBarePub(crate::bench_bridges::BarePubArgs),
     /// The bare ros2-client pair's Imu publisher (compare with a driver).
     RosBarePub(crate::bench_bridges::BarePubArgs),
+    /// The MCAP recorder's sustained rate.
+    Recorder(crate::bench_record::RecorderBenchArgs),
 }
 
 /// `launchsim bench loop`.
@@ -107,6 +109,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         BenchWhat::IoxLatency(a) => return crate::bench_bridges::iox_latency(a),
         BenchWhat::IoxBarePub(a) => return crate::bench_bridges::iox_bare_pub(a),
         BenchWhat::RosBarePub(a) => return crate::bench_bridges::ros_bare_pub(a),
+        BenchWhat::Recorder(a) => return crate::bench_record::run(a),
     };
     if a.rate_hz == 0 || NS_PER_S % a.rate_hz != 0 {
         bail!(

@@ -360,11 +360,12 @@ fn print_bridges(b: &BridgeReport) {
     let c = &b.control;
     if let Some(r) = &b.record {
         println!(
-            "recording: {} ({} frames, {} messages, {:.1} MB; {} frames not taken, {} write errors{})",
+            "recording: {} ({} frames, {} messages, {:.1} MB, recorder CPU {:.2} s; {} frames not taken, {} write errors{})",
             r.path.display(),
             r.frames,
             r.messages,
             r.bytes as f64 / 1e6,
+            r.cpu_ns as f64 / 1e9,
             r.frames_lost,
             r.write_errors,
             r.first_error

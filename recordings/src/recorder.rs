@@ -100,6 +100,19 @@ pub struct RecordReport {
     pub write_errors: u64,
     /// The first write error.
     pub first_error: Option<String>,
+    /// CPU time the recorder thread used (user + system), ns.
+    pub cpu_ns: u64,
+}
+
+/// CPU time of the calling thread (user + system), ns.
+fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: valid clock id and out-pointer.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
 /// Inputs of the recorder thread.
@@ -450,6 +463,7 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                 state.fail(e.to_string());
             }
             state.report.bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
+            state.report.cpu_ns = thread_cpu_ns();
             state.report
         })
         .map_err(|source| RecordError::Io {
