@@ -187,6 +187,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                 dirty: false,
             };
             em.state(state::RUNNING, 0, "driver running");
+            let mut last_overflows: Vec<(&'static str, u64)> = Vec::new();
             loop {
                 let stopping = stop_in.load(Ordering::Acquire);
                 // Only the loop's events keep a stopping thread alive: commands
@@ -244,6 +245,13 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                             ])
                             .collect(),
                     };
+                    // Every loss also becomes an event (and so is in the recording).
+                    let mut counted = d.overflows.clone();
+                    counted.push(("loop: events not taken", l.event_overflows));
+                    for e in crate::diag::overflow_events(&last_overflows, &counted, l.next_tick) {
+                        em.emit(e);
+                    }
+                    last_overflows = counted;
                     if let Some(h) = &spec.ros_diagnostics {
                         h.push(d.clone());
                     }

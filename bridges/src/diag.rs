@@ -152,3 +152,56 @@ impl Diagnostics {
         }
     }
 }
+
+/// Events for every overflow counter that grew between two snapshots: one
+/// `OVERFLOW` event per counter, naming it, with the number of items lost.
+pub fn overflow_events(
+    before: &[(&'static str, u64)],
+    now: &[(&'static str, u64)],
+    tick: u64,
+) -> Vec<crate::wire::EventRecord> {
+    let mut out = Vec::new();
+    // Superseded snapshots are replaced by newer ones, not lost.
+    for (name, v) in now.iter().filter(|(n, _)| !n.contains("superseded")) {
+        let was = before
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(0, |(_, w)| *w);
+        if *v > was {
+            let mut e = crate::wire::EventRecord {
+                kind: crate::wire::event_kind::OVERFLOW,
+                tick,
+                count: v - was,
+                ..crate::wire::EventRecord::default()
+            };
+            e.set_text(&format!("{} {name}", v - was));
+            out.push(e);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_growing_counter_becomes_one_event_naming_it() {
+        let a = [
+            ("frames not taken by the recorder", 0),
+            ("x", 5),
+            ("snapshots superseded", 0),
+        ];
+        let b = [
+            ("frames not taken by the recorder", 7),
+            ("x", 5),
+            ("snapshots superseded", 3),
+        ];
+        let ev = overflow_events(&a, &b, 1000);
+        assert_eq!(ev.len(), 1);
+        assert_eq!(ev[0].count, 7);
+        assert_eq!(ev[0].tick, 1000);
+        assert_eq!(ev[0].text(), "7 frames not taken by the recorder");
+        assert!(overflow_events(&b, &b, 2000).is_empty());
+    }
+}

@@ -36,7 +36,7 @@
 //! | 48 | `request_id` | u64 | the command's request id |
 //! | 56 | `command_kind` | u32 | [`command_kind`] of the command, 0 if none |
 //! | 60 | `reason` | u32 | [`reason`] for rejections, [`state`] for state events, [`fault`] for faults |
-//! | 64 | `count` | u64 | dropped ticks, rejected commands in a flood summary, … |
+//! | 64 | `count` | u64 | dropped ticks, rejected commands in a flood summary, lost items of an overflow, … |
 //! | 72 | `shot` | u32 | shot index within the command's program (0 for single shots) |
 //! | 76 | `shots` | u32 | shots in the command's program (1 for single shots) |
 //! | 80 | `text` | u8\[128\] | human-readable description, NUL-padded UTF-8 |
@@ -104,6 +104,9 @@ pub mod event_kind {
     pub const STATE: u32 = 7;
     /// `count` commands were rejected without an event each (flood protection).
     pub const FLOOD: u32 = 8;
+    /// `count` items were not taken by a handoff (named in `text`) since the
+    /// last such event: data of a consumer (recorder, ROS 2, …) was lost.
+    pub const OVERFLOW: u32 = 9;
 }
 
 /// Values of [`EventRecord::reason`] for rejections.
@@ -301,6 +304,7 @@ impl EventRecord {
             event_kind::DROPPED => "dropped",
             event_kind::STATE => "state",
             event_kind::FLOOD => "flood",
+            event_kind::OVERFLOW => "overflow",
             _ => "unknown",
         }
     }

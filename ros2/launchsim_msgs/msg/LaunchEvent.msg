@@ -8,6 +8,7 @@ uint8 FAULT=5
 uint8 DROPPED=6
 uint8 STATE=7
 uint8 FLOOD=8
+uint8 OVERFLOW=9
 
 # Reasons of REJECTED.
 uint32 REASON_NONE=0
@@ -42,7 +43,7 @@ uint64 request_id
 uint8 command_kind
 # REASON_* for REJECTED, STATE_* for STATE, fault kind for FAULT.
 uint32 reason
-# Dropped ticks (DROPPED), rejected commands (FLOOD).
+# Dropped ticks (DROPPED), rejected commands (FLOOD), lost items (OVERFLOW).
 uint64 count
 # Shot index within the command's program, and the program's length.
 uint32 shot
