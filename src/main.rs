@@ -8,6 +8,7 @@ mod client;
 mod modes;
 mod paced;
 mod recording;
+mod replay;
 mod run;
 
 use std::process::ExitCode;
@@ -54,6 +55,8 @@ enum Verb {
     Recover(recording::RecoverArgs),
     /// Summarise a recording: topics, launches with their peaks, loop statistics, drops.
     Inspect(recording::InspectArgs),
+    /// Republish a recording on iceoryx2 and ROS 2, paced as recorded (or at --rate).
+    Replay(replay::ReplayArgs),
 }
 
 fn main() -> ExitCode {
@@ -87,6 +90,7 @@ fn main() -> ExitCode {
         Verb::Resim(a) => recording::resim(a),
         Verb::Recover(a) => recording::recover(a),
         Verb::Inspect(a) => recording::inspect(a),
+        Verb::Replay(a) => replay::replay(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -357,3 +357,72 @@ fn bad_files_are_refused_with_a_clear_error() {
         }
     }
 }
+
+#[test]
+fn replay_republishes_the_recorded_frames_unchanged_on_iceoryx2() {
+    let dir = temp_dir("replay");
+    let rec_dir = dir.join("rec");
+    let o = launchsim()
+        .args([
+            "run",
+            "--no-ros",
+            "--no-iceoryx",
+            "--no-rt",
+            "--max-late",
+            "10000",
+        ])
+        .args(["--duration", "1s", "--fire-at", "0.2s"])
+        .args(["--record-dir", rec_dir.to_str().expect("utf8")])
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let file = one_file(&rec_dir);
+    let recorded = recordings::reader::read_file(&file).expect("read").frames;
+    let prefix = iox_prefix("replay");
+    let out = dir.join("replayed.hex");
+    let mut py = python();
+    py.arg(peer("iox_frames.py"))
+        .arg(&out)
+        .arg("800")
+        .arg("3")
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut py = spawn(py);
+    // Sim time 0.1 s to 0.8 s at twice the speed: 701 frames.
+    let o = launchsim()
+        .args([
+            "replay", "--no-ros", "--rate", "2", "--start", "0.1s", "--end", "0.8s",
+        ])
+        .arg(&file)
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+        .output()
+        .expect("replay");
+    let rout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{rout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(rout.contains("701 frames republished"), "{rout}");
+    let (ok, pout, perr) = output(py.take());
+    assert!(ok, "{pout}{perr}");
+    let got = frames_from_hex(&read(&out));
+    let want: Vec<_> = recorded
+        .iter()
+        .filter(|f| (100..=800).contains(&f.tick))
+        .collect();
+    assert_eq!(got.len(), want.len(), "{pout}");
+    for (g, w) in got.iter().zip(want) {
+        assert_eq!(
+            g, w,
+            "tick {}: replayed frame differs from the recorded one",
+            w.tick
+        );
+    }
+    // A bad rate is refused.
+    let o = launchsim()
+        .args(["replay", "--no-ros", "--rate", "0"])
+        .arg(&file)
+        .output()
+        .expect("replay");
+    assert_eq!(o.status.code(), Some(1));
+}

@@ -1,0 +1,171 @@
+//! `launchsim replay FILE`: republishes a recording's frames on iceoryx2 and
+//! ROS 2 as they were recorded (same bytes, same header stamps), paced on
+//! CLOCK_MONOTONIC with absolute deadlines at the recorded tick rate times
+//! `--rate`, between `--start` and `--end`, once or `--loop`. Ctrl-C stops.
+//! Not built yet: pause / resume / single step over the command channels,
+//! and republishing the event stream.
+
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+
+use anyhow::{Context, Result, anyhow, bail};
+use clap::Args;
+
+use bridges::iox::{self, MotionPublisher};
+use bridges::ros::{self, RosConfig, RosPorts};
+use recordings::reader;
+use rt_core::command::Handoff;
+use rt_core::executive::FrameSink;
+use rt_core::pacing::{monotonic_ns, sleep_until_ns};
+use rt_core::time::{format_ns_as_s, parse_duration_ns};
+
+/// `launchsim replay`.
+#[derive(Args, Clone, Debug)]
+pub struct ReplayArgs {
+    /// The recording.
+    pub file: PathBuf,
+    /// Speed: 1 = as recorded, 0.5 = half speed (0.01 to 100).
+    #[arg(long, default_value_t = 1.0)]
+    pub rate: f64,
+    /// Start over at the end until Ctrl-C.
+    #[arg(long = "loop")]
+    pub repeat: bool,
+    /// First sim time to replay.
+    #[arg(long, value_name = "TIME")]
+    pub start: Option<String>,
+    /// Last sim time to replay.
+    #[arg(long, value_name = "TIME")]
+    pub end: Option<String>,
+    /// Do not publish on ROS 2.
+    #[arg(long)]
+    pub no_ros: bool,
+    /// Do not publish on iceoryx2.
+    #[arg(long)]
+    pub no_iceoryx: bool,
+    /// ROS 2 node name.
+    #[arg(long, default_value = "launchsim")]
+    pub ros_node_name: String,
+    /// ROS 2 namespace.
+    #[arg(long, default_value = "/")]
+    pub ros_namespace: String,
+    /// ROS 2 domain id (default: ROS_DOMAIN_ID, else 0).
+    #[arg(long)]
+    pub ros_domain_id: Option<u16>,
+    /// Prefix of the ROS 2 frame ids.
+    #[arg(long, default_value = "launchsim_")]
+    pub frame_prefix: String,
+}
+
+/// Runs the replay.
+pub fn replay(a: ReplayArgs) -> Result<()> {
+    if !(a.rate.is_finite() && (0.01..=100.0).contains(&a.rate)) {
+        bail!("--rate {}: must lie in [0.01, 100]", a.rate);
+    }
+    let rec = reader::read_file(&a.file)?;
+    let name = a.file.display().to_string();
+    let dt_ns: u64 = rec
+        .metadata
+        .get("launchsim")
+        .and_then(|m| m.get("dt_ns"))
+        .ok_or_else(|| anyhow!("{name}: not a launchsim recording (no dt_ns metadata)"))?
+        .parse()
+        .with_context(|| format!("{name}: metadata dt_ns"))?;
+    let bound = |s: &Option<String>, what: &str| -> Result<Option<u64>> {
+        s.as_ref()
+            .map(|t| parse_duration_ns(t).with_context(|| format!("{what} {t}")))
+            .transpose()
+    };
+    let (start, end) = (bound(&a.start, "--start")?, bound(&a.end, "--end")?);
+    let frames: Vec<_> = rec
+        .frames
+        .iter()
+        .filter(|f| {
+            start.is_none_or(|s| f.sim_time_ns >= s) && end.is_none_or(|e| f.sim_time_ns <= e)
+        })
+        .copied()
+        .collect();
+    if frames.is_empty() {
+        bail!("{name}: no frames between --start and --end");
+    }
+    let period = ((dt_ns as f64) / a.rate).round().max(1.0) as u64;
+    let ros_bridge = if a.no_ros {
+        None
+    } else {
+        let cfg = RosConfig {
+            node_name: a.ros_node_name.clone(),
+            namespace: a.ros_namespace.clone(),
+            domain_id: match a.ros_domain_id {
+                Some(d) => d,
+                None => ros::domain_id_from_env()?,
+            },
+            decimation: 1,
+            localhost_only: ros::localhost_only_from_env(),
+            frame_prefix: a.frame_prefix.clone(),
+        };
+        let ports = RosPorts {
+            frames: Handoff::new(8192),
+            events: Handoff::new(16),
+            diagnostics: Handoff::new(4),
+            commands: Handoff::new(16),
+        };
+        let frames = ports.frames.clone();
+        Some((ros::spawn(cfg, ports)?, frames))
+    };
+    let node = if a.no_iceoryx {
+        None
+    } else {
+        Some(iox::node("launchsim-replay")?)
+    };
+    let mut publisher = match &node {
+        Some(n) => Some(MotionPublisher::create(n, period)?),
+        None => None,
+    };
+    crate::run::install_stop_signal();
+    let stop = crate::run::stop_flag();
+    let span = frames[frames.len() - 1].sim_time_ns - frames[0].sim_time_ns;
+    let (mut sent, mut lost) = (0u64, 0u64);
+    let mut next_progress = 0;
+    'outer: loop {
+        let t0 = monotonic_ns() + period;
+        for (i, f) in frames.iter().enumerate() {
+            if stop.load(Ordering::Relaxed) {
+                break 'outer;
+            }
+            sleep_until_ns(t0 + i as u64 * period);
+            if let Some(p) = publisher.as_mut() {
+                p.publish(f);
+            }
+            if let Some((_, h)) = &ros_bridge
+                && !h.push(*f)
+            {
+                lost += 1;
+            }
+            sent += 1;
+            let now = monotonic_ns();
+            if now >= next_progress {
+                eprint!(
+                    "\rreplay: {} of {} ({:.0} %)   ",
+                    format_ns_as_s(f.sim_time_ns - frames[0].sim_time_ns),
+                    format_ns_as_s(span),
+                    100.0 * (i + 1) as f64 / frames.len() as f64
+                );
+                next_progress = now + 500_000_000;
+            }
+        }
+        if !a.repeat {
+            break;
+        }
+    }
+    eprintln!();
+    if let Some((b, _)) = ros_bridge {
+        let _ = b.finish();
+    }
+    println!(
+        "replay: {sent} frames republished at {}× ({} iceoryx2 send failures, {lost} not taken by the ROS thread)",
+        a.rate,
+        publisher.as_ref().map_or(0, |p| p.send_failures)
+    );
+    drop(publisher);
+    drop(node);
+    Ok(())
+}
