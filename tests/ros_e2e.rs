@@ -351,3 +351,51 @@ fn name_namespace_domain_and_decimation_are_honoured_and_a_killed_reader_does_no
         "/diagnostics stays absolute: {diag}"
     );
 }
+
+#[test]
+fn replay_republishes_a_recording_on_ros_2_with_the_recorded_values() {
+    assert_loopback_only_namespace();
+    let test = "ros_replay";
+    let domain = ros_domain(test).to_string();
+    let dir = temp_dir(test);
+    let rec_dir = dir.join("rec");
+    let o = launchsim()
+        .args(["run", "--no-ros", "--no-iceoryx", "--no-rt", "--max-late", "10000"])
+        .args(["--duration", "1s", "--fire-at", "0.2s"])
+        .args(["--record-dir", rec_dir.to_str().expect("utf8")])
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let file = std::fs::read_dir(&rec_dir)
+        .expect("dir")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .next()
+        .expect("a recording");
+    let recorded = recordings::reader::read_file(&file).expect("read").frames;
+    let by_stamp: HashMap<i64, &MotionFrame> = recorded.iter().map(|f| (f.wall_time_ns, f)).collect();
+    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
+    let mut ros = python();
+    ros.arg(peer("ros_peer.py"))
+        .args(["listen", dir.to_str().expect("utf8"), "4"])
+        .env("PYTHONPATH", peer(""))
+        .env("CYCLONEDDS_URI", &cyclone)
+        .env("ROS_DOMAIN_ID", &domain);
+    let mut ros = spawn(ros);
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let o = launchsim()
+        .args(["replay", "--no-iceoryx", "--ros-domain-id", &domain])
+        .arg(&file)
+        .output()
+        .expect("replay");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, rout, rerr) = output(ros.take());
+    assert!(ok, "{rout}{rerr}");
+    let imu = read(&dir.join("truck_imu.jsonl"));
+    assert!(imu.lines().count() >= 500, "{} samples", imu.lines().count());
+    for l in imu.lines() {
+        let stamp: i64 = field(l, "stamp").parse().expect("stamp");
+        let f = by_stamp.get(&stamp).unwrap_or_else(|| panic!("no recorded frame stamped {stamp}"));
+        assert!(same(&floats(field(l, "orientation")), &f.truck.orientation_xyzw), "{l}");
+        assert!(same(&floats(field(l, "linear_acceleration")), &f.truck.specific_force_m_per_s2), "{l}");
+    }
+}
