@@ -57,6 +57,12 @@ enum Verb {
     Inspect(recording::InspectArgs),
     /// Republish a recording on iceoryx2 and ROS 2, paced as recorded (or at --rate).
     Replay(replay::ReplayArgs),
+    /// Pause a running replay.
+    Pause(client::ClientArgs),
+    /// Resume a paused replay.
+    Resume(client::ClientArgs),
+    /// Publish the next frame of a paused replay.
+    Step(client::ClientArgs),
 }
 
 fn main() -> ExitCode {
@@ -91,6 +97,9 @@ fn main() -> ExitCode {
         Verb::Recover(a) => recording::recover(a),
         Verb::Inspect(a) => recording::inspect(a),
         Verb::Replay(a) => replay::replay(a),
+        Verb::Pause(a) => client::simple(bridges::wire::command_kind::PAUSE, a),
+        Verb::Resume(a) => client::simple(bridges::wire::command_kind::RESUME, a),
+        Verb::Step(a) => client::simple(bridges::wire::command_kind::STEP, a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

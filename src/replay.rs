@@ -2,8 +2,9 @@
 //! ROS 2 as they were recorded (same bytes, same header stamps), paced on
 //! CLOCK_MONOTONIC with absolute deadlines at the recorded tick rate times
 //! `--rate`, between `--start` and `--end`, once or `--loop`. Ctrl-C stops.
-//! Not built yet: pause / resume / single step over the command channels,
-//! and republishing the event stream.
+//! `launchsim pause | resume | step` (iceoryx2 commands) hold, continue and
+//! single-step it; each is acknowledged on `launchsim/events`. Not built yet:
+//! the same over ROS 2 services, and republishing the event stream.
 
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
@@ -11,8 +12,9 @@ use std::sync::atomic::Ordering;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Args;
 
-use bridges::iox::{self, MotionPublisher};
+use bridges::iox::{self, ControlPorts, MotionPublisher};
 use bridges::ros::{self, RosConfig, RosPorts};
+use bridges::wire::{CommandRecord, EventRecord, command_kind, event_kind, reason};
 use recordings::reader;
 use rt_core::command::Handoff;
 use rt_core::executive::FrameSink;
@@ -120,18 +122,93 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
         Some(n) => Some(MotionPublisher::create(n, period)?),
         None => None,
     };
+    let control = match &node {
+        Some(n) => Some(ControlPorts::create(n)?),
+        None => None,
+    };
+    let mut seq = 0u64;
+    let mut answer = |c: &CommandRecord, ok: bool, tick: u64, text: &str| {
+        if let Some(p) = &control {
+            seq += 1;
+            let mut e = EventRecord {
+                kind: if ok {
+                    event_kind::APPLIED
+                } else {
+                    event_kind::REJECTED
+                },
+                seq,
+                tick,
+                sim_time_ns: tick.saturating_mul(dt_ns),
+                wall_time_ns: rt_core::pacing::realtime_ns(),
+                sender: c.sender,
+                request_id: c.request_id,
+                command_kind: c.kind,
+                reason: if ok { reason::NONE } else { reason::MALFORMED },
+                shots: 1,
+                ..EventRecord::default()
+            };
+            e.set_text(text);
+            let _ = p.publish_event(&e);
+            p.notify_events();
+        }
+    };
     crate::run::install_stop_signal();
     let stop = crate::run::stop_flag();
     let span = frames[frames.len() - 1].sim_time_ns - frames[0].sim_time_ns;
     let (mut sent, mut lost) = (0u64, 0u64);
     let mut next_progress = 0;
+    let mut paused = false;
     'outer: loop {
-        let t0 = monotonic_ns() + period;
+        let mut t0 = monotonic_ns() + period;
         for (i, f) in frames.iter().enumerate() {
-            if stop.load(Ordering::Relaxed) {
-                break 'outer;
+            // Commands: pause holds before this frame; step publishes one
+            // frame and holds again; resume re-anchors the clock here.
+            let mut step = false;
+            loop {
+                if stop.load(Ordering::Relaxed) {
+                    break 'outer;
+                }
+                while let Some(c) = control
+                    .as_ref()
+                    .and_then(|p| p.next_command().ok().flatten())
+                {
+                    match c.kind {
+                        command_kind::PAUSE => {
+                            paused = true;
+                            answer(&c, true, f.tick, &format!("paused before tick {}", f.tick));
+                        }
+                        command_kind::RESUME => {
+                            paused = false;
+                            answer(&c, true, f.tick, &format!("resumed at tick {}", f.tick));
+                        }
+                        command_kind::STEP if paused => {
+                            step = true;
+                            answer(&c, true, f.tick, &format!("stepped to tick {}", f.tick));
+                        }
+                        command_kind::STEP => {
+                            answer(&c, false, f.tick, "step needs a paused replay")
+                        }
+                        _ => answer(
+                            &c,
+                            false,
+                            f.tick,
+                            "a replay takes pause, resume and step only",
+                        ),
+                    }
+                }
+                if !paused || step {
+                    break;
+                }
+                match &control {
+                    Some(p) => p.wait_for_commands(std::time::Duration::from_millis(10)),
+                    None => std::thread::sleep(std::time::Duration::from_millis(10)),
+                }
+                // Resuming goes on from here, not from where the clock was.
+                t0 = monotonic_ns() + period - i as u64 * period;
             }
-            sleep_until_ns(t0 + i as u64 * period);
+            if !paused {
+                sleep_until_ns(t0 + i as u64 * period);
+            }
             if let Some(p) = publisher.as_mut() {
                 p.publish(f);
             }

@@ -194,7 +194,7 @@ fn profiles_lists_the_default() {
 fn every_verb_has_help() {
     for verb in [
         "run", "sim", "modes", "profiles", "bench", "fire", "abort", "reset", "echo", "events",
-        "resim", "recover", "inspect",
+        "resim", "recover", "inspect", "replay", "pause", "resume", "step",
     ] {
         let o = launchsim(&[verb, "--help"]);
         assert!(o.status.success(), "{verb}");

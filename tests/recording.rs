@@ -426,3 +426,83 @@ fn replay_republishes_the_recorded_frames_unchanged_on_iceoryx2() {
         .expect("replay");
     assert_eq!(o.status.code(), Some(1));
 }
+
+#[test]
+fn a_replay_pauses_steps_and_resumes_on_command() {
+    let dir = temp_dir("pause");
+    let rec_dir = dir.join("rec");
+    let o = launchsim()
+        .args([
+            "run",
+            "--no-ros",
+            "--no-iceoryx",
+            "--no-rt",
+            "--max-late",
+            "10000",
+        ])
+        .args([
+            "--duration",
+            "1s",
+            "--record-dir",
+            rec_dir.to_str().expect("utf8"),
+        ])
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let file = one_file(&rec_dir);
+    let prefix = iox_prefix("pause");
+    let out = dir.join("replayed.hex");
+    let mut py = python();
+    py.arg(peer("iox_frames.py"))
+        .arg(&out)
+        .arg("1000")
+        .arg("5")
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut py = spawn(py);
+    let mut rp = launchsim();
+    rp.args(["replay", "--no-ros", "--rate", "0.5"])
+        .arg(&file)
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut rp = spawn(rp);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let cmd = |verb: &str| {
+        let o = launchsim()
+            .arg(verb)
+            .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+            .output()
+            .expect("client");
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr),
+        )
+    };
+    let (code, text) = cmd("step");
+    assert_eq!(code, Some(1), "step while playing: {text}");
+    let (code, text) = cmd("pause");
+    assert_eq!(code, Some(0), "{text}");
+    let tick = |t: &str| -> u64 {
+        t.split("tick ")
+            .nth(1)
+            .and_then(|r| r.split(|c: char| !c.is_ascii_digit()).next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("a tick in {t}"))
+    };
+    let held = tick(&text);
+    let (code, s1) = cmd("step");
+    assert_eq!(code, Some(0), "{s1}");
+    let (code, s2) = cmd("step");
+    assert_eq!(code, Some(0), "{s2}");
+    assert_eq!((tick(&s1), tick(&s2)), (held, held + 1), "{s1} {s2}");
+    let (code, text) = cmd("resume");
+    assert_eq!(code, Some(0), "{text}");
+    let (ok, rout, rerr) = output(rp.take());
+    assert!(ok, "{rout}{rerr}");
+    assert!(rout.contains("1000 frames republished"), "{rout}");
+    let (ok, pout, perr) = output(py.take());
+    assert!(ok, "{pout}{perr}");
+    let ticks: Vec<u64> = frames_from_hex(&read(&out))
+        .iter()
+        .map(|f| f.tick)
+        .collect();
+    assert_eq!(ticks, (0..1000).collect::<Vec<u64>>());
+}

@@ -360,7 +360,14 @@ fn replay_republishes_a_recording_on_ros_2_with_the_recorded_values() {
     let dir = temp_dir(test);
     let rec_dir = dir.join("rec");
     let o = launchsim()
-        .args(["run", "--no-ros", "--no-iceoryx", "--no-rt", "--max-late", "10000"])
+        .args([
+            "run",
+            "--no-ros",
+            "--no-iceoryx",
+            "--no-rt",
+            "--max-late",
+            "10000",
+        ])
         .args(["--duration", "1s", "--fire-at", "0.2s"])
         .args(["--record-dir", rec_dir.to_str().expect("utf8")])
         .output()
@@ -372,7 +379,8 @@ fn replay_republishes_a_recording_on_ros_2_with_the_recorded_values() {
         .next()
         .expect("a recording");
     let recorded = recordings::reader::read_file(&file).expect("read").frames;
-    let by_stamp: HashMap<i64, &MotionFrame> = recorded.iter().map(|f| (f.wall_time_ns, f)).collect();
+    let by_stamp: HashMap<i64, &MotionFrame> =
+        recorded.iter().map(|f| (f.wall_time_ns, f)).collect();
     let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
     let mut ros = python();
     ros.arg(peer("ros_peer.py"))
@@ -391,11 +399,26 @@ fn replay_republishes_a_recording_on_ros_2_with_the_recorded_values() {
     let (ok, rout, rerr) = output(ros.take());
     assert!(ok, "{rout}{rerr}");
     let imu = read(&dir.join("truck_imu.jsonl"));
-    assert!(imu.lines().count() >= 500, "{} samples", imu.lines().count());
+    assert!(
+        imu.lines().count() >= 500,
+        "{} samples",
+        imu.lines().count()
+    );
     for l in imu.lines() {
         let stamp: i64 = field(l, "stamp").parse().expect("stamp");
-        let f = by_stamp.get(&stamp).unwrap_or_else(|| panic!("no recorded frame stamped {stamp}"));
-        assert!(same(&floats(field(l, "orientation")), &f.truck.orientation_xyzw), "{l}");
-        assert!(same(&floats(field(l, "linear_acceleration")), &f.truck.specific_force_m_per_s2), "{l}");
+        let f = by_stamp
+            .get(&stamp)
+            .unwrap_or_else(|| panic!("no recorded frame stamped {stamp}"));
+        assert!(
+            same(&floats(field(l, "orientation")), &f.truck.orientation_xyzw),
+            "{l}"
+        );
+        assert!(
+            same(
+                &floats(field(l, "linear_acceleration")),
+                &f.truck.specific_force_m_per_s2
+            ),
+            "{l}"
+        );
     }
 }

@@ -33,6 +33,9 @@
 #define LAUNCHSIM_CMD_ABORT 2u
 #define LAUNCHSIM_CMD_RESET 3u
 #define LAUNCHSIM_CMD_PROGRAM 4u
+#define LAUNCHSIM_CMD_PAUSE 5u  /* replay only */
+#define LAUNCHSIM_CMD_RESUME 6u /* replay only */
+#define LAUNCHSIM_CMD_STEP 7u   /* replay only */
 /* CommandRecord.timing */
 #define LAUNCHSIM_TIMING_NOW 0u
 #define LAUNCHSIM_TIMING_AT 1u

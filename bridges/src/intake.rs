@@ -330,6 +330,12 @@ impl Intake {
             command_kind::FIRE | command_kind::PROGRAM => CommandKind::Fire,
             command_kind::ABORT => CommandKind::Abort,
             command_kind::RESET => CommandKind::Reset,
+            command_kind::PAUSE | command_kind::RESUME | command_kind::STEP => {
+                return Err(malformed(format!(
+                    "{} applies to `launchsim replay`, not to a live run",
+                    crate::wire::command_kind_name(rec.kind)
+                )));
+            }
             k => return Err(malformed(format!("unknown command kind {k}"))),
         };
         if rec.flags & !command_flags::HAS_ELEVATION != 0 {

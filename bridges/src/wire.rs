@@ -68,6 +68,12 @@ pub mod command_kind {
     pub const RESET: u32 = 3;
     /// Fire a program: the inline `shot_offsets_ns`, or the profile's program named `program_name`.
     pub const PROGRAM: u32 = 4;
+    /// Replay only: hold the current frame.
+    pub const PAUSE: u32 = 5;
+    /// Replay only: go on from where it was paused.
+    pub const RESUME: u32 = 6;
+    /// Replay only, while paused: publish the next frame.
+    pub const STEP: u32 = 7;
 }
 
 /// Values of [`CommandRecord::timing`].
@@ -317,6 +323,9 @@ pub fn command_kind_name(kind: u32) -> &'static str {
         command_kind::ABORT => "abort",
         command_kind::RESET => "reset",
         command_kind::PROGRAM => "program",
+        command_kind::PAUSE => "pause",
+        command_kind::RESUME => "resume",
+        command_kind::STEP => "step",
         _ => "unknown",
     }
 }

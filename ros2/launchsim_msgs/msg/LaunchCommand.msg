@@ -6,6 +6,10 @@ uint8 FIRE=1
 uint8 ABORT=2
 uint8 RESET=3
 uint8 PROGRAM=4
+# Replay only (launchsim replay):
+uint8 PAUSE=5
+uint8 RESUME=6
+uint8 STEP=7
 
 uint8 TIMING_NOW=0
 uint8 TIMING_AT=1
@@ -13,7 +17,7 @@ uint8 TIMING_AFTER=2
 
 # Sender-chosen id, echoed in the events.
 uint64 request_id
-# FIRE, ABORT, RESET or PROGRAM.
+# FIRE, ABORT, RESET, PROGRAM; PAUSE, RESUME, STEP for a replay.
 uint8 kind
 # TIMING_NOW, TIMING_AT (sim time time_ns) or TIMING_AFTER (time_ns after receipt).
 uint8 timing
