@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use enumset::enum_set;
-use mcap::read::{ChunkFlattener, Options};
+use mcap::read::Options;
 use mcap::records::Record;
 
 use bridges::ros::msgs::LaunchEvent;
@@ -66,6 +66,137 @@ pub struct Recording {
 
 const MAGIC: &[u8] = b"\x89MCAP0\r\n";
 
+/// Largest chunk accepted, uncompressed (the recorder's are well under 1 MiB):
+/// a damaged header cannot make the reader allocate without bound.
+pub const MAX_CHUNK_BYTES: u64 = 256 << 20;
+
+/// (opcode, body, the rest) of the record at the start of `b`, lengths checked.
+fn split_record(b: &[u8]) -> Result<(u8, &[u8], &[u8]), String> {
+    if b.len() < 9 {
+        return Err("the file ends inside a record header".into());
+    }
+    let mut len8 = [0u8; 8];
+    len8.copy_from_slice(&b[1..9]);
+    let len = u64::from_le_bytes(len8);
+    if len > (b.len() - 9) as u64 {
+        return Err(format!(
+            "a record claims {len} bytes where {} remain (the file ends in the middle of a record)",
+            b.len() - 9
+        ));
+    }
+    let (body, tail) = b[9..].split_at(len as usize);
+    Ok((b[0], body, tail))
+}
+
+/// Whether an attachment record's fields fit in its body (log and create
+/// time, name, media type, data length, data, CRC).
+fn attachment_fits(body: &[u8]) -> bool {
+    let u32_at = |at: usize| -> Option<usize> {
+        body.get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    };
+    let Some(name) = u32_at(16) else { return false };
+    let media_at = 20usize.saturating_add(name);
+    let Some(media) = u32_at(media_at) else {
+        return false;
+    };
+    let len_at = media_at.saturating_add(4).saturating_add(media);
+    let Some(d) = body.get(len_at..len_at.saturating_add(8)) else {
+        return false;
+    };
+    let mut l8 = [0u8; 8];
+    l8.copy_from_slice(d);
+    let data_len = u64::from_le_bytes(l8);
+    (len_at as u64)
+        .saturating_add(8)
+        .saturating_add(data_len)
+        .saturating_add(4)
+        <= body.len() as u64
+}
+
+/// Calls `f` with every record in file order, chunks unpacked, and returns
+/// the first damage met (reading stops there): a malformed record, a chunk
+/// that claims more than [`MAX_CHUNK_BYTES`] or more than 1000x its
+/// compressed size, or whatever `f` refuses.
+fn each_record(
+    bytes: &[u8],
+    mut f: impl FnMut(Record<'_>) -> Result<(), String>,
+) -> Option<String> {
+    // Records are walked here with every length checked against what is
+    // there: mcap's parser panics on some damaged attachment records, and
+    // its chunk reader allocates whatever a damaged length says.
+    let mut rest: &[u8] = bytes.get(MAGIC.len()..).unwrap_or(&[]);
+    loop {
+        if rest.is_empty() || rest == MAGIC {
+            break;
+        }
+        let (op, body, tail) = match split_record(rest) {
+            Ok(x) => x,
+            Err(e) => return Some(e),
+        };
+        rest = tail;
+        if op == mcap::records::op::ATTACHMENT && !attachment_fits(body) {
+            return Some("an attachment record is shorter than its fields say".into());
+        }
+        let r = match mcap::parse_record(op, body) {
+            Ok(r) => r,
+            Err(e) => return Some(e.to_string()),
+        };
+        if let Record::Chunk { header, data } = r {
+            let claimed = header.uncompressed_size;
+            if claimed > MAX_CHUNK_BYTES
+                || claimed > (data.len() as u64).saturating_mul(1000).max(1 << 16)
+            {
+                return Some(format!(
+                    "a chunk claims {claimed} bytes uncompressed from {} (damaged header)",
+                    data.len()
+                ));
+            }
+            // Unpacked here, not by mcap's chunk reader: that one takes the
+            // length of a record inside a chunk on trust and allocates it.
+            let plain = match header.compression.as_str() {
+                "" => data.into_owned(),
+                "zstd" => match zstd::bulk::decompress(&data, claimed as usize) {
+                    Ok(p) => p,
+                    Err(e) => return Some(format!("a zstd chunk does not decompress: {e}")),
+                },
+                other => return Some(format!("chunks compressed with {other:?} are not read")),
+            };
+            if plain.len() as u64 != claimed {
+                return Some(format!(
+                    "a chunk holds {} bytes, its header says {claimed}",
+                    plain.len()
+                ));
+            }
+            if header.uncompressed_crc != 0 && crc32fast::hash(&plain) != header.uncompressed_crc {
+                return Some("a chunk's CRC does not match its content".into());
+            }
+            let mut inner: &[u8] = &plain;
+            while !inner.is_empty() {
+                let (op, body, tail) = match split_record(inner) {
+                    Ok(x) => x,
+                    Err(e) => return Some(format!("in a chunk: {e}")),
+                };
+                inner = tail;
+                if op == mcap::records::op::ATTACHMENT && !attachment_fits(body) {
+                    return Some("an attachment record is shorter than its fields say".into());
+                }
+                match mcap::parse_record(op, body) {
+                    Ok(r) => {
+                        if let Err(e) = f(r) {
+                            return Some(e);
+                        }
+                    }
+                    Err(e) => return Some(e.to_string()),
+                }
+            }
+        } else if let Err(e) = f(r) {
+            return Some(e);
+        }
+    }
+    None
+}
+
 fn check_magic(path: &Path, bytes: &[u8]) -> Result<(), ReadError> {
     if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
         return Err(ReadError::NotMcap {
@@ -96,55 +227,33 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
         complete: bytes.len() >= 2 * MAGIC.len() && bytes.ends_with(MAGIC),
         ..Recording::default()
     };
-    let flat = ChunkFlattener::new_with_options(bytes, enum_set!(Options::IgnoreEndMagic))
-        .map_err(|e| ReadError::NotMcap {
-            path: path.display().to_string(),
-            why: e.to_string(),
-        })?;
     let mut topics: BTreeMap<u16, (String, String)> = BTreeMap::new();
-    for r in flat {
-        let r = match r {
-            Ok(r) => r,
-            Err(e) => {
-                rec.damage = Some(e.to_string());
-                rec.complete = false;
-                break;
-            }
-        };
+    let damage = each_record(bytes, |r| {
         match r {
             Record::Channel(c) => {
                 topics.insert(c.id, (c.topic, c.message_encoding));
             }
             Record::Message { header, data } => {
                 let Some((topic, enc)) = topics.get(&header.channel_id) else {
-                    rec.damage = Some(format!(
+                    return Err(format!(
                         "message on unknown channel {} (sequence {})",
                         header.channel_id, header.sequence
                     ));
-                    rec.complete = false;
-                    break;
                 };
                 *rec.counts.entry(topic.clone()).or_insert(0) += 1;
                 if enc == MOTION_FRAME_ENCODING {
-                    match frame_of(&data) {
-                        Some(f) => rec.frames.push(f),
-                        None => {
-                            rec.damage = Some(format!(
-                                "{topic}: a frame of {} bytes (expected {})",
-                                data.len(),
-                                std::mem::size_of::<MotionFrame>()
-                            ));
-                            break;
-                        }
-                    }
+                    let f = frame_of(&data).ok_or_else(|| {
+                        format!(
+                            "{topic}: a frame of {} bytes (expected {})",
+                            data.len(),
+                            std::mem::size_of::<MotionFrame>()
+                        )
+                    })?;
+                    rec.frames.push(f);
                 } else if topic.ends_with("/events") && enc == "cdr" {
-                    match decode_cdr::<LaunchEvent>(&data) {
-                        Some(e) => rec.events.push(e),
-                        None => {
-                            rec.damage = Some(format!("{topic}: an event that does not decode"));
-                            break;
-                        }
-                    }
+                    let e = decode_cdr::<LaunchEvent>(&data)
+                        .ok_or_else(|| format!("{topic}: an event that does not decode"))?;
+                    rec.events.push(e);
                 }
             }
             Record::Metadata(m) => {
@@ -155,7 +264,12 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
             }
             _ => {}
         }
+        Ok(())
+    });
+    if damage.is_some() {
+        rec.complete = false;
     }
+    rec.damage = damage;
     Ok(rec)
 }
 
@@ -207,47 +321,135 @@ pub fn copy(
         .create(std::io::BufWriter::new(out))?;
     let mut topics: BTreeMap<u16, String> = BTreeMap::new();
     let mut n = 0;
-    let mut damage = None;
-    for r in ChunkFlattener::new_with_options(&bytes, enum_set!(Options::IgnoreEndMagic))? {
-        let r = match r {
-            Ok(r) => r,
-            Err(e) => {
-                damage = Some(e.to_string());
-                break;
-            }
-        };
-        match r {
-            Record::Schema { header, data } => {
-                w.add_schema_with_id(header.id, &header.name, &header.encoding, &data)?;
-            }
+    let mut write_error: Option<mcap::McapError> = None;
+    let damage = each_record(&bytes, |r| {
+        let res = match r {
+            Record::Schema { header, data } => w
+                .add_schema_with_id(header.id, &header.name, &header.encoding, &data)
+                .map(|_| ()),
             Record::Channel(c) => {
-                w.add_channel_with_id(
-                    c.id,
-                    c.schema_id,
-                    &c.topic,
-                    &c.message_encoding,
-                    &c.metadata,
-                )?;
+                let res = w
+                    .add_channel_with_id(
+                        c.id,
+                        c.schema_id,
+                        &c.topic,
+                        &c.message_encoding,
+                        &c.metadata,
+                    )
+                    .map(|_| ());
                 topics.insert(c.id, c.topic);
+                res
             }
             Record::Message { header, data } => {
                 let topic = topics.get(&header.channel_id).cloned().unwrap_or_default();
                 let mut d = data.into_owned();
                 edit(&topic, &mut d);
-                w.write_to_known_channel(&header, &d)?;
                 n += 1;
+                w.write_to_known_channel(&header, &d)
             }
-            Record::Metadata(m) => w.write_metadata(&m)?,
+            Record::Metadata(m) => w.write_metadata(&m),
             Record::Attachment { header, data, .. } => w.attach(&mcap::Attachment {
                 log_time: header.log_time,
                 create_time: header.create_time,
                 name: header.name,
                 media_type: header.media_type,
                 data,
-            })?,
-            _ => {}
-        }
+            }),
+            _ => Ok(()),
+        };
+        res.map_err(|e| {
+            let text = e.to_string();
+            write_error = Some(e);
+            text
+        })
+    });
+    if let Some(e) = write_error {
+        return Err(e.into());
     }
     w.finish()?;
     Ok((n, damage))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(op: u8, body: &[u8]) -> Vec<u8> {
+        let mut v = vec![op];
+        v.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        v.extend_from_slice(body);
+        v
+    }
+
+    fn string(s: &str) -> Vec<u8> {
+        let mut v = (s.len() as u32).to_le_bytes().to_vec();
+        v.extend_from_slice(s.as_bytes());
+        v
+    }
+
+    fn file(records: &[Vec<u8>]) -> Vec<u8> {
+        let mut v = MAGIC.to_vec();
+        let mut header = string("ros2");
+        header.extend(string("test"));
+        v.extend(record(mcap::records::op::HEADER, &header));
+        for r in records {
+            v.extend_from_slice(r);
+        }
+        v
+    }
+
+    // Regression (cargo fuzz): a record inside an uncompressed chunk claiming
+    // 2^62 bytes made mcap's chunk reader try to allocate them.
+    #[test]
+    fn a_huge_length_inside_a_chunk_is_damage_not_an_allocation() {
+        let inner = {
+            let mut v = vec![mcap::records::op::MESSAGE];
+            v.extend_from_slice(&(1u64 << 62).to_le_bytes());
+            v.extend_from_slice(&[0; 16]);
+            v
+        };
+        let mut chunk = Vec::new();
+        chunk.extend_from_slice(&0u64.to_le_bytes());
+        chunk.extend_from_slice(&0u64.to_le_bytes());
+        chunk.extend_from_slice(&(inner.len() as u64).to_le_bytes());
+        chunk.extend_from_slice(&0u32.to_le_bytes());
+        chunk.extend(string(""));
+        chunk.extend_from_slice(&(inner.len() as u64).to_le_bytes());
+        chunk.extend_from_slice(&inner);
+        let bytes = file(&[record(mcap::records::op::CHUNK, &chunk)]);
+        let r = read_bytes(Path::new("t.mcap"), &bytes).expect("reads");
+        let d = r.damage.expect("damage");
+        assert!(d.contains("claims"), "{d}");
+    }
+
+    // Regression (cargo fuzz): an attachment record shorter than its fields
+    // made mcap's parse_record panic.
+    #[test]
+    fn a_short_attachment_is_damage_not_a_panic() {
+        let mut body = Vec::new();
+        body.extend_from_slice(&0u64.to_le_bytes());
+        body.extend_from_slice(&0u64.to_le_bytes());
+        body.extend(string("profile.toml"));
+        body.extend(string("application/toml"));
+        body.extend_from_slice(&1000u64.to_le_bytes()); // data_len beyond the body
+        let bytes = file(&[record(mcap::records::op::ATTACHMENT, &body)]);
+        let r = read_bytes(Path::new("t.mcap"), &bytes).expect("reads");
+        assert!(r.damage.expect("damage").contains("attachment"));
+        let bytes = file(&[record(mcap::records::op::ATTACHMENT, &[1, 2])]);
+        assert!(
+            read_bytes(Path::new("t.mcap"), &bytes)
+                .expect("reads")
+                .damage
+                .is_some()
+        );
+    }
+
+    #[test]
+    fn a_file_cut_inside_a_record_says_so() {
+        let mut bytes = file(&[]);
+        bytes.extend_from_slice(&[mcap::records::op::MESSAGE, 200, 0, 0, 0, 0, 0, 0, 0, 1, 2]);
+        let r = read_bytes(Path::new("t.mcap"), &bytes).expect("reads");
+        assert!(r.damage.expect("damage").contains("middle of a record"));
+        assert!(!r.complete);
+    }
 }
