@@ -80,6 +80,7 @@ impl BridgeArgs {
             decimation: self.ros_decimation,
             localhost_only: ros::localhost_only_from_env(),
             frame_prefix: self.frame_prefix.clone(),
+            services: ros::Services::Driver,
         }))
     }
 }

@@ -2,9 +2,10 @@
 //! ROS 2 as they were recorded (same bytes, same header stamps), paced on
 //! CLOCK_MONOTONIC with absolute deadlines at the recorded tick rate times
 //! `--rate`, between `--start` and `--end`, once or `--loop`. Ctrl-C stops.
-//! `launchsim pause | resume | step` (iceoryx2 commands) hold, continue and
-//! single-step it; each is acknowledged on `launchsim/events`. Not built yet:
-//! the same over ROS 2 services, and republishing the event stream.
+//! `launchsim pause | resume | step` (iceoryx2 commands) and the ROS 2
+//! Trigger services `~/pause`, `~/resume`, `~/step` hold, continue and
+//! single-step it; each is acknowledged (on `launchsim/events`, in the
+//! service reply). Not built yet: `--topics`, republishing the event stream.
 
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
@@ -103,15 +104,20 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
             decimation: 1,
             localhost_only: ros::localhost_only_from_env(),
             frame_prefix: a.frame_prefix.clone(),
+            services: ros::Services::Replay,
         };
         let ports = RosPorts {
             frames: Handoff::new(8192),
-            events: Handoff::new(16),
+            events: Handoff::new(256),
             diagnostics: Handoff::new(4),
-            commands: Handoff::new(16),
+            commands: Handoff::new(256),
         };
-        let frames = ports.frames.clone();
-        Some((ros::spawn(cfg, ports)?, frames))
+        let handles = (
+            ports.frames.clone(),
+            ports.events.clone(),
+            ports.commands.clone(),
+        );
+        Some((ros::spawn(cfg, ports)?, handles))
     };
     let node = if a.no_iceoryx {
         None
@@ -127,9 +133,11 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
         None => None,
     };
     let mut seq = 0u64;
+    let ros_events = ros_bridge.as_ref().map(|(_, (_, e, _))| e.clone());
+    let ros_commands = ros_bridge.as_ref().map(|(_, (_, _, c))| c.clone());
     let mut answer = |c: &CommandRecord, ok: bool, tick: u64, text: &str| {
-        if let Some(p) = &control {
-            seq += 1;
+        seq += 1;
+        {
             let mut e = EventRecord {
                 kind: if ok {
                     event_kind::APPLIED
@@ -148,8 +156,14 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
                 ..EventRecord::default()
             };
             e.set_text(text);
-            let _ = p.publish_event(&e);
-            p.notify_events();
+            if let Some(p) = &control {
+                let _ = p.publish_event(&e);
+                p.notify_events();
+            }
+            // The ROS thread answers its Trigger calls from these.
+            if let Some(h) = &ros_events {
+                h.push(e);
+            }
         }
     };
     crate::run::install_stop_signal();
@@ -171,6 +185,7 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
                 while let Some(c) = control
                     .as_ref()
                     .and_then(|p| p.next_command().ok().flatten())
+                    .or_else(|| ros_commands.as_ref().and_then(|h| h.pop()))
                 {
                     match c.kind {
                         command_kind::PAUSE => {
@@ -212,7 +227,7 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
             if let Some(p) = publisher.as_mut() {
                 p.publish(f);
             }
-            if let Some((_, h)) = &ros_bridge
+            if let Some((_, (h, _, _))) = &ros_bridge
                 && !h.push(*f)
             {
                 lost += 1;

@@ -422,3 +422,73 @@ fn replay_republishes_a_recording_on_ros_2_with_the_recorded_values() {
         );
     }
 }
+
+#[test]
+fn a_replay_pauses_and_resumes_through_ros_2_services() {
+    assert_loopback_only_namespace();
+    let test = "ros_pause";
+    let domain = ros_domain(test).to_string();
+    let dir = temp_dir(test);
+    let rec_dir = dir.join("rec");
+    let o = launchsim()
+        .args([
+            "run",
+            "--no-ros",
+            "--no-iceoryx",
+            "--no-rt",
+            "--max-late",
+            "10000",
+        ])
+        .args([
+            "--duration",
+            "2s",
+            "--record-dir",
+            rec_dir.to_str().expect("utf8"),
+        ])
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let file = std::fs::read_dir(&rec_dir)
+        .expect("dir")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .next()
+        .expect("a recording");
+    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
+    let replies = dir.join("replies.jsonl");
+    let mut ros = python();
+    ros.arg(peer("ros_peer.py"))
+        .args(["calls", replies.to_str().expect("utf8"), "6"])
+        .args(["step@0.2", "pause@0.4", "step@0.8", "resume@1.2"])
+        .env("PYTHONPATH", peer(""))
+        .env("CYCLONEDDS_URI", &cyclone)
+        .env("ROS_DOMAIN_ID", &domain);
+    let mut ros = spawn(ros);
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let o = launchsim()
+        .args(["replay", "--no-iceoryx", "--ros-domain-id", &domain])
+        .arg(&file)
+        .output()
+        .expect("replay");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, rout, rerr) = output(ros.take());
+    assert!(ok, "{rout}{rerr}");
+    let r = read(&replies);
+    let lines: Vec<&str> = r.lines().collect();
+    assert_eq!(lines.len(), 4, "{r}");
+    assert!(
+        lines[0].contains("\"step\"") && lines[0].contains("\"success\": false"),
+        "{r}"
+    );
+    assert!(
+        lines[1].contains("\"pause\"") && lines[1].contains("paused before tick"),
+        "{r}"
+    );
+    assert!(
+        lines[2].contains("\"step\"") && lines[2].contains("stepped to tick"),
+        "{r}"
+    );
+    assert!(
+        lines[3].contains("\"resume\"") && lines[3].contains("\"success\": true"),
+        "{r}"
+    );
+}

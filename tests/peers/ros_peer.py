@@ -7,6 +7,9 @@ end-to-end tests and the latency benchmark.
         --fire-after calls ~/fire (std_srvs/Trigger, rq/rr topics) that many
         seconds after the first Imu and writes the reply; with --command-after
         publishes a LaunchCommand program on ~/command.
+    ros_peer.py calls OUT SECONDS NAME@DELAY...
+        calls the Trigger services ~/NAME (rq/rr topics) DELAY seconds after the
+        first Imu, in order, and writes each reply as a JSON line to OUT.
     ros_peer.py latency OUT SECONDS
         subscribes ~/truck/imu and writes receive time minus header stamp (ns)
         for every sample.
@@ -134,11 +137,44 @@ def latency(out, seconds):
                 f.write(f"{time.time_ns() - stamp_ns(m.header)}\n")
 
 
+def calls(out, seconds, plan):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    imu = DataReader(dp, Topic(dp, f"rt{NODE}/truck/imu", R.Imu), qos=best_effort)
+    steps = []
+    for item in plan:
+        name, delay = item.split("@")
+        rq = DataWriter(dp, Topic(dp, f"rq{NODE}/{name}Request", R.TriggerRequest), qos=writer_qos)
+        rr = DataReader(dp, Topic(dp, f"rr{NODE}/{name}Reply", R.TriggerResponse), qos=reliable)
+        steps.append((name, float(delay), rq, rr))
+    t_end = time.monotonic() + seconds
+    first = None
+    sent = set()
+    with open(out, "w") as f:
+        while time.monotonic() < t_end:
+            time.sleep(0.005)
+            if first is None and any(not isinstance(m, InvalidSample) for m in imu.take(N=100)):
+                first = time.monotonic()
+            for k, (name, delay, rq, rr) in enumerate(steps):
+                if first is not None and k not in sent and time.monotonic() - first >= delay:
+                    rq.write(R.TriggerRequest(client_guid=0x5555 + k, sequence_number=k + 1,
+                                              structure_needs_at_least_one_member=0))
+                    sent.add(k)
+                for m in rr.take(N=10):
+                    # Several calls of one service share its reply topic: the
+                    # echoed request header says which call this answers.
+                    if isinstance(m, InvalidSample) or m.client_guid != 0x5555 + k:
+                        continue
+                    f.write(json.dumps({"service": name, "success": m.success, "message": m.message}) + "\n")
+                    f.flush()
+
+
 def arg(flag):
     return float(sys.argv[sys.argv.index(flag) + 1]) if flag in sys.argv else None
 
 
 if sys.argv[1] == "listen":
     listen(sys.argv[2], float(sys.argv[3]), arg("--fire-after"), arg("--command-after"))
+elif sys.argv[1] == "calls":
+    calls(sys.argv[2], float(sys.argv[3]), sys.argv[4:])
 elif sys.argv[1] == "latency":
     latency(sys.argv[2], float(sys.argv[3]))

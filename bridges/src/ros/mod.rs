@@ -79,6 +79,18 @@ pub struct RosConfig {
     pub localhost_only: bool,
     /// Prefix of frame ids.
     pub frame_prefix: String,
+    /// Which Trigger services the node offers.
+    pub services: Services,
+}
+
+/// The Trigger services of the node.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Services {
+    /// A live run: `~/fire`, `~/abort`, `~/reset`.
+    #[default]
+    Driver,
+    /// A replay: `~/pause`, `~/resume`, `~/step`.
+    Replay,
 }
 
 /// A ROS 2 setting or the environment is wrong.
@@ -249,7 +261,7 @@ struct Bridge {
     diagnostics: Publisher<DiagnosticArray>,
     events: Publisher<LaunchEvent>,
     command_sub: Subscription<LaunchCommand>,
-    servers: [(u32, Server<TriggerRequest, TriggerResponse>); 3],
+    servers: Vec<(u32, Server<TriggerRequest, TriggerResponse>)>,
     pending: HashMap<u64, Pending>,
     next_request: u64,
     vehicle_frame: String,
@@ -355,11 +367,22 @@ impl Bridge {
             )
             .map_err(dds("Trigger service"))
         };
-        let servers = [
-            (command_kind::FIRE, server("fire")?),
-            (command_kind::ABORT, server("abort")?),
-            (command_kind::RESET, server("reset")?),
-        ];
+        let names: &[(u32, &str)] = match cfg.services {
+            Services::Driver => &[
+                (command_kind::FIRE, "fire"),
+                (command_kind::ABORT, "abort"),
+                (command_kind::RESET, "reset"),
+            ],
+            Services::Replay => &[
+                (command_kind::PAUSE, "pause"),
+                (command_kind::RESUME, "resume"),
+                (command_kind::STEP, "step"),
+            ],
+        };
+        let mut servers = Vec::with_capacity(names.len());
+        for &(kind, base) in names {
+            servers.push((kind, server(base)?));
+        }
         Ok(Self {
             vehicle_frame: format!("{prefix}vehicle"),
             cfg,
@@ -656,6 +679,7 @@ mod tests {
             decimation: 1,
             localhost_only: true,
             frame_prefix: String::new(),
+            services: Services::Driver,
         };
         let n = cfg.private("truck", "imu").expect("name");
         let node = NodeName::new("/trainer", "launchsim").expect("node");
