@@ -81,6 +81,7 @@ impl BridgeArgs {
             localhost_only: ros::localhost_only_from_env(),
             frame_prefix: self.frame_prefix.clone(),
             services: ros::Services::Driver,
+            topics: None,
         }))
     }
 }

@@ -5,7 +5,8 @@
 //! `launchsim pause | resume | step` (iceoryx2 commands) and the ROS 2
 //! Trigger services `~/pause`, `~/resume`, `~/step` hold, continue and
 //! single-step it; each is acknowledged (on `launchsim/events`, in the
-//! service reply). Not built yet: `--topics`, republishing the event stream.
+//! service reply). `--topics` selects what is republished. Not built yet:
+//! republishing the event stream.
 
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
@@ -57,6 +58,10 @@ pub struct ReplayArgs {
     /// Prefix of the ROS 2 frame ids.
     #[arg(long, default_value = "launchsim_")]
     pub frame_prefix: String,
+    /// Republish only these topics (recorded names, comma-separated or
+    /// repeated: /launchsim/truck/imu,/launchsim/motion_frame); default: all.
+    #[arg(long, value_delimiter = ',', value_name = "TOPIC")]
+    pub topics: Option<Vec<String>>,
 }
 
 /// Runs the replay.
@@ -91,6 +96,50 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
         bail!("{name}: no frames between --start and --end");
     }
     let period = ((dt_ns as f64) / a.rate).round().max(1.0) as u64;
+    // --topics: recorded names; the iceoryx2 stream is `<ns>/motion_frame`,
+    // the ROS ones `<ns>/<body>/<kind>`.
+    let frame_topic = rec
+        .counts
+        .keys()
+        .find(|t| t.ends_with("/motion_frame"))
+        .cloned();
+    let ros_names = [
+        "truck/imu",
+        "launcher/imu",
+        "truck/accel",
+        "launcher/accel",
+        "truck/twist",
+        "launcher/twist",
+    ];
+    let (want_iox, ros_topics) = match &a.topics {
+        None => (true, None),
+        Some(list) => {
+            for t in list {
+                if !rec.counts.contains_key(t) {
+                    bail!(
+                        "--topics {t}: not in {name} (it has: {})",
+                        rec.counts.keys().cloned().collect::<Vec<_>>().join(", ")
+                    );
+                }
+                let known = frame_topic.as_deref() == Some(t.as_str())
+                    || ros_names.iter().any(|n| t.ends_with(&format!("/{n}")));
+                if !known {
+                    bail!(
+                        "--topics {t}: replay republishes the frame and the per-tick ROS topics only"
+                    );
+                }
+            }
+            let ros: Vec<String> = ros_names
+                .iter()
+                .filter(|n| list.iter().any(|t| t.ends_with(&format!("/{n}"))))
+                .map(|n| n.to_string())
+                .collect();
+            (
+                frame_topic.as_ref().is_some_and(|f| list.contains(f)),
+                Some(ros),
+            )
+        }
+    };
     let ros_bridge = if a.no_ros {
         None
     } else {
@@ -105,6 +154,7 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
             localhost_only: ros::localhost_only_from_env(),
             frame_prefix: a.frame_prefix.clone(),
             services: ros::Services::Replay,
+            topics: ros_topics,
         };
         let ports = RosPorts {
             frames: Handoff::new(8192),
@@ -224,7 +274,7 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
             if !paused {
                 sleep_until_ns(t0 + i as u64 * period);
             }
-            if let Some(p) = publisher.as_mut() {
+            if want_iox && let Some(p) = publisher.as_mut() {
                 p.publish(f);
             }
             if let Some((_, (h, _, _))) = &ros_bridge

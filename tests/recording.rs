@@ -418,7 +418,14 @@ fn replay_republishes_the_recorded_frames_unchanged_on_iceoryx2() {
             w.tick
         );
     }
-    // A bad rate is refused.
+    // An unknown topic and a bad rate are refused.
+    let o = launchsim()
+        .args(["replay", "--no-ros", "--topics", "/nope"])
+        .arg(&file)
+        .output()
+        .expect("replay");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--topics /nope: not in"));
     let o = launchsim()
         .args(["replay", "--no-ros", "--rate", "0"])
         .arg(&file)

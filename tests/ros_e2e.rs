@@ -392,12 +392,22 @@ fn replay_republishes_a_recording_on_ros_2_with_the_recorded_values() {
     std::thread::sleep(std::time::Duration::from_millis(800));
     let o = launchsim()
         .args(["replay", "--no-iceoryx", "--ros-domain-id", &domain])
+        .args(["--topics", "/launchsim/truck/imu,/launchsim/truck/accel"])
         .arg(&file)
         .output()
         .expect("replay");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (ok, rout, rerr) = output(ros.take());
     assert!(ok, "{rout}{rerr}");
+    assert!(
+        read(&dir.join("launcher_imu.jsonl")).is_empty(),
+        "--topics leaves it out"
+    );
+    assert!(
+        read(&dir.join("truck_twist.jsonl")).is_empty(),
+        "--topics leaves it out"
+    );
+    assert!(!read(&dir.join("truck_accel.jsonl")).is_empty());
     let imu = read(&dir.join("truck_imu.jsonl"));
     assert!(
         imu.lines().count() >= 500,

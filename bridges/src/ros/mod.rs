@@ -81,6 +81,9 @@ pub struct RosConfig {
     pub frame_prefix: String,
     /// Which Trigger services the node offers.
     pub services: Services,
+    /// Per-tick topics to publish, as `truck/imu`, `launcher/accel`, …
+    /// (`None`: all six).
+    pub topics: Option<Vec<String>>,
 }
 
 /// The Trigger services of the node.
@@ -241,6 +244,8 @@ impl RosBridge {
 }
 
 struct BodyTopics {
+    /// Publish imu, accel, twist.
+    on: [bool; 3],
     imu: Publisher<Imu>,
     accel: Publisher<AccelStamped>,
     twist: Publisher<TwistStamped>,
@@ -311,7 +316,13 @@ impl Bridge {
                     &sensor,
                 )
                 .map_err(dds("topic twist"))?;
+            let wanted = |t: &str| {
+                cfg.topics
+                    .as_ref()
+                    .is_none_or(|v| v.iter().any(|x| x == &format!("{name}/{t}")))
+            };
             Ok(BodyTopics {
+                on: [wanted("imu"), wanted("accel"), wanted("twist")],
                 imu: node
                     .create_publisher(&imu_t, None)
                     .map_err(dds("imu publisher"))?,
@@ -408,18 +419,24 @@ impl Bridge {
         let stamp = Time::from_ns(f.wall_time_ns);
         let mut fails = 0;
         for (topics, b) in [(&self.truck, &f.truck), (&self.launcher, &f.launcher)] {
-            fails += topics
-                .imu
-                .publish(imu_of(b, stamp, &topics.body_frame))
-                .is_err() as u64;
-            fails += topics
-                .accel
-                .publish(accel_of(b, stamp, &self.vehicle_frame))
-                .is_err() as u64;
-            fails += topics
-                .twist
-                .publish(twist_of(b, stamp, &self.vehicle_frame))
-                .is_err() as u64;
+            if topics.on[0] {
+                fails += topics
+                    .imu
+                    .publish(imu_of(b, stamp, &topics.body_frame))
+                    .is_err() as u64;
+            }
+            if topics.on[1] {
+                fails += topics
+                    .accel
+                    .publish(accel_of(b, stamp, &self.vehicle_frame))
+                    .is_err() as u64;
+            }
+            if topics.on[2] {
+                fails += topics
+                    .twist
+                    .publish(twist_of(b, stamp, &self.vehicle_frame))
+                    .is_err() as u64;
+            }
         }
         self.stats.write_failures += fails;
     }
@@ -680,6 +697,7 @@ mod tests {
             localhost_only: true,
             frame_prefix: String::new(),
             services: Services::Driver,
+            topics: None,
         };
         let n = cfg.private("truck", "imu").expect("name");
         let node = NodeName::new("/trainer", "launchsim").expect("node");
