@@ -182,11 +182,11 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
         Some(n) => Some(ControlPorts::create(n)?),
         None => None,
     };
-    let mut seq = 0u64;
+    let seq = std::cell::Cell::new(0u64);
     let ros_events = ros_bridge.as_ref().map(|(_, (_, e, _))| e.clone());
     let ros_commands = ros_bridge.as_ref().map(|(_, (_, _, c))| c.clone());
-    let mut answer = |c: &CommandRecord, ok: bool, tick: u64, text: &str| {
-        seq += 1;
+    let answer = |c: &CommandRecord, ok: bool, tick: u64, text: &str| {
+        seq.set(seq.get() + 1);
         {
             let mut e = EventRecord {
                 kind: if ok {
@@ -194,7 +194,7 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
                 } else {
                     event_kind::REJECTED
                 },
-                seq,
+                seq: seq.get(),
                 tick,
                 sim_time_ns: tick.saturating_mul(dt_ns),
                 wall_time_ns: rt_core::pacing::realtime_ns(),
@@ -221,8 +221,30 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
     let span = frames[frames.len() - 1].sim_time_ns - frames[0].sim_time_ns;
     let (mut sent, mut lost) = (0u64, 0u64);
     let mut next_progress = 0;
+    // Recorded events go out again when the frame of their tick does
+    // (renumbered with the replay's own acknowledgements).
+    let events: Vec<EventRecord> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind as u32 != event_kind::STATE)
+        .map(ros::record_of_event)
+        .collect();
+    let republish = |e: &EventRecord| {
+        seq.set(seq.get() + 1);
+        let mut e = *e;
+        e.seq = seq.get();
+        e.wall_time_ns = rt_core::pacing::realtime_ns();
+        if let Some(p) = &control {
+            let _ = p.publish_event(&e);
+            p.notify_events();
+        }
+        if let Some(h) = &ros_events {
+            h.push(e);
+        }
+    };
     let mut paused = false;
     'outer: loop {
+        let mut next_event = events.partition_point(|e| e.tick < frames[0].tick);
         let mut t0 = monotonic_ns() + period;
         for (i, f) in frames.iter().enumerate() {
             // Commands: pause holds before this frame; step publishes one
@@ -276,6 +298,10 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
             }
             if want_iox && let Some(p) = publisher.as_mut() {
                 p.publish(f);
+            }
+            while let Some(e) = events.get(next_event).filter(|e| e.tick <= f.tick) {
+                republish(e);
+                next_event += 1;
             }
             if let Some((_, (h, _, _))) = &ros_bridge
                 && !h.push(*f)

@@ -387,6 +387,10 @@ fn replay_republishes_the_recorded_frames_unchanged_on_iceoryx2() {
         .arg("3")
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut py = spawn(py);
+    let mut ev = launchsim();
+    ev.args(["events", "--timeout", "5s", "--idle", "2s"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut ev = spawn(ev);
     // Sim time 0.1 s to 0.8 s at twice the speed: 701 frames.
     let o = launchsim()
         .args([
@@ -405,6 +409,14 @@ fn replay_republishes_the_recorded_frames_unchanged_on_iceoryx2() {
     assert!(rout.contains("701 frames republished"), "{rout}");
     let (ok, pout, perr) = output(py.take());
     assert!(ok, "{pout}{perr}");
+    // The recorded launch at 0.2 s is republished with its frame.
+    let (ok, eout, eerr) = output(ev.take());
+    assert!(ok, "{eout}{eerr}");
+    assert!(
+        eout.contains("applied tick 200 fire launch at 0.2s"),
+        "{eout}"
+    );
+    assert!(eerr.contains("0 gap(s)"), "{eerr}");
     let got = frames_from_hex(&read(&out));
     let want: Vec<_> = recorded
         .iter()

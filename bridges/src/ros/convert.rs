@@ -123,3 +123,25 @@ pub fn record_of(c: &LaunchCommand, sender: u64) -> CommandRecord {
     }
     r
 }
+
+/// The event record of a recorded `LaunchEvent` (for replay), sequence
+/// number and stamps as recorded.
+pub fn record_of_event(e: &LaunchEvent) -> EventRecord {
+    let mut r = EventRecord {
+        kind: e.kind as u32,
+        seq: e.seq,
+        tick: e.tick,
+        sim_time_ns: e.sim_time_ns,
+        wall_time_ns: e.header.stamp.sec as i64 * 1_000_000_000 + e.header.stamp.nanosec as i64,
+        sender: e.sender,
+        request_id: e.request_id,
+        command_kind: e.command_kind as u32,
+        reason: e.reason,
+        count: e.count,
+        shot: e.shot,
+        shots: e.shots,
+        ..EventRecord::default()
+    };
+    r.set_text(&e.text);
+    r
+}

@@ -33,7 +33,9 @@ pub mod msgs;
 pub mod schema;
 
 pub use bare::BarePublisher;
-pub use convert::{accel_of, imu_of, launch_event_of, record_of, rotate, twist_of};
+pub use convert::{
+    accel_of, imu_of, launch_event_of, record_of, record_of_event, rotate, twist_of,
+};
 
 use std::collections::HashMap;
 use std::net::{IpAddr, Ipv4Addr};
