@@ -334,6 +334,47 @@ fn a_killed_recording_keeps_all_but_the_last_100_ms_and_recovers() {
 }
 
 #[test]
+fn a_bit_flipped_recording_is_read_up_to_the_damage_and_named() {
+    let dir = temp_dir("bitflip");
+    let rec_dir = dir.join("rec");
+    let o = launchsim()
+        .args([
+            "run",
+            "--no-ros",
+            "--no-iceoryx",
+            "--no-rt",
+            "--max-late",
+            "10000",
+        ])
+        .args([
+            "--duration",
+            "1s",
+            "--record-dir",
+            rec_dir.to_str().expect("utf8"),
+        ])
+        .output()
+        .expect("run");
+    assert!(o.status.success());
+    let file = one_file(&rec_dir);
+    let mut bytes = std::fs::read(&file).expect("read");
+    for at in [bytes.len() / 2, bytes.len() / 3] {
+        bytes[at] ^= 0x10;
+    }
+    let flipped = dir.join("flipped.mcap");
+    std::fs::write(&flipped, &bytes).expect("write");
+    for verb in ["inspect", "resim", "recover"] {
+        let o = launchsim().arg(verb).arg(&flipped).output().expect("runs");
+        let all =
+            String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr);
+        assert!(!all.contains("panicked"), "{verb}: {all}");
+        assert!(
+            all.contains("ends early") || all.contains("damaged") || all.contains("differs"),
+            "{verb} names the damage: {all}"
+        );
+    }
+}
+
+#[test]
 fn bad_files_are_refused_with_a_clear_error() {
     let dir = temp_dir("badfiles");
     let empty = dir.join("empty.mcap");
