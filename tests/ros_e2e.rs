@@ -502,3 +502,51 @@ fn a_replay_pauses_and_resumes_through_ros_2_services() {
         "{r}"
     );
 }
+
+#[test]
+fn the_recording_holds_the_bytes_published_on_ros_2() {
+    assert_loopback_only_namespace();
+    let test = "ros_bytes";
+    let domain = ros_domain(test).to_string();
+    let dir = temp_dir(test);
+    let rec_dir = dir.join("rec");
+    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
+    let mut peer_proc = python();
+    peer_proc
+        .arg(peer("ros_bytes.py"))
+        .arg("5")
+        .arg(&rec_dir)
+        .env("PYTHONPATH", peer(""))
+        .env("CYCLONEDDS_URI", &cyclone)
+        .env("ROS_DOMAIN_ID", &domain);
+    let mut peer_proc = spawn(peer_proc);
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let o = launchsim()
+        .args([
+            "run",
+            "--no-rt",
+            "--no-iceoryx",
+            "--max-late",
+            "10000",
+            "--duration",
+            "2s",
+        ])
+        .args(["--fire-at", "0.5s", "--ros-domain-id", &domain])
+        .args(["--record-dir", rec_dir.to_str().expect("utf8")])
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, out, err) = output(peer_proc.take());
+    assert!(ok, "{out}{err}");
+    let n: Vec<u64> = out
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    assert_eq!(n.len(), 3, "{out}");
+    assert!(n[0] >= 1000, "{out}");
+    assert_eq!(n[1], 0, "{out}{err}");
+    assert_eq!(
+        n[0], n[2],
+        "every received message is in the recording: {out}"
+    );
+}
