@@ -105,7 +105,10 @@ pub fn resim(a: ResimArgs) -> Result<()> {
         .ok_or_else(|| anyhow!("{name}: the profile attachment is missing"))?;
     let profile = motion_profiles::profile::from_text(&format!("{name}: profile.toml"), &text)?;
     if rec.frames.is_empty() {
-        bail!("{name}: no frames recorded");
+        match &rec.damage {
+            Some(d) => bail!("{name}: no frames before the file is damaged: {d}"),
+            None => bail!("{name}: no frames recorded"),
+        }
     }
     let log = run_log(&rec.events);
     let job = Resim {

@@ -357,9 +357,23 @@ fn a_bit_flipped_recording_is_read_up_to_the_damage_and_named() {
     assert!(o.status.success());
     let file = one_file(&rec_dir);
     let mut bytes = std::fs::read(&file).expect("read");
-    for at in [bytes.len() / 2, bytes.len() / 3] {
-        bytes[at] ^= 0x10;
+    // Flip one bit in the middle of the second chunk's compressed data (a
+    // flip in an index record would leave the data intact and unnoticed).
+    let mut at = 8;
+    let mut chunks = 0;
+    while at + 9 <= bytes.len() {
+        let op = bytes[at];
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().expect("8 bytes")) as usize;
+        if op == 0x06 {
+            chunks += 1;
+            if chunks == 2 {
+                bytes[at + 9 + len * 3 / 4] ^= 0x10;
+                break;
+            }
+        }
+        at += 9 + len;
     }
+    assert_eq!(chunks, 2, "the recording has at least two chunks");
     let flipped = dir.join("flipped.mcap");
     std::fs::write(&flipped, &bytes).expect("write");
     for verb in ["inspect", "resim", "recover"] {
