@@ -97,6 +97,7 @@ struct PacedJob {
     ros: Option<RosConfig>,
     intake: IntakeConfig,
     record: Option<RecorderConfig>,
+    flight: Option<motion_profiles::RoundFlight>,
 }
 
 /// What a paced run reports besides the loop statistics.
@@ -150,6 +151,7 @@ impl ModelVisitor for PacedJob {
             recorder_diagnostics: None,
             counters: Vec::new(),
             iceoryx: self.iceoryx,
+            flights: None,
         };
         let ros_bridge = match self.ros {
             None => None,
@@ -220,6 +222,23 @@ impl ModelVisitor for PacedJob {
                 }
             }
         };
+        // Rounds fly on their own thread, off the loop and the control thread.
+        let flights = match self.flight {
+            None => None,
+            Some(fly) => {
+                let (worker, ports) = bridges::flights::spawn(fly)?;
+                counters.push(handoff_counter(
+                    "rounds not taken by the flight thread",
+                    &ports.exits,
+                ));
+                counters.push(handoff_counter(
+                    "impacts not taken by the control thread",
+                    &ports.impacts,
+                ));
+                spec.flights = Some(ports);
+                Some(worker)
+            }
+        };
         spec.counters = counters;
         // A failure to start one thread stops those already started.
         let control = match control::spawn(intake, spec) {
@@ -227,6 +246,9 @@ impl ModelVisitor for PacedJob {
             Err(e) => {
                 if let Some(b) = ros_bridge {
                     let _ = b.finish();
+                }
+                if let Some(w) = flights {
+                    let _ = w.finish();
                 }
                 return Err(e.into());
             }
@@ -293,6 +315,10 @@ impl ModelVisitor for PacedJob {
         let control_report = control
             .finish()
             .map_err(|_| anyhow::anyhow!("control thread panicked"))?;
+        if let Some(w) = flights {
+            w.finish()
+                .map_err(|_| anyhow::anyhow!("flight thread panicked"))?;
+        }
         let mut end = std::collections::BTreeMap::new();
         let record_report = match recorder {
             Some(r) => {
@@ -387,6 +413,12 @@ fn print_bridges(b: &BridgeReport) {
         "  commands: {} received, {} rejected at intake ({} by the rate limit); {} events published",
         c.intake.received, c.intake.rejected, c.intake.rate_limited, c.events
     );
+    if c.flights_sent + c.flight_overflows > 0 {
+        println!(
+            "  flights: {} rounds flown off the loop, {} not taken by the flight thread, {} unfinished at the end",
+            c.flights_sent, c.flight_overflows, c.flights_unfinished
+        );
+    }
     if b.iceoryx {
         println!(
             "  iceoryx2: frame send failures {}, notify failures {}, event send failures {}",
@@ -459,12 +491,13 @@ pub fn paced(a: PacedArgs) -> Result<()> {
         iceoryx: !a.bridges.no_iceoryx,
         ros,
         intake,
+        flight: motion_profiles::flight_of(&plan.profile),
     };
     let (stats, collector, bridges) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
     if STOP.load(Ordering::Relaxed) {
         println!("stopped by signal at tick {}", stats.ticks + stats.dropped);
     }
-    let r = finish_report(&plan, collector, &stats);
+    let r = finish_report(&plan, collector, &stats, Some(&bridges.control.impacts));
     print_bridges(&bridges);
     println!("{}", stats.result_line());
     r

@@ -9,8 +9,9 @@ use clap::Args;
 use bridges::wire::{command_kind, event_kind};
 use motion_profiles::ModelVisitor;
 use recordings::reader;
-use rt_core::command::{CommandKind, Handoff, StampedCommand};
+use rt_core::command::{CommandKind, Event, Handoff, StampedCommand};
 use rt_core::executive::{Executive, RunLog};
+use rt_core::model::RoundExit;
 use rt_core::{Model, MotionFrame};
 
 use crate::client::ClientError;
@@ -67,15 +68,94 @@ struct Resim {
     cueing: rt_core::cueing::Cueing,
 }
 
+/// A re-simulation's frames and the rounds that left their tubes.
+type Resimulated = (Vec<MotionFrame>, Vec<(u64, RoundExit)>);
+
 impl ModelVisitor for Resim {
-    type Output = Result<Vec<MotionFrame>>;
+    type Output = Result<Resimulated>;
     fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
-        let mut exec = Executive::new(model, self.last_tick, None, Handoff::new(1 << 16))
+        let events = Handoff::new(1 << 16);
+        let mut exec = Executive::new(model, self.last_tick, None, events.clone())
             .with_platform(self.cueing)?;
-        let mut out = Vec::new();
-        exec.replay_log(&self.log, 0, &mut out);
-        Ok(out)
+        // Frames and events, taken as they come (the event handoff is bounded).
+        struct Sink<'a> {
+            frames: Vec<MotionFrame>,
+            exits: Vec<(u64, RoundExit)>,
+            events: &'a Handoff<Event>,
+        }
+        impl Sink<'_> {
+            fn take_events(&mut self) {
+                while let Some(e) = self.events.pop() {
+                    if let Event::RoundExit { tick, exit } = e {
+                        self.exits.push((tick, exit));
+                    }
+                }
+            }
+        }
+        impl rt_core::FrameSink for Sink<'_> {
+            fn publish(&mut self, f: &MotionFrame) -> bool {
+                self.take_events();
+                self.frames.push(*f);
+                true
+            }
+        }
+        let mut sink = Sink {
+            frames: Vec::new(),
+            exits: Vec::new(),
+            events: &events,
+        };
+        exec.replay_log(&self.log, 0, &mut sink);
+        sink.take_events();
+        Ok((sink.frames, sink.exits))
     }
+}
+
+/// Compares the recorded `ROUND_IMPACT` events with the re-simulated
+/// rounds flown again; gives how many were compared.
+fn compare_impacts(
+    name: &str,
+    profile: &motion_profiles::Profile,
+    events: &[bridges::ros::msgs::LaunchEvent],
+    exits: &[(u64, RoundExit)],
+) -> Result<usize> {
+    let recorded: Vec<_> = events
+        .iter()
+        .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT)
+        .collect();
+    if recorded.is_empty() {
+        return Ok(0);
+    }
+    let fly = motion_profiles::flight_of(profile).ok_or_else(|| {
+        anyhow!("{name}: round impacts recorded, but the profile's model has no flight model")
+    })?;
+    let differ = |message: String| -> anyhow::Error { ClientError { message, code: 1 }.into() };
+    for e in &recorded {
+        let Some((_, exit)) = exits
+            .iter()
+            .find(|(t, x)| *t == e.tick && x.round == e.shot)
+        else {
+            return Err(differ(format!(
+                "resim: round {} (exit tick {}) is recorded but did not leave its tube in the re-simulation",
+                e.shot, e.tick
+            )));
+        };
+        let i = fly(exit);
+        let pairs = [
+            ("tube", e.tube as f64, exit.tube as f64),
+            ("elevation_rad", e.elevation_rad, exit.elevation_rad),
+            ("traverse_rad", e.traverse_rad, exit.traverse_rad),
+            ("range_m", e.range_m, i.range_m),
+            ("deviation_m", e.deviation_m, i.deviation_m),
+            ("time_of_flight_s", e.time_of_flight_s, i.time_of_flight_s),
+        ];
+        if let Some((k, a, b)) = pairs.iter().find(|(_, a, b)| a.to_bits() != b.to_bits()) {
+            return Err(differ(format!(
+                "resim: round {} (exit tick {}) differs: {k} {a} recorded vs {b} re-simulated",
+                e.shot, e.tick
+            )));
+        }
+    }
+    Ok(recorded.len())
 }
 
 /// `launchsim resim FILE`.
@@ -123,7 +203,7 @@ pub fn resim(a: ResimArgs) -> Result<()> {
         log: log.clone(),
         cueing: crate::run::cueing(&platform, dt_ns)?,
     };
-    let want = motion_profiles::build(&profile, dt_ns, job)??;
+    let (want, exits) = motion_profiles::build(&profile, dt_ns, job)??;
     let mut w = want.iter().peekable();
     for (i, got) in rec.frames.iter().enumerate() {
         while w.next_if(|f| f.tick < got.tick).is_some() {}
@@ -148,10 +228,11 @@ pub fn resim(a: ResimArgs) -> Result<()> {
             .into());
         }
     }
+    let impacts = compare_impacts(&name, &profile, &rec.events, &exits)?;
     let first = rec.frames[0].tick;
     let last = rec.frames[rec.frames.len() - 1].tick;
     println!(
-        "resim: {} recorded frames (ticks {first} to {last}) identical to the re-simulation; {} commands, {} dropped ranges replayed{}",
+        "resim: {} recorded frames (ticks {first} to {last}) and {impacts} round impacts identical to the re-simulation; {} commands, {} dropped ranges replayed{}",
         rec.frames.len(),
         log.commands.len(),
         log.drops.len(),
@@ -254,9 +335,9 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
         .iter()
         .filter(|e| {
             e.kind as u32 == event_kind::APPLIED
-                && !matches!(
+                && matches!(
                     e.command_kind as u32,
-                    command_kind::ABORT | command_kind::RESET
+                    command_kind::FIRE | command_kind::PROGRAM
                 )
         })
         .map(|e| e.tick)
@@ -271,6 +352,24 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
         println!("  launch {} at tick {t}:", i + 1);
         for line in p.to_string().lines().skip(1) {
             println!("    {line}");
+        }
+    }
+    let impacts: Vec<_> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT)
+        .collect();
+    if !impacts.is_empty() {
+        println!(
+            "round impacts: {} (deviation + = right of the aim)",
+            impacts.len()
+        );
+        println!("  round tube  exit tick  range [m]  deviation [m]  flight [s]");
+        for e in &impacts {
+            println!(
+                "  {:>5} {:>4} {:>10} {:>10.1} {:>14.2} {:>11.2}",
+                e.shot, e.tube, e.tick, e.range_m, e.deviation_m, e.time_of_flight_s
+            );
         }
     }
     let dropped: Vec<String> = rec

@@ -16,6 +16,7 @@ use recordings::csv::CsvWriter;
 use rt_core::command::{Command, CommandKind, Event, Handoff, When, command_queue};
 use rt_core::cueing::Cueing;
 use rt_core::executive::{Executive, RunLog};
+use rt_core::model::RoundImpact;
 use rt_core::rt_setup::RtConfig;
 use rt_core::summary::Peaks;
 use rt_core::time::{NS_PER_S, format_ns_as_s, parse_duration_ns, tick_at_or_after};
@@ -189,6 +190,8 @@ pub struct Collector {
     pub csv_error: Option<std::io::Error>,
     pub notes: Vec<String>,
     pub dt_ns: u64,
+    /// Rounds that left their tube, with their tick.
+    pub rounds: Vec<(u64, rt_core::model::RoundExit)>,
 }
 
 impl Collector {
@@ -208,6 +211,7 @@ impl Collector {
             csv_error: None,
             notes: Vec::new(),
             dt_ns,
+            rounds: Vec::new(),
         })
     }
 }
@@ -255,11 +259,63 @@ impl Consumer for Collector {
                 "{} dropped {count} tick(s) from tick {first}",
                 t(first)
             )),
+            Event::RoundExit { tick, exit } => {
+                self.notes.push(format!(
+                    "{} round {} left tube {} (tick {tick})",
+                    t(tick),
+                    exit.round,
+                    exit.tube
+                ));
+                self.rounds.push((tick, exit));
+            }
         }
     }
 }
 
-pub(crate) fn finish_report(plan: &Plan, mut c: Collector, stats: &LoopStats) -> Result<()> {
+/// The impacts of a run's rounds: those the flight thread flew
+/// (`flown`), or — offline, where there is none — the collector's rounds
+/// flown now with the profile's flight model.
+fn print_impacts(plan: &Plan, c: &Collector, flown: Option<&[(u64, RoundImpact)]>) {
+    let computed: Vec<(u64, RoundImpact)>;
+    let impacts = match (flown, motion_profiles::flight_of(&plan.profile)) {
+        (Some(f), _) => f,
+        (None, Some(fly)) => {
+            computed = c.rounds.iter().map(|(t, e)| (*t, fly(e))).collect();
+            &computed
+        }
+        (None, None) => return,
+    };
+    if c.rounds.is_empty() && impacts.is_empty() {
+        return;
+    }
+    println!(
+        "rounds ({} left their tubes, {} flown; deviation + = right of the aim):",
+        c.rounds.len(),
+        impacts.len()
+    );
+    println!("  round tube   exit [s]  elev [°]  trav [°]  range [m]  deviation [m]  flight [s]");
+    for (tick, i) in impacts {
+        let e = &i.exit;
+        println!(
+            "  {:>5} {:>4} {:>10.4} {:>9.3} {:>9.3} {:>10.1} {:>14.2} {:>11.2}",
+            e.round,
+            e.tube,
+            (tick * plan.dt_ns + e.offset_ns) as f64 * 1e-9,
+            e.elevation_rad.to_degrees(),
+            e.traverse_rad.to_degrees(),
+            i.range_m,
+            i.deviation_m,
+            i.time_of_flight_s
+        );
+    }
+}
+
+pub(crate) fn finish_report(
+    plan: &Plan,
+    mut c: Collector,
+    stats: &LoopStats,
+    flown: Option<&[(u64, RoundImpact)]>,
+) -> Result<()> {
     println!(
         "profile {} (model {}), dt {} ns, {} ticks ({})",
         plan.profile.source,
@@ -275,6 +331,7 @@ pub(crate) fn finish_report(plan: &Plan, mut c: Collector, stats: &LoopStats) ->
     for n in &c.notes {
         println!("  {n}");
     }
+    print_impacts(plan, &c, flown);
     print!("{}", c.peaks);
     println!("loop:");
     for line in stats.to_string().lines() {
@@ -386,5 +443,5 @@ pub fn offline(a: SimArgs) -> Result<()> {
         collector: Collector::new(a.common.csv.as_ref(), plan.dt_ns)?,
     };
     let (stats, collector) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
-    finish_report(&plan, collector, &stats)
+    finish_report(&plan, collector, &stats, None)
 }

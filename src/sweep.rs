@@ -2,7 +2,8 @@
 //! parameter — for each value, a salvo of `--shots` rounds at the profile's
 //! delay, the bounce angle at muzzle exit (0.121 s after each shot: seed
 //! 000 Table 2) and each rocket's range and lateral deviation from the
-//! launcher's state at exit (seed 001 Table I); mean and spread over shots
+//! launcher's state at exit (seed 001 Table I: range along the aim, lateral
+//! deviation in its sign, − = left); mean and spread over shots
 //! 2..n (shot 1 fires from rest, as both papers exclude it). Cases run in
 //! parallel on all cores, with progress on stderr; a table on stdout,
 //! `DIR/sweep.csv` and `DIR/sweep.png`.
@@ -15,7 +16,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use motion_profiles::ModelProfile;
-use motion_profiles::bm21::flight::{RocketParams, fly};
+use motion_profiles::bm21::flight::fly_round;
 use motion_profiles::bm21::model::Bm21Model;
 use rt_core::model::{Model, ModelOutput};
 
@@ -108,39 +109,58 @@ fn run_case(
     }
     let dt_ns = profile.dt_ns();
     let params = p.params(dt_ns);
-    let order = params.order;
-    let delay = (p.salvo.delay_s * 1e9 / dt_ns as f64).round() as u64;
-    let exit = (params.force.t_c_s * 1e9 / dt_ns as f64).round() as u64;
+    let delay = ((p.salvo.delay_s * 1e9 / dt_ns as f64).round() as u64).max(1);
+    let exit = (params.force.t_c_s * 1e9 / dt_ns as f64).ceil() as u64;
     let mut m = Bm21Model::new(params);
     let mut out = ModelOutput::default();
-    let rocket = RocketParams::m9m22u();
+    let rocket = p.rocket_params();
     let mut case = Case {
         value,
         bounce: Vec::new(),
         range: Vec::new(),
         lateral: Vec::new(),
     };
-    let last = (shots as u64 - 1) * delay + exit;
+    // Each round's exit as the model reports it (the launcher's state in
+    // the sub-step the rocket leaves), the bounce angle at the end of that
+    // step (0.121 s after its shot at 1 kHz: a step boundary).
+    let last = (shots as u64 - 1) * delay + exit + 1;
     for tick in 0..=last {
-        if tick % delay.max(1) == 0 && (tick / delay.max(1)) < shots as u64 {
+        if tick % delay == 0 && (tick / delay) < shots as u64 {
             m.fire()
                 .map_err(|e| anyhow::anyhow!("shot at tick {tick}: {e}"))?;
         }
-        // After this step the state is at (tick + 1)·dt.
         m.step(&mut out);
-        let t = tick + 1;
-        if t >= exit && (t - exit) % delay.max(1) == 0 && ((t - exit) / delay.max(1)) < shots as u64
-        {
-            let k = ((t - exit) / delay.max(1)) as usize;
+        while let Some(e) = m.take_round_exit() {
             case.bounce.push(m.bounce_angle());
             if flights {
-                let f = fly(&rocket, &m.exit_state(order[k], 3.0), 1e-3);
-                case.range.push(f.range_m);
-                case.lateral.push(f.lateral_m);
+                let i = fly_round(&rocket, &e, motion_profiles::FLIGHT_STEP_S);
+                case.range.push(i.range_m);
+                case.lateral.push(i.deviation_m);
             }
         }
+        if case.bounce.len() == shots {
+            break;
+        }
+    }
+    if case.bounce.len() < shots {
+        bail!(
+            "{} of {shots} rounds left their tubes (a shot too close to the previous?)",
+            case.bounce.len()
+        );
     }
     Ok(case)
+}
+
+/// The progress bar on stderr: `[#####-----] d/n cases, elapsed, ETA`.
+fn progress(done: usize, total: usize, elapsed_s: f64) {
+    const W: usize = 30;
+    let filled = done * W / total.max(1);
+    let eta = elapsed_s / done.max(1) as f64 * (total - done) as f64;
+    eprint!(
+        "\rsweep [{}{}] {done}/{total} cases, {elapsed_s:.1} s, ETA {eta:.1} s ",
+        "#".repeat(filled),
+        "-".repeat(W - filled)
+    );
 }
 
 fn stats(x: &[f64], sample: bool) -> (f64, f64) {
@@ -184,13 +204,14 @@ pub fn run(a: SweepArgs) -> Result<()> {
                         s[i] = Some(r);
                     }
                     let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                    eprint!("\rsweep: {d}/{} cases", values.len());
+                    progress(d, values.len(), started.elapsed().as_secs_f64());
                 }
             });
         }
     });
     eprintln!(
-        " in {:.2} s on {jobs} thread(s)",
+        "\nsweep: {} cases in {:.2} s on {jobs} thread(s)",
+        values.len(),
         started.elapsed().as_secs_f64()
     );
     let cases: Vec<Case> = results
@@ -201,7 +222,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let mut table = String::new();
     let _ = writeln!(
         table,
-        "{key:>12} | bounce θ at exit ×10⁻³ rad, shots 1..{} | mean, σ (n−1) over 2..{} | range mean [m], MSD (n) | lateral mean [m], MSD (n)",
+        "{key:>12} | bounce θ at exit ×10⁻³ rad, shots 1..{} | mean, σ (n−1) over 2..{} | range mean [m], MSD (n) | lateral (− = left) mean [m], MSD (n)",
         a.shots, a.shots
     );
     let mut csv = key.to_string();

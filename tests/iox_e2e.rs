@@ -88,6 +88,78 @@ fn a_python_subscriber_receives_every_frame_bit_for_bit() {
 }
 
 #[test]
+fn a_python_subscriber_receives_the_round_events_of_a_salvo_as_recorded() {
+    let prefix = iox_prefix("pyrounds");
+    let dir = temp_dir("pyrounds");
+    let out = dir.join("rounds.txt");
+    let mut py = python();
+    py.arg(peer("iox_events.py"))
+        .arg(&out)
+        .arg("5")
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut py = spawn(py);
+    let rec_dir = dir.join("rec");
+    let mut drv = spawn(driver(
+        &prefix,
+        "2s",
+        &[
+            "--profile",
+            "bm21",
+            "--fire-at",
+            "0.4s",
+            "--fire-at",
+            "0.9s",
+            "--record-dir",
+            rec_dir.to_str().expect("utf8"),
+        ],
+    ));
+    let (ok, dout, derr) = output(drv.take());
+    assert!(ok, "driver: {dout}{derr}");
+    assert!(
+        dout.contains("flights: 2 rounds flown off the loop, 0 not taken"),
+        "{dout}"
+    );
+    let (ok, pout, perr) = output(py.take());
+    assert!(ok, "python: {pout}{perr}");
+    let got: Vec<String> = read(&out).lines().map(String::from).collect();
+    // What the recording holds, through launchsim's own reader.
+    let rec = recordings::reader::read_file(&one_file(&rec_dir)).expect("read");
+    let want: Vec<String> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind == 10 || e.kind == 11)
+        .map(|e| {
+            let bits = [
+                e.elevation_rad,
+                e.traverse_rad,
+                e.range_m,
+                e.deviation_m,
+                e.time_of_flight_s,
+            ]
+            .map(|v| v.to_bits().to_string());
+            format!(
+                "round {} {} {} {} {}",
+                e.kind,
+                e.shot,
+                e.tube,
+                e.tick,
+                bits.join(" ")
+            )
+        })
+        .collect();
+    assert_eq!(got, want);
+    // Two exits, then (flown off the loop, some ms later) their impacts;
+    // an exit always precedes its impact.
+    assert_eq!(got.len(), 4, "{got:?}");
+    let kinds: Vec<&str> = got
+        .iter()
+        .map(|l| l.split(' ').nth(1).expect("kind"))
+        .collect();
+    let first_impact = kinds.iter().position(|k| *k == "11").expect("an impact");
+    assert!(kinds[..first_impact].contains(&"10"));
+}
+
+#[test]
 fn a_subscriber_lagging_by_more_than_100_ms_loses_nothing() {
     let prefix = iox_prefix("lag");
     let dir = temp_dir("lag");

@@ -38,7 +38,8 @@ fn tables() -> Vec<Table> {
             timing, flags, time_ns, elevation_rad, shot_count, reserved, shot_offsets_ns,
             program_name),
         table!(EventRecord, "launchsim_event_record_t": version, kind, seq, tick, sim_time_ns,
-            wall_time_ns, sender, request_id, command_kind, reason, count, shot, shots, text),
+            wall_time_ns, sender, request_id, command_kind, reason, count, shot, shots, tube,
+            reserved, elevation_rad, traverse_rad, range_m, deviation_m, time_of_flight_s, text),
     ]
 }
 

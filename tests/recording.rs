@@ -573,8 +573,69 @@ fn a_recorded_bm21_salvo_resimulates_bit_for_bit() {
         "{out}{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    // Frames and every round's impact (flown on the flight thread in the
+    // run, flown again here) bit for bit.
     assert!(
-        out.contains("2000 recorded frames") && out.contains("identical"),
+        out.contains("2000 recorded frames") && out.contains("and 3 round impacts identical"),
         "{out}"
     );
+
+    // The official readers decode the round events with their fields, and
+    // they are the bits launchsim's own reader finds.
+    let summary_path = dir.join("summary.json");
+    let o = python()
+        .arg(peer("mcap_check.py"))
+        .arg(&file)
+        .arg(&summary_path)
+        .arg(dir.join("frames.hex"))
+        .output()
+        .expect("python");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = read(&summary_path);
+    let py: Vec<String> = s
+        .lines()
+        .filter_map(|l| {
+            let l = l.trim().trim_end_matches(',').trim_matches('"');
+            l.starts_with("round ").then(|| l.to_string())
+        })
+        .collect();
+    let rec = recordings::reader::read_file(&file).expect("read");
+    let ours: Vec<String> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind == 10 || e.kind == 11)
+        .map(|e| {
+            let bits = [
+                e.elevation_rad,
+                e.traverse_rad,
+                e.range_m,
+                e.deviation_m,
+                e.time_of_flight_s,
+            ]
+            .map(|v| v.to_bits().to_string());
+            format!(
+                "round {} {} {} {} {}",
+                e.kind,
+                e.shot,
+                e.tube,
+                e.tick,
+                bits.join(" ")
+            )
+        })
+        .collect();
+    assert_eq!(py, ours);
+    // Three exits (10) and three impacts (11): rounds 1-3 from tubes 1-3,
+    // each leaving in the step that ends t_c = 0.121 s after its fire.
+    assert_eq!(ours.len(), 6, "{ours:?}");
+    let impacts: Vec<_> = rec.events.iter().filter(|e| e.kind == 11).collect();
+    for (k, (e, fire)) in impacts.iter().zip([200u64, 700, 1200]).enumerate() {
+        assert_eq!((e.shot, e.tube), (k as u32 + 1, k as u32 + 1));
+        assert_eq!(e.tick, fire + 120);
+        // 15.4 km at 25° from the firing table (seed 001), the launcher's
+        // motion moving it by well under a percent.
+        assert!((e.range_m - 15_400.0).abs() < 300.0, "{}", e.range_m);
+        assert!(e.deviation_m.abs() < 50.0, "{}", e.deviation_m);
+        assert!(e.time_of_flight_s > 30.0 && e.time_of_flight_s < 60.0);
+        assert!(e.text.contains("range"), "{}", e.text);
+    }
 }

@@ -7,7 +7,7 @@
  * iceoryx2 type names (announce them when opening the services):
  *   launchsim/motion   "launchsim_MotionFrame_v2"    launchsim_motion_frame_t
  *   launchsim/command  "launchsim_CommandRecord_v1"  launchsim_command_record_t
- *   launchsim/events   "launchsim_EventRecord_v1"    launchsim_event_record_t
+ *   launchsim/events   "launchsim_EventRecord_v2"    launchsim_event_record_t
  * Little-endian; SI units; frames per ROS REP-103 (see frame.rs).
  */
 #ifndef LAUNCHSIM_H
@@ -19,8 +19,8 @@
 #define LAUNCHSIM_MOTION_FRAME_TYPE_NAME "launchsim_MotionFrame_v2"
 #define LAUNCHSIM_COMMAND_RECORD_VERSION 1u
 #define LAUNCHSIM_COMMAND_RECORD_TYPE_NAME "launchsim_CommandRecord_v1"
-#define LAUNCHSIM_EVENT_RECORD_VERSION 1u
-#define LAUNCHSIM_EVENT_RECORD_TYPE_NAME "launchsim_EventRecord_v1"
+#define LAUNCHSIM_EVENT_RECORD_VERSION 2u
+#define LAUNCHSIM_EVENT_RECORD_TYPE_NAME "launchsim_EventRecord_v2"
 
 /* MotionFrame.flags */
 #define LAUNCHSIM_FLAG_LAUNCH_ACTIVE (1u << 0)
@@ -65,6 +65,8 @@
 #define LAUNCHSIM_EVENT_STATE 7u
 #define LAUNCHSIM_EVENT_FLOOD 8u
 #define LAUNCHSIM_EVENT_OVERFLOW 9u
+#define LAUNCHSIM_EVENT_ROUND_EXIT 10u   /* a round left its tube */
+#define LAUNCHSIM_EVENT_ROUND_IMPACT 11u /* its flight to impact */
 /* EventRecord.reason (rejections) */
 #define LAUNCHSIM_REASON_NONE 0u
 #define LAUNCHSIM_REASON_MALFORMED 1u
@@ -140,7 +142,9 @@ typedef struct {
     uint8_t program_name[LAUNCHSIM_PROGRAM_NAME_LEN];
 } launchsim_command_record_t;
 
-/* An event (208 bytes). */
+/* An event (256 bytes). Round events: shot = round, the fields from tube on;
+ * range/deviation/time of flight for ROUND_IMPACT only (deviation positive
+ * right of the laid direction). */
 typedef struct {
     uint32_t version;
     uint32_t kind;
@@ -155,6 +159,13 @@ typedef struct {
     uint64_t count;
     uint32_t shot;
     uint32_t shots;
+    uint32_t tube;
+    uint32_t reserved;
+    double elevation_rad;
+    double traverse_rad;
+    double range_m;
+    double deviation_m;
+    double time_of_flight_s;
     uint8_t text[LAUNCHSIM_EVENT_TEXT_LEN];
 } launchsim_event_record_t;
 

@@ -22,7 +22,7 @@ import iceoryx2 as iox2
 
 MOTION_FRAME_VERSION = 2
 COMMAND_RECORD_VERSION = 1
-EVENT_RECORD_VERSION = 1
+EVENT_RECORD_VERSION = 2
 MAX_PROGRAM_SHOTS = 40
 PROGRAM_NAME_LEN = 32
 EVENT_TEXT_LEN = 128
@@ -41,7 +41,8 @@ CMD_ENGAGE, CMD_PARK, CMD_ESTOP = 8, 9, 10
 TIMING_NOW, TIMING_AT, TIMING_AFTER = 0, 1, 2
 CMD_HAS_ELEVATION = 1 << 0
 (EVENT_ACCEPTED, EVENT_APPLIED, EVENT_REJECTED, EVENT_CANCELLED, EVENT_FAULT,
- EVENT_DROPPED, EVENT_STATE, EVENT_FLOOD, EVENT_OVERFLOW) = range(1, 10)
+ EVENT_DROPPED, EVENT_STATE, EVENT_FLOOD, EVENT_OVERFLOW, EVENT_ROUND_EXIT,
+ EVENT_ROUND_IMPACT) = range(1, 12)
 
 MOTION_SERVICE = "launchsim/motion"
 COMMAND_SERVICE = "launchsim/command"
@@ -138,12 +139,19 @@ class EventRecord(ctypes.Structure):
         ("count", ctypes.c_uint64),
         ("shot", ctypes.c_uint32),
         ("shots", ctypes.c_uint32),
+        ("tube", ctypes.c_uint32),
+        ("reserved", ctypes.c_uint32),
+        ("elevation_rad", ctypes.c_double),
+        ("traverse_rad", ctypes.c_double),
+        ("range_m", ctypes.c_double),
+        ("deviation_m", ctypes.c_double),
+        ("time_of_flight_s", ctypes.c_double),
         ("text", ctypes.c_uint8 * EVENT_TEXT_LEN),
     ]
 
     @staticmethod
     def type_name() -> str:
-        return "launchsim_EventRecord_v1"
+        return "launchsim_EventRecord_v2"
 
     def text_str(self) -> str:
         raw = bytes(self.text)

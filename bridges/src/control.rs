@@ -7,9 +7,13 @@
 //!    ROS bridge;
 //! 2. takes commands from iceoryx2 `launchsim/command` and from the ROS
 //!    bridge and passes them through the [`Intake`];
-//! 3. turns the loop's 1 Hz [`LiveStats`] into a [`Diagnostics`] snapshot for
+//! 3. hands every round that left its tube to the flight thread
+//!    ([`crate::flights`]) and publishes each impact it flies as a
+//!    `ROUND_IMPACT` event; a stopping thread waits for the flights still
+//!    under way (at most [`FLIGHT_WAIT`]);
+//! 4. turns the loop's 1 Hz [`LiveStats`] into a [`Diagnostics`] snapshot for
 //!    `/diagnostics`;
-//! 4. sleeps up to 10 ms, woken early by a client's notification (not by the
+//! 5. sleeps up to 10 ms, woken early by a client's notification (not by the
 //!    loop's events: those wait at most 10 ms; waking every millisecond cost
 //!    iceoryx2 subscribers on the other core latency, BENCHMARKS.md).
 //!
@@ -32,6 +36,14 @@ use crate::wire::{CommandRecord, EventRecord, event_kind, state};
 
 /// Most iceoryx2 commands taken per iteration (the rest wait in its buffer).
 const MAX_COMMANDS_PER_ITERATION: usize = 20_000;
+
+/// How long a stopping control thread waits for flights under way (a
+/// 9M22U flight takes about 10 ms to compute; a full salvo's 40 fit
+/// easily).
+pub const FLIGHT_WAIT: Duration = Duration::from_secs(10);
+
+/// Impacts kept for the run's report, at most.
+const MAX_REPORTED_IMPACTS: usize = 10_000;
 
 /// A named overflow counter of some handoff, read for diagnostics.
 pub type OverflowCounter = (&'static str, Arc<dyn Fn() -> u64 + Send + Sync>);
@@ -58,6 +70,8 @@ pub struct ControlPortsSpec {
     pub counters: Vec<OverflowCounter>,
     /// Serve iceoryx2 commands and events.
     pub iceoryx: bool,
+    /// The flight thread, for models whose rounds fly.
+    pub flights: Option<crate::flights::FlightPorts>,
 }
 
 /// What the control thread did.
@@ -79,6 +93,15 @@ pub struct ControlReport {
     pub recorder_event_overflows: u64,
     /// The last diagnostics snapshot.
     pub last_diagnostics: Option<Diagnostics>,
+    /// Rounds handed to the flight thread.
+    pub flights_sent: u64,
+    /// Rounds the flight thread's handoff could not take (not flown).
+    pub flight_overflows: u64,
+    /// Flights not finished when the thread stopped (after [`FLIGHT_WAIT`]).
+    pub flights_unfinished: u64,
+    /// Impacts published, with their exit's tick (the first
+    /// `MAX_REPORTED_IMPACTS`).
+    pub impacts: Vec<(u64, rt_core::model::RoundImpact)>,
 }
 
 /// A running control thread.
@@ -188,6 +211,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
             };
             em.state(state::RUNNING, 0, "driver running");
             let mut last_overflows: Vec<(&'static str, u64)> = Vec::new();
+            let mut stopping_since: Option<std::time::Instant> = None;
             loop {
                 let stopping = stop_in.load(Ordering::Acquire);
                 // Only the loop's events keep a stopping thread alive: commands
@@ -200,6 +224,21 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                     }
                     let r = intake.translate(&e);
                     em.emit(r);
+                    if let (Event::RoundExit { tick, exit }, Some(f)) = (e, &spec.flights) {
+                        if f.send(tick, exit) {
+                            em.report.flights_sent += 1;
+                        } else {
+                            em.report.flight_overflows += 1;
+                        }
+                    }
+                }
+                if let Some(f) = &spec.flights {
+                    while let Some((tick, impact)) = f.impacts.pop() {
+                        em.emit(crate::intake::round_impact_record(tick, em.dt_ns, &impact));
+                        if em.report.impacts.len() < MAX_REPORTED_IMPACTS {
+                            em.report.impacts.push((tick, impact));
+                        }
+                    }
                 }
                 let now = monotonic_ns();
                 if let Some(rc) = &spec.ros_commands {
@@ -261,7 +300,21 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                     em.report.last_diagnostics = Some(d);
                 }
                 em.flush();
-                if stopping && !any {
+                // Flights under way keep a stopping thread alive, for a while.
+                let unfinished = spec.flights.as_ref().map_or(0, |f| {
+                    em.report
+                        .flights_sent
+                        .saturating_sub(f.flown.load(Ordering::Acquire))
+                });
+                if stopping && !any && unfinished > 0 {
+                    let since = *stopping_since.get_or_insert_with(std::time::Instant::now);
+                    if since.elapsed() < FLIGHT_WAIT {
+                        std::thread::sleep(Duration::from_millis(1));
+                        continue;
+                    }
+                    em.report.flights_unfinished = unfinished;
+                }
+                if stopping && !any && spec.flights.as_ref().is_none_or(|f| f.impacts.is_empty()) {
                     let tick = intake.now_tick();
                     em.state(state::STOPPING, tick, "driver stopping");
                     em.report.intake = intake.stats();

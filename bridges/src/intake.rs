@@ -650,10 +650,58 @@ impl Intake {
                 r.count = count;
                 r.set_text(&format!("{count} tick(s) dropped from {}", at(first)));
             }
+            Event::RoundExit { tick, exit } => r = round_exit_record(tick, dt, &exit),
         }
         r.sim_time_ns = r.tick * dt;
         r
     }
+}
+
+fn round_fields(tick: u64, dt_ns: u64, e: &rt_core::model::RoundExit) -> EventRecord {
+    EventRecord {
+        tick,
+        shot: e.round,
+        shots: 1,
+        tube: e.tube,
+        elevation_rad: e.elevation_rad,
+        traverse_rad: e.traverse_rad,
+        sim_time_ns: tick * dt_ns,
+        ..EventRecord::default()
+    }
+}
+
+/// The `ROUND_EXIT` event of a round that left its tube in `tick`.
+pub fn round_exit_record(tick: u64, dt_ns: u64, e: &rt_core::model::RoundExit) -> EventRecord {
+    let mut r = round_fields(tick, dt_ns, e);
+    r.kind = event_kind::ROUND_EXIT;
+    r.set_text(&format!(
+        "round {} left tube {} at {}: elevation {:.3}°, traverse {:.3}°",
+        e.round,
+        e.tube,
+        format_ns_as_s(tick * dt_ns + e.offset_ns),
+        e.elevation_rad.to_degrees(),
+        e.traverse_rad.to_degrees()
+    ));
+    r
+}
+
+/// The `ROUND_IMPACT` event of a flown round (`tick`: its exit's).
+pub fn round_impact_record(tick: u64, dt_ns: u64, i: &rt_core::model::RoundImpact) -> EventRecord {
+    let mut r = round_fields(tick, dt_ns, &i.exit);
+    r.kind = event_kind::ROUND_IMPACT;
+    r.range_m = i.range_m;
+    r.deviation_m = i.deviation_m;
+    r.time_of_flight_s = i.time_of_flight_s;
+    let side = if i.deviation_m < 0.0 { "left" } else { "right" };
+    r.set_text(&format!(
+        "round {} (tube {}): range {:.1} m, {:.1} m {side}, {:.1} s flight",
+        i.exit.round,
+        i.exit.tube,
+        i.range_m,
+        i.deviation_m.abs(),
+        i.time_of_flight_s
+    ));
+    r
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@ pub mod control;
 pub mod diag;
 pub mod drain;
 pub mod fanout;
+pub mod flights;
 pub mod intake;
 pub mod iox;
 pub mod ros;

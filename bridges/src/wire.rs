@@ -22,7 +22,7 @@
 //! | 56 | `shot_offsets_ns` | i64\[40\] | inline program: shot times from its start, ns |
 //! | 376 | `program_name` | u8\[32\] | named program of the profile, NUL-padded UTF-8 |
 //!
-//! `EventRecord` (208 bytes, alignment 8):
+//! `EventRecord` (256 bytes, alignment 8):
 //!
 //! | offset | field | type | meaning |
 //! | --- | --- | --- | --- |
@@ -39,18 +39,29 @@
 //! | 64 | `count` | u64 | dropped ticks, rejected commands in a flood summary, lost items of an overflow, … |
 //! | 72 | `shot` | u32 | shot index within the command's program (0 for single shots) |
 //! | 76 | `shots` | u32 | shots in the command's program (1 for single shots) |
-//! | 80 | `text` | u8\[128\] | human-readable description, NUL-padded UTF-8 |
+//! | 80 | `tube` | u32 | round events: the tube (1-40); 0 otherwise |
+//! | 84 | `reserved` | u32 | zero |
+//! | 88 | `elevation_rad` | f64 | round events: the tube's elevation at exit, rad |
+//! | 96 | `traverse_rad` | f64 | round events: the tube's traverse at exit, rad, positive right |
+//! | 104 | `range_m` | f64 | `ROUND_IMPACT`: range along the laid direction, m |
+//! | 112 | `deviation_m` | f64 | `ROUND_IMPACT`: lateral deviation from it, m, positive right |
+//! | 120 | `time_of_flight_s` | f64 | `ROUND_IMPACT`: exit to impact, s |
+//! | 128 | `text` | u8\[128\] | human-readable description, NUL-padded UTF-8 |
+//!
+//! Round events (`ROUND_EXIT`, `ROUND_IMPACT`) carry the round's place in
+//! the salvo since the last reset in `shot`; their f64 fields are 0 in
+//! every other kind.
 
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Layout version of [`CommandRecord`].
 pub const COMMAND_RECORD_VERSION: u32 = 1;
 /// Layout version of [`EventRecord`].
-pub const EVENT_RECORD_VERSION: u32 = 1;
+pub const EVENT_RECORD_VERSION: u32 = 2;
 /// iceoryx2 type name of [`CommandRecord`].
 pub const COMMAND_RECORD_TYPE_NAME: &str = "launchsim_CommandRecord_v1";
 /// iceoryx2 type name of [`EventRecord`].
-pub const EVENT_RECORD_TYPE_NAME: &str = "launchsim_EventRecord_v1";
+pub const EVENT_RECORD_TYPE_NAME: &str = "launchsim_EventRecord_v2";
 /// Most shots of one program (BM-21: 40 tubes, seed README).
 pub const MAX_PROGRAM_SHOTS: usize = 40;
 /// Length of a program name, bytes.
@@ -120,6 +131,12 @@ pub mod event_kind {
     /// `count` items were not taken by a handoff (named in `text`) since the
     /// last such event: data of a consumer (recorder, ROS 2, …) was lost.
     pub const OVERFLOW: u32 = 9;
+    /// A round left its tube during `tick`: `shot` is its place in the
+    /// salvo, `tube`, `elevation_rad`, `traverse_rad` the tube's at exit.
+    pub const ROUND_EXIT: u32 = 10;
+    /// That round's flight to impact, computed off the loop: as
+    /// `ROUND_EXIT` plus `range_m`, `deviation_m`, `time_of_flight_s`.
+    pub const ROUND_IMPACT: u32 = 11;
 }
 
 /// Values of [`EventRecord::reason`] for rejections.
@@ -238,7 +255,7 @@ impl CommandRecord {
 /// An event from the driver. See the module documentation for the layout.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
-#[type_name("launchsim_EventRecord_v1")]
+#[type_name("launchsim_EventRecord_v2")]
 pub struct EventRecord {
     /// [`EVENT_RECORD_VERSION`].
     pub version: u32,
@@ -266,6 +283,20 @@ pub struct EventRecord {
     pub shot: u32,
     /// Shots in the program.
     pub shots: u32,
+    /// Round events: the tube, from 1.
+    pub tube: u32,
+    /// Zero.
+    pub reserved: u32,
+    /// Round events: the tube's elevation at exit, rad.
+    pub elevation_rad: f64,
+    /// Round events: the tube's traverse at exit, rad, positive right.
+    pub traverse_rad: f64,
+    /// `ROUND_IMPACT`: range along the laid direction, m.
+    pub range_m: f64,
+    /// `ROUND_IMPACT`: deviation from the laid direction, m, positive right.
+    pub deviation_m: f64,
+    /// `ROUND_IMPACT`: time of flight, s.
+    pub time_of_flight_s: f64,
     /// Description, NUL-padded.
     pub text: [u8; EVENT_TEXT_LEN],
 }
@@ -286,6 +317,13 @@ impl Default for EventRecord {
             count: 0,
             shot: 0,
             shots: 0,
+            tube: 0,
+            reserved: 0,
+            elevation_rad: 0.0,
+            traverse_rad: 0.0,
+            range_m: 0.0,
+            deviation_m: 0.0,
+            time_of_flight_s: 0.0,
             text: [0; EVENT_TEXT_LEN],
         }
     }
@@ -320,6 +358,8 @@ impl EventRecord {
             event_kind::STATE => "state",
             event_kind::FLOOD => "flood",
             event_kind::OVERFLOW => "overflow",
+            event_kind::ROUND_EXIT => "round-exit",
+            event_kind::ROUND_IMPACT => "round-impact",
             _ => "unknown",
         }
     }
@@ -393,8 +433,12 @@ mod tests {
         assert_eq!(align_of::<CommandRecord>(), 8);
         assert_eq!(offset_of!(EventRecord, count), 64);
         assert_eq!(offset_of!(EventRecord, shot), 72);
-        assert_eq!(offset_of!(EventRecord, text), 80);
-        assert_eq!(size_of::<EventRecord>(), 208);
+        assert_eq!(offset_of!(EventRecord, tube), 80);
+        assert_eq!(offset_of!(EventRecord, elevation_rad), 88);
+        assert_eq!(offset_of!(EventRecord, range_m), 104);
+        assert_eq!(offset_of!(EventRecord, time_of_flight_s), 120);
+        assert_eq!(offset_of!(EventRecord, text), 128);
+        assert_eq!(size_of::<EventRecord>(), 256);
         assert_eq!(align_of::<EventRecord>(), 8);
         // SAFETY: type_name only returns a static string.
         unsafe {

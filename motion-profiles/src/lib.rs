@@ -41,3 +41,25 @@ pub fn build<V: ModelVisitor>(
         ModelProfile::Bm21(p) => Ok(visitor.visit(bm21::model::Bm21Model::new(p.params(dt_ns)))),
     }
 }
+
+/// A flight model: where the round of an exit lands.
+pub type RoundFlight =
+    std::sync::Arc<dyn Fn(&rt_core::model::RoundExit) -> rt_core::model::RoundImpact + Send + Sync>;
+
+/// RK4 step of the rocket flights of live runs, s (1 ms is converged to
+/// well under a metre: `bm21::flight::fly`).
+pub const FLIGHT_STEP_S: f64 = 1e-3;
+
+/// The flight model of the profile's rounds, for models whose rounds fly
+/// (BM-21: the 9M22U of seed 001); `None` for the others.
+pub fn flight_of(profile: &Profile) -> Option<RoundFlight> {
+    match &profile.model {
+        ModelProfile::Mfu(_) => None,
+        ModelProfile::Bm21(p) => {
+            let rocket = p.rocket_params();
+            Some(std::sync::Arc::new(move |e: &rt_core::model::RoundExit| {
+                bm21::flight::fly_round(&rocket, e, FLIGHT_STEP_S)
+            }))
+        }
+    }
+}

@@ -137,3 +137,41 @@ fn the_range_converges_with_the_step() {
     assert!((coarse.range_m - fine.range_m).abs() < 1.0);
     assert!((coarse.lateral_m - fine.lateral_m).abs() < 0.1);
 }
+
+#[test]
+fn a_round_is_scored_against_the_aim() {
+    use motion_profiles::bm21::flight::fly_round;
+    use rt_core::model::RoundExit;
+    let p = RocketParams::m9m22u();
+    let exit = |traverse_deg: f64| RoundExit {
+        round: 1,
+        tube: 1,
+        offset_ns: 0,
+        laid_elevation_rad: 25f64.to_radians(),
+        laid_traverse_rad: 30f64.to_radians(),
+        elevation_rad: 25f64.to_radians(),
+        traverse_rad: traverse_deg.to_radians(),
+        pitch_rate_rad_s: 0.0,
+        yaw_rate_rad_s: 0.0,
+        tip_velocity_m_s: [0.0; 3],
+        height_m: 2.5,
+    };
+    // Along the aim: range and lateral as `fly` gives them, the deviation
+    // in seed 001's sign (− = left; `fly`'s lateral is + left).
+    let on = fly_round(&p, &exit(30.0), 1e-3);
+    let f = fly(&p, &LaunchState::from(&exit(30.0)), 1e-3);
+    assert!((on.range_m - f.range_m).abs() < 1e-6);
+    assert!((on.deviation_m + f.lateral_m).abs() < 1e-6);
+    assert_eq!(on.time_of_flight_s, f.time_of_flight_s);
+    // A tube turned 0.1° right of the aim at exit lands about
+    // range · 0.1° ≈ 27 m further right, at the same range.
+    let off = fly_round(&p, &exit(30.1), 1e-3);
+    let expected = on.range_m * 0.1f64.to_radians();
+    assert!(
+        ((off.deviation_m - on.deviation_m) - expected).abs() < 0.02 * expected,
+        "{} vs {}",
+        off.deviation_m - on.deviation_m,
+        expected
+    );
+    assert!((off.range_m - on.range_m).abs() < 1.0);
+}

@@ -168,3 +168,56 @@ fn half_millisecond_sub_steps_agree_with_a_tenth() {
         .fold(0.0f64, |m, (x, y)| m.max((x.1 - y.1).abs()));
     assert!(dsway < 1e-3 * sway, "sway differs by {dsway:e} of {sway:e}");
 }
+
+#[test]
+fn each_round_reports_its_exit_once_with_the_launchers_state_then() {
+    // Rounds from tubes 6, 3, 9 (0-based 5, 2, 8), 0.3 s apart.
+    let mut p = Bm21Params::seed_000(DT_NS);
+    p.order[..3].copy_from_slice(&[5, 2, 8]);
+    let mut m = Bm21Model::new(p);
+    let mut out = ModelOutput::default();
+    let mut exits = Vec::new();
+    for tick in 0..1200u64 {
+        if tick % 300 == 0 && tick < 900 {
+            m.fire().expect("fire");
+        }
+        m.step(&mut out);
+        while let Some(e) = m.take_round_exit() {
+            // The step ending t_c = 0.121 s after the fire: the exit is
+            // at its end (sub-steps of 0.5 ms put 121 ms on a boundary),
+            // and the state reported is the launcher's as the step ends.
+            assert_eq!(e.offset_ns, DT_NS);
+            let ls = m.exit_state(e.tube as usize - 1, 3.0);
+            assert_eq!(e.elevation_rad, ls.elevation_rad);
+            assert_eq!(e.traverse_rad, ls.traverse_rad);
+            assert_eq!(e.pitch_rate_rad_s, ls.pitch_rate_rad_s);
+            assert_eq!(e.tip_velocity_m_s, ls.tip_velocity_m_s);
+            exits.push((tick, e));
+        }
+    }
+    let seen: Vec<(u64, u32, u32)> = exits.iter().map(|(t, e)| (*t, e.round, e.tube)).collect();
+    assert_eq!(seen, [(120, 1, 6), (420, 2, 3), (720, 3, 9)]);
+    // The laying is the profile's; the first round leaves a launcher at
+    // rest (only the rocket's own braking has moved it: well under 0.1°).
+    let e = exits[0].1;
+    assert_eq!(e.laid_elevation_rad, 25f64.to_radians());
+    assert_eq!(e.laid_traverse_rad, 30f64.to_radians());
+    assert!((e.elevation_rad - e.laid_elevation_rad).abs() < 1e-3);
+    // Later rounds leave a moving launcher.
+    assert!(exits[1].1.pitch_rate_rad_s.abs() > 1e-3, "{:?}", exits[1].1);
+}
+
+#[test]
+fn a_reset_forgets_exits_not_taken() {
+    let mut m = model();
+    let mut out = ModelOutput::default();
+    m.fire().expect("fire");
+    for _ in 0..121 {
+        m.step(&mut out);
+    }
+    m.reset();
+    assert_eq!(m.take_round_exit(), None);
+    // And a step without exits reports none.
+    m.step(&mut out);
+    assert_eq!(m.take_round_exit(), None);
+}

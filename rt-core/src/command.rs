@@ -146,7 +146,7 @@ pub enum FaultKind {
 }
 
 /// What the executive reports, through the bounded event handoff.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Event {
     /// A command was taken into the table of scheduled commands; it will
     /// take effect at `tick` unless cancelled (or refused then by the model).
@@ -187,6 +187,13 @@ pub enum Event {
         first: u64,
         /// How many.
         count: u64,
+    },
+    /// A round left its tube during `tick` (its flight follows off the loop).
+    RoundExit {
+        /// The tick whose step it left in.
+        tick: u64,
+        /// The launcher's state at exit.
+        exit: crate::model::RoundExit,
     },
 }
 

@@ -411,6 +411,12 @@ impl<M: Model> Executive<M> {
             };
             frame_flags |= flags::FAULT;
         }
+        if valid {
+            // Rounds that left their tube in this step, for their flights.
+            while let Some(exit) = self.model.take_round_exit() {
+                self.emit(Event::RoundExit { tick, exit });
+            }
+        }
         if self.out.firing_phase != 0 {
             frame_flags |= flags::LAUNCH_ACTIVE;
         }

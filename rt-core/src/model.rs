@@ -50,6 +50,53 @@ impl ModelOutput {
     }
 }
 
+/// The launcher's state as a round leaves its tube, for the flight that
+/// follows off the loop thread (angles and rates in the launcher's earth
+/// frame: x downrange at zero traverse, y left, z up).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoundExit {
+    /// The round's place in the salvo since the last reset, from 1.
+    pub round: u32,
+    /// The tube it left, from 1.
+    pub tube: u32,
+    /// When in the step that reports it the round left: ns after the
+    /// step's start (0 < offset ≤ the tick).
+    pub offset_ns: u64,
+    /// The laying the round was fired at (the aim): elevation, rad…
+    pub laid_elevation_rad: f64,
+    /// …and traverse, rad, positive to the right seen from behind.
+    pub laid_traverse_rad: f64,
+    /// Tube elevation above the horizontal at exit (the vehicle's motion
+    /// included), rad.
+    pub elevation_rad: f64,
+    /// Tube traverse at exit, rad, positive to the right seen from behind.
+    pub traverse_rad: f64,
+    /// Tube pitch rate at exit, rad/s, positive muzzle up.
+    pub pitch_rate_rad_s: f64,
+    /// Tube yaw rate at exit, rad/s, positive to the right.
+    pub yaw_rate_rad_s: f64,
+    /// Velocity of the muzzle at exit (the launcher's own motion), m/s.
+    pub tip_velocity_m_s: [f64; 3],
+    /// Muzzle height above the ground, m.
+    pub height_m: f64,
+}
+
+/// Where a round flown from a [`RoundExit`] lands.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoundImpact {
+    /// The exit it was flown from.
+    pub exit: RoundExit,
+    /// Range along the horizontal direction of the laid tube (the aim), m.
+    pub range_m: f64,
+    /// Lateral deviation from that direction at impact, m, positive to the
+    /// right (seed 001's LD sign: negative = left).
+    pub deviation_m: f64,
+    /// Time from exit to impact, s.
+    pub time_of_flight_s: f64,
+    /// Highest point above the ground, m.
+    pub apex_m: f64,
+}
+
 /// Why a model refused a command at a tick boundary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ModelRefusal {
@@ -122,4 +169,12 @@ pub trait Model: Send {
 
     /// The model linearised about static equilibrium, for `launchsim modes`.
     fn linearised(&self) -> LinearisedModel;
+
+    /// A round that left its tube during the last [`Model::step`], oldest
+    /// first; `None` when there is none left to report. Called by the
+    /// executive after every step until it gives `None`; must not allocate.
+    /// Models without rounds to fly keep the default.
+    fn take_round_exit(&mut self) -> Option<RoundExit> {
+        None
+    }
 }

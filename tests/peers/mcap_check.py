@@ -7,6 +7,7 @@ frames as hex lines (for the Rust side's bit-exact comparison).
 """
 import ctypes
 import json
+import struct
 import sys
 from collections import Counter
 
@@ -45,6 +46,13 @@ with open(path, "rb") as f:
             summary["events"].append({"seq": m.seq, "kind": m.kind, "tick": m.tick, "sim_time_ns": m.sim_time_ns,
                                       "command_kind": m.command_kind, "request_id": m.request_id,
                                       "sender": m.sender, "text": m.text})
+            if m.kind in (t.EVENT_ROUND_EXIT, t.EVENT_ROUND_IMPACT):
+                # Round events as "round KIND SHOT TUBE TICK" and the f64 bits of
+                # elevation, traverse, range, deviation, time of flight.
+                bits = [struct.unpack("<Q", struct.pack("<d", v))[0]
+                        for v in (m.elevation_rad, m.traverse_rad, m.range_m, m.deviation_m, m.time_of_flight_s)]
+                summary.setdefault("rounds", []).append(
+                    " ".join(str(x) for x in ["round", m.kind, m.shot, m.tube, m.tick] + bits))
             continue
         if topic == "/diagnostics":
             summary["diagnostics"] += 1

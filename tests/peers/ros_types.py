@@ -150,6 +150,12 @@ class LaunchEvent(IdlStruct, typename="launchsim_msgs::msg::dds_::LaunchEvent_")
     count: uint64
     shot: uint32
     shots: uint32
+    tube: uint32
+    elevation_rad: float64
+    traverse_rad: float64
+    range_m: float64
+    deviation_m: float64
+    time_of_flight_s: float64
     text: str
 
 

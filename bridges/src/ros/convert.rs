@@ -190,6 +190,12 @@ pub fn launch_event_of(e: &EventRecord) -> LaunchEvent {
         count: e.count,
         shot: e.shot,
         shots: e.shots,
+        tube: e.tube,
+        elevation_rad: e.elevation_rad,
+        traverse_rad: e.traverse_rad,
+        range_m: e.range_m,
+        deviation_m: e.deviation_m,
+        time_of_flight_s: e.time_of_flight_s,
         text: e.text(),
     }
 }
@@ -238,6 +244,12 @@ pub fn record_of_event(e: &LaunchEvent) -> EventRecord {
         count: e.count,
         shot: e.shot,
         shots: e.shots,
+        tube: e.tube,
+        elevation_rad: e.elevation_rad,
+        traverse_rad: e.traverse_rad,
+        range_m: e.range_m,
+        deviation_m: e.deviation_m,
+        time_of_flight_s: e.time_of_flight_s,
         ..EventRecord::default()
     };
     r.set_text(&e.text);

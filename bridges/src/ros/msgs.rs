@@ -284,6 +284,18 @@ pub struct LaunchEvent {
     pub shot: u32,
     /// Shots in the program.
     pub shots: u32,
+    /// Round events: the tube.
+    pub tube: u32,
+    /// Round events: the tube's elevation at exit, rad.
+    pub elevation_rad: f64,
+    /// Round events: the tube's traverse at exit, rad.
+    pub traverse_rad: f64,
+    /// `ROUND_IMPACT`: range, m.
+    pub range_m: f64,
+    /// `ROUND_IMPACT`: deviation, m, positive right.
+    pub deviation_m: f64,
+    /// `ROUND_IMPACT`: time of flight, s.
+    pub time_of_flight_s: f64,
     /// Description.
     pub text: String,
 }

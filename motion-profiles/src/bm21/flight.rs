@@ -50,6 +50,7 @@
 //! along the horizontal tube direction and perpendicular to it, positive to
 //! the left. Seed 001 prints "−" for a left deflection: its LD = −lateral.
 
+use rt_core::model::{RoundExit, RoundImpact};
 use std::f64::consts::PI;
 
 /// Standard gravity, m/s² (ISA 1976).
@@ -444,6 +445,42 @@ pub fn fly(p: &RocketParams, launch: &LaunchState, dt_s: f64) -> FlightResult {
         apex_m: apex,
         impact_speed_m_s: s[0],
         max_mach,
+    }
+}
+
+impl From<&RoundExit> for LaunchState {
+    fn from(e: &RoundExit) -> Self {
+        Self {
+            elevation_rad: e.elevation_rad,
+            traverse_rad: e.traverse_rad,
+            pitch_rate_rad_s: e.pitch_rate_rad_s,
+            yaw_rate_rad_s: e.yaw_rate_rad_s,
+            tip_velocity_m_s: e.tip_velocity_m_s,
+            height_m: e.height_m,
+        }
+    }
+}
+
+/// Flies the round of `exit` ([`fly`] with RK4 steps of `dt_s`) and gives
+/// its impact against the aim: range along the laid direction and the
+/// deviation from it, positive to the right (the launcher's motion at exit
+/// turns the rocket away from the laid direction; that error is part of
+/// the deviation).
+pub fn fly_round(p: &RocketParams, exit: &RoundExit, dt_s: f64) -> RoundImpact {
+    let f = fly(p, &LaunchState::from(exit), dt_s);
+    // Impact point in the earth frame (x at zero traverse, y left), from
+    // the range and lateral along the exit azimuth…
+    let az = -exit.traverse_rad;
+    let x = f.range_m * az.cos() - f.lateral_m * az.sin();
+    let y = f.range_m * az.sin() + f.lateral_m * az.cos();
+    // …then against the laid azimuth.
+    let aim = -exit.laid_traverse_rad;
+    RoundImpact {
+        exit: *exit,
+        range_m: x * aim.cos() + y * aim.sin(),
+        deviation_m: -(-x * aim.sin() + y * aim.cos()),
+        time_of_flight_s: f.time_of_flight_s,
+        apex_m: f.apex_m,
     }
 }
 

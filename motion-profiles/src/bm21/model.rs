@@ -23,7 +23,7 @@
 use nalgebra::DMatrix;
 
 use rt_core::frame::{BodyKinematics, STANDARD_GRAVITY_M_PER_S2};
-use rt_core::model::{LinearisedModel, Model, ModelOutput, ModelRefusal};
+use rt_core::model::{LinearisedModel, Model, ModelOutput, ModelRefusal, RoundExit};
 
 use super::firing::FiringForce;
 use super::horizontal::{HorizontalParams, HorizontalState, axpy, derivative_with_loads};
@@ -63,6 +63,9 @@ pub struct Bm21Params {
     pub order: [usize; TUBES],
     /// Rounds loaded (the first `rounds` entries of `order`).
     pub rounds: usize,
+    /// Tube length from the force point to the muzzle, m (assumed 3.0 m:
+    /// the rocket's travel in the tube, [`super::flight::RocketParams`]).
+    pub tube_length_m: f64,
 }
 
 /// The 4 × 10 pack's force points: tube 1 at `tube1`, the others `pitch`
@@ -104,6 +107,7 @@ impl Bm21Params {
             substeps: ((dt_ns as f64 / 5e5).round() as u32).max(1),
             order: std::array::from_fn(|k| k),
             rounds: TUBES,
+            tube_length_m: 3.0,
         }
     }
 
@@ -120,6 +124,8 @@ type Deriv = ([f64; 5], [f64; 5], HorizontalState);
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Shot {
     tube: usize,
+    /// The round's place in the salvo, from 1.
+    round: u32,
     /// Sub-steps since ignition.
     age: u64,
 }
@@ -157,6 +163,9 @@ pub struct Bm21Model {
     static_q: Vec<[f64; 5]>,
     s: Bm21State,
     h_s: f64,
+    /// Rounds that left their tube in the last step, oldest first, not yet
+    /// taken ([`Model::take_round_exit`]); at most `MAX_ACTIVE` per step.
+    exits: [Option<RoundExit>; MAX_ACTIVE],
 }
 
 impl Bm21Model {
@@ -226,6 +235,7 @@ impl Bm21Model {
             damping: p.horizontal.damping(),
             s: Bm21State::default(),
             h_s,
+            exits: [None; MAX_ACTIVE],
             p,
         }
     }
@@ -255,7 +265,15 @@ impl Bm21Model {
     /// rocket's flight. Small angles; the muzzle height is the force
     /// point's height plus the tube's rise, over an assumed 1.2 m CG height.
     pub fn exit_state(&self, tube: usize, tube_length_m: f64) -> super::flight::LaunchState {
-        let s = &self.s;
+        self.exit_state_of(&self.s, tube, tube_length_m)
+    }
+
+    fn exit_state_of(
+        &self,
+        s: &Bm21State,
+        tube: usize,
+        tube_length_m: f64,
+    ) -> super::flight::LaunchState {
         let u = self.p.tube_direction();
         let r0 = self.p.tube_points[tube.min(TUBES - 1)];
         let r: [f64; 3] = std::array::from_fn(|i| r0[i] + tube_length_m * u[i]);
@@ -350,8 +368,8 @@ impl Bm21Model {
         o
     }
 
-    /// One RK4 sub-step; `k1` is the derivative at the present state.
-    fn substep(&mut self, k1: Deriv) {
+    /// RK4 sub-step `n` of the tick; `k1` is the derivative at the present state.
+    fn substep(&mut self, n: u32, k1: Deriv) {
         let h = self.h_s;
         let s = self.s;
         let k2 = self.deriv(&Self::add(&s, &k1, 0.5 * h), 0.5 * h);
@@ -365,19 +383,36 @@ impl Bm21Model {
         // (k1 + 2k2 + 2k3 + k4) componentwise, then s + h/6 · that.
         let hk = axpy(&axpy(&axpy(&k1.2, &k2.2, 2.0), &k3.2, 2.0), &k4.2, 1.0);
         o.h = axpy(&s.h, &hk, h / 6.0);
-        // Age the shots; a rocket leaving its tube leaves the vehicle.
+        // Age the shots; a rocket leaving its tube leaves the vehicle, and
+        // the launcher's state then is kept for its flight.
         let exit = (self.p.force.t_c_s / h).round() as u64;
         let end = (self.p.force.duration_s() / h).ceil() as u64;
-        for slot in o.shots.iter_mut() {
-            if let Some(shot) = slot {
-                shot.age += 1;
-                if shot.age == exit {
-                    o.gone += 1;
-                }
-                if shot.age >= end.max(exit) {
-                    *slot = None;
+        for k in 0..MAX_ACTIVE {
+            let Some(mut shot) = o.shots[k] else {
+                continue;
+            };
+            shot.age += 1;
+            if shot.age == exit {
+                o.gone += 1;
+                let ls = self.exit_state_of(&o, shot.tube, self.p.tube_length_m);
+                let e = RoundExit {
+                    round: shot.round,
+                    tube: shot.tube as u32 + 1,
+                    laid_elevation_rad: self.p.elevation_rad,
+                    laid_traverse_rad: self.p.traverse_rad,
+                    offset_ns: ((n + 1) as f64 * h * 1e9).round() as u64,
+                    elevation_rad: ls.elevation_rad,
+                    traverse_rad: ls.traverse_rad,
+                    pitch_rate_rad_s: ls.pitch_rate_rad_s,
+                    yaw_rate_rad_s: ls.yaw_rate_rad_s,
+                    tip_velocity_m_s: ls.tip_velocity_m_s,
+                    height_m: ls.height_m,
+                };
+                if let Some(slot) = self.exits.iter_mut().find(|x| x.is_none()) {
+                    *slot = Some(e);
                 }
             }
+            o.shots[k] = (shot.age < end.max(exit)).then_some(shot);
         }
         self.s = o;
     }
@@ -433,6 +468,10 @@ impl Model for Bm21Model {
     }
 
     fn step(&mut self, out: &mut ModelOutput) {
+        // Exits not taken by now belong to an earlier step: the executive
+        // takes them after every step, so only a caller that does not care
+        // leaves them.
+        self.exits = [None; MAX_ACTIVE];
         // The derivative at the tick's time serves the output's
         // accelerations and the first sub-step's first stage.
         let mut k1 = self.deriv(&self.s, 0.0);
@@ -450,7 +489,7 @@ impl Model for Bm21Model {
             if n > 0 {
                 k1 = self.deriv(&self.s, 0.0);
             }
-            self.substep(k1);
+            self.substep(n, k1);
         }
     }
 
@@ -465,6 +504,7 @@ impl Model for Bm21Model {
         };
         *slot = Some(Shot {
             tube: self.p.order[self.s.fired].min(TUBES - 1),
+            round: self.s.fired as u32 + 1,
             age: 0,
         });
         self.s.fired += 1;
@@ -475,6 +515,11 @@ impl Model for Bm21Model {
 
     fn reset(&mut self) {
         self.s = Bm21State::default();
+        self.exits = [None; MAX_ACTIVE];
+    }
+
+    fn take_round_exit(&mut self) -> Option<RoundExit> {
+        self.exits.iter_mut().find_map(Option::take)
     }
 
     fn state(&self) -> Bm21State {

@@ -76,6 +76,14 @@ pub struct Bm21Launcher {
 pub struct Bm21Rocket {
     /// Mass at launch, kg.
     pub mass_kg: f64,
+    /// Travel in the tube from the force point to the muzzle, m (the
+    /// muzzle's lever arm and the exit speed; default 3.0, assumed).
+    #[serde(default = "default_tube_travel")]
+    pub tube_travel_m: f64,
+}
+
+fn default_tube_travel() -> f64 {
+    3.0
 }
 
 /// `[firing]`: the three phases (see [`FiringForce`]).
@@ -218,6 +226,7 @@ impl Bm21Profile {
             1.0,
             0.05 * v.body_mass_kg,
         )?;
+        c.range("rocket.tube_travel_m", self.rocket.tube_travel_m, 0.5, 6.0)?;
         let f = &self.firing;
         for (key, value) in [
             ("firing.detent_force_n", f.detent_force_n),
@@ -339,6 +348,19 @@ impl Bm21Profile {
             substeps: ((dt_ns as f64 / 5e5).round() as u32).max(1),
             order,
             rounds: self.salvo.tubes.len(),
+            tube_length_m: self.rocket.tube_travel_m,
+        }
+    }
+
+    /// The 9M22U's flight parameters with this profile's rocket mass and
+    /// tube travel.
+    pub fn rocket_params(&self) -> super::flight::RocketParams {
+        super::flight::RocketParams {
+            mass_kg: self.rocket.mass_kg,
+            tube_travel_m: self.rocket.tube_travel_m,
+            exit_time_s: self.firing.muzzle_exit_s,
+            release_time_s: self.firing.braking_time_s,
+            ..super::flight::RocketParams::m9m22u()
         }
     }
 }

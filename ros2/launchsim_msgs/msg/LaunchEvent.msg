@@ -9,6 +9,8 @@ uint8 DROPPED=6
 uint8 STATE=7
 uint8 FLOOD=8
 uint8 OVERFLOW=9
+uint8 ROUND_EXIT=10
+uint8 ROUND_IMPACT=11
 
 # Reasons of REJECTED.
 uint32 REASON_NONE=0
@@ -48,4 +50,16 @@ uint64 count
 # Shot index within the command's program, and the program's length.
 uint32 shot
 uint32 shots
+# ROUND_EXIT (a round left its tube) and ROUND_IMPACT (its flight to
+# impact, computed off the loop); 0 in other kinds. shot = the round's place
+# in the salvo. The tube (1-40); the tube's elevation and traverse at exit
+# (rad, traverse positive right); for ROUND_IMPACT the range along the laid
+# direction, the deviation from it (m, positive right) and the time of
+# flight (s).
+uint32 tube
+float64 elevation_rad
+float64 traverse_rad
+float64 range_m
+float64 deviation_m
+float64 time_of_flight_s
 string text
