@@ -92,21 +92,25 @@ fn a_five_round_salvo_at_half_a_second_gives_table_2s_bounce_angles() {
             got.push(m.bounce_angle());
         }
     }
-    // Table 2, Ts = 0.50 s, × 10⁻³ rad. The force was calibrated on the
-    // vertical model alone with shots superposed (tests/bm21_table2.rs,
-    // within 0.23·10⁻³ rad RMS); the full model adds the rockets' weight
-    // leaving the vehicle at each muzzle exit (a 653 N step at the tube,
-    // ~0.33·10⁻³ rad of static pitch per rocket, and the ringing it starts),
-    // the mass and inertia update and the tyres. Recalibrating on the full
-    // model is the next step (NOTES.md); until then it agrees to 1·10⁻³ rad.
+    // Table 2, Ts = 0.50 s, × 10⁻³ rad, against the force calibrated on
+    // this model over the whole table (tests/bm21_calibration.rs: RMS
+    // 0.22·10⁻³ rad). Shot 1 is the worst: at its exit the rocket's weight
+    // leaves the vehicle, moving the equilibrium the angle is measured from
+    // by ~0.37·10⁻³ rad, which the table's constant 0.206 does not show.
     let paper = [0.206, -2.201, -2.574, -1.971, -1.426];
     eprintln!(
         "model {:?}",
         got.iter().map(|v| v * 1e3).collect::<Vec<_>>()
     );
     assert_eq!(got.len(), 5);
-    for (g, p) in got.iter().zip(paper) {
-        assert!((g * 1e3 - p).abs() < 1.0, "{} vs {p} (×10⁻³ rad)", g * 1e3);
+    for (k, (g, p)) in got.iter().zip(paper).enumerate() {
+        let tol = if k == 0 { 0.2 } else { 0.25 };
+        assert!(
+            (g * 1e3 - p).abs() < tol,
+            "shot {}: {} vs {p} (×10⁻³ rad)",
+            k + 1,
+            g * 1e3
+        );
     }
 }
 
