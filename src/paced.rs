@@ -468,6 +468,8 @@ pub fn paced(a: PacedArgs) -> Result<()> {
         .map(|p| NamedProgram {
             name: p.name.clone(),
             offsets_ns: p.offsets_ns.clone(),
+            laying: p.laying,
+            elevation_rad: p.laying_deg.map(|(e, _)| e.to_radians()),
         })
         .collect();
     let record = if a.bridges.no_record {

@@ -51,8 +51,13 @@ pub fn run_log(events: &[bridges::ros::msgs::LaunchEvent]) -> RunLog {
         match e.kind as u32 {
             event_kind::APPLIED => log.commands.push(StampedCommand {
                 tick: e.tick,
-                kind: bridges::wire::command_kind_of(e.command_kind as u32)
-                    .unwrap_or(CommandKind::Fire),
+                kind: match bridges::wire::command_kind_of(e.command_kind as u32) {
+                    // A launch at one of the profile programs' layings.
+                    Some(CommandKind::Fire) if e.count > 0 => {
+                        CommandKind::FireLaid(e.count.min(u8::MAX as u64) as u8)
+                    }
+                    k => k.unwrap_or(CommandKind::Fire),
+                },
                 id: log.commands.len() as u64 + 1,
             }),
             event_kind::DROPPED => log.drops.push((e.tick, e.count)),
@@ -232,8 +237,12 @@ pub fn resim(a: ResimArgs) -> Result<()> {
     let first = rec.frames[0].tick;
     let last = rec.frames[rec.frames.len() - 1].tick;
     println!(
-        "resim: {} recorded frames (ticks {first} to {last}) and {impacts} round impacts identical to the re-simulation; {} commands, {} dropped ranges replayed{}",
+        "resim: {} recorded frames (ticks {first} to {last}){} identical to the re-simulation; {} commands, {} dropped ranges replayed{}",
         rec.frames.len(),
+        match impacts {
+            0 => String::new(),
+            n => format!(" and {n} round impacts"),
+        },
         log.commands.len(),
         log.drops.len(),
         match (&rec.damage, rec.complete) {

@@ -34,6 +34,9 @@ pub struct CommonArgs {
     /// Fire a launch at this sim time (repeatable).
     #[arg(long = "fire-at", value_name = "TIME")]
     pub fire_at: Vec<String>,
+    /// Fire the profile's program NAME starting at TIME, at its laying (repeatable).
+    #[arg(long = "program-at", value_name = "NAME@TIME")]
+    pub program_at: Vec<String>,
     /// Tick rate, overriding the profile's dt_ns (must divide 1 s into whole ns).
     #[arg(long)]
     pub rate_hz: Option<u64>,
@@ -165,6 +168,38 @@ pub fn plan(a: &CommonArgs) -> Result<Plan> {
             if t >= duration_ns {
                 bail!(
                     "{flag} {f} is at or beyond the end of the run (--duration {})",
+                    a.duration
+                );
+            }
+            commands.push((tick_at_or_after(t, dt_ns), kind));
+        }
+    }
+    for spec in &a.program_at {
+        let (name, at) = spec
+            .rsplit_once('@')
+            .with_context(|| format!("--program-at {spec}: expected NAME@TIME"))?;
+        let Some(p) = profile.programs.iter().find(|p| p.name == name) else {
+            let known: Vec<&str> = profile.programs.iter().map(|p| p.name.as_str()).collect();
+            bail!(
+                "--program-at {spec}: the profile has no program '{name}' (it has: {})",
+                if known.is_empty() {
+                    "none".to_string()
+                } else {
+                    known.join(", ")
+                }
+            );
+        };
+        let t0 = parse_duration_ns(at).with_context(|| format!("--program-at {spec}"))?;
+        let kind = match p.laying {
+            0 => CommandKind::Fire,
+            l => CommandKind::FireLaid(l),
+        };
+        for o in &p.offsets_ns {
+            let t = t0.saturating_add(*o);
+            if t >= duration_ns {
+                bail!(
+                    "--program-at {spec}: its shot at {} is at or beyond the end of the run (--duration {})",
+                    format_ns_as_s(t),
                     a.duration
                 );
             }

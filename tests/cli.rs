@@ -365,6 +365,101 @@ fn bad_bm21_salvos_and_layings_are_refused_at_load() {
         e.contains("launcher.traverse_deg") && e.contains("[-102, 70]"),
         "{e}"
     );
+    // A program's own laying is held to the same limits.
+    let e = bm21_fails_with("pelev.toml", "elevation_deg = 45.0", "elevation_deg = 70.0");
+    assert!(
+        e.contains("program[1].elevation_deg") && e.contains("[0, 55]"),
+        "{e}"
+    );
+    let e = bm21_fails_with("ptrav.toml", "traverse_deg = 0.0", "traverse_deg = -120.0");
+    assert!(
+        e.contains("program[1].traverse_deg") && e.contains("[-102, 70]"),
+        "{e}"
+    );
+    // The MFU has one laying: a program cannot lay it.
+    let e = sim_fails_with(
+        "mfulaid.toml",
+        &MFU.replacen(
+            "at = [\"0s\", \"1.5s\"]",
+            "at = [\"0s\", \"1.5s\"]\nelevation_deg = 40.0",
+            1,
+        ),
+    );
+    assert!(
+        e.contains("program[0].elevation_deg") && e.contains("one laying"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_program_fires_at_its_own_laying_and_unknown_programs_are_named() {
+    // `five` at the profile's laying (25°, 30° right), then `five-far` at
+    // its own (45°, straight ahead): the launcher is re-laid between them.
+    let o = launchsim(&[
+        "sim",
+        "--profile",
+        "bm21",
+        "--duration",
+        "5s",
+        "--program-at",
+        "five@0.2s",
+        "--program-at",
+        "five-far@2.7s",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("launches 10"), "{out}");
+    let rows: Vec<Vec<f64>> = out
+        .lines()
+        .skip_while(|l| !l.starts_with("rounds ("))
+        .skip(2)
+        .take(10)
+        .map(|l| {
+            l.split_whitespace()
+                .map(|x| x.parse().expect("number"))
+                .collect()
+        })
+        .collect();
+    assert_eq!(rows.len(), 10, "{out}");
+    for (k, r) in rows.iter().enumerate() {
+        let (elev, trav, range) = (r[3], r[4], r[5]);
+        if k < 5 {
+            assert!(
+                (elev - 25.0).abs() < 0.3 && (trav - 30.0).abs() < 0.3,
+                "{r:?}"
+            );
+            assert!((range - 15_400.0).abs() < 400.0, "{r:?}");
+        } else {
+            // Near the 9M22U's longest range (19.1 km at 45-50° here).
+            assert!((elev - 45.0).abs() < 0.3 && trav.abs() < 0.3, "{r:?}");
+            assert!(range > 18_500.0, "{r:?}");
+        }
+    }
+    // Re-laying while a launch is under way is refused, and said.
+    let o = launchsim(&[
+        "sim",
+        "--profile",
+        "bm21",
+        "--duration",
+        "2.5s",
+        "--fire-at",
+        "0.1s",
+        "--program-at",
+        "five-far@0.2s",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("rejected fire") && out.contains("re-laid while a launch is under way"),
+        "{out}"
+    );
+    let o = launchsim(&["sim", "--profile", "bm21", "--program-at", "nine@0s"]);
+    let (_, err) = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("no program 'nine'") && err.contains("salvo, five, five-far"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -639,3 +639,41 @@ fn a_recorded_bm21_salvo_resimulates_bit_for_bit() {
         assert!(e.text.contains("range"), "{}", e.text);
     }
 }
+
+#[test]
+fn a_recorded_program_at_its_own_laying_resimulates_bit_for_bit() {
+    let dir = temp_dir("bm21laid");
+    let rec_dir = dir.join("rec");
+    let file = record_quietly(
+        &rec_dir,
+        &[
+            "--profile",
+            "bm21",
+            "--duration",
+            "2.6s",
+            "--program-at",
+            "five-far@0.2s",
+        ],
+    );
+    // The launches' events carry their laying (1: five-far's), which is
+    // what lets the re-simulation fire them the same way.
+    let rec = recordings::reader::read_file(&file).expect("read");
+    let applied: Vec<u64> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind == 2)
+        .map(|e| e.count)
+        .collect();
+    assert_eq!(applied, [1; 5], "{:?}", rec.events);
+    let o = launchsim().arg("resim").arg(&file).output().expect("resim");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("2600 recorded frames") && out.contains("and 5 round impacts identical"),
+        "{out}"
+    );
+}

@@ -54,12 +54,17 @@ pub const MAX_SENDER_BUCKETS: usize = 64;
 const MAX_INFLIGHT: usize = 4096;
 
 /// A program the profile defines.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct NamedProgram {
     /// Name.
     pub name: String,
     /// Shot times from its start, ns.
     pub offsets_ns: Vec<u64>,
+    /// The model's laying it fires at (0: the profile's), and that laying's
+    /// elevation when it has its own, rad.
+    pub laying: u8,
+    /// Elevation of its laying, if not the profile's, rad.
+    pub elevation_rad: Option<f64>,
 }
 
 /// Limits and context of the intake.
@@ -342,8 +347,20 @@ impl Intake {
         if rec.reserved != 0 {
             return Err(malformed("reserved field is not zero".into()));
         }
+        // A profile program with its own laying fires at it.
+        let program = (rec.kind == command_kind::PROGRAM)
+            .then(|| rec.program_name().ok())
+            .flatten()
+            .and_then(|name| self.cfg.programs.iter().find(|p| p.name == name));
+        let kind = match (kind, program) {
+            (CommandKind::Fire, Some(p)) if p.laying > 0 => CommandKind::FireLaid(p.laying),
+            (k, _) => k,
+        };
         if rec.flags & command_flags::HAS_ELEVATION != 0 {
-            self.check_elevation(rec.elevation_rad)?;
+            let laid = program
+                .and_then(|p| p.elevation_rad)
+                .unwrap_or(self.cfg.elevation_rad);
+            self.check_elevation(rec.elevation_rad, laid)?;
         }
         // The start tick: None = at the next tick the executive reaches.
         let start: Option<u64> = match rec.timing {
@@ -457,7 +474,7 @@ impl Intake {
         Ok(())
     }
 
-    fn check_elevation(&self, rad: f64) -> Result<(), (u32, String)> {
+    fn check_elevation(&self, rad: f64, laid: f64) -> Result<(), (u32, String)> {
         if !rad.is_finite() {
             return Err((reason::BAD_ANGLE, format!("elevation is {rad}")));
         }
@@ -467,13 +484,13 @@ impl Intake {
                 format!("elevation {:.2}° outside [0°, 90°]", rad.to_degrees()),
             ));
         }
-        if (rad - self.cfg.elevation_rad).abs() > self.cfg.elevation_tolerance_rad {
+        if (rad - laid).abs() > self.cfg.elevation_tolerance_rad {
             return Err((
                 reason::BAD_ANGLE,
                 format!(
-                    "elevation {:.2}°: the running model is built for {:.2}° (load a profile for that elevation)",
+                    "elevation {:.2}°: the launcher is laid at {:.2}° for this command (profile programs carry their layings)",
                     rad.to_degrees(),
-                    self.cfg.elevation_rad.to_degrees()
+                    laid.to_degrees()
                 ),
             ));
         }
@@ -598,8 +615,12 @@ impl Intake {
                     id: s.id,
                 };
                 address(&mut r, &c, true);
+                if let CommandKind::FireLaid(l) = s.kind {
+                    // The laying of the launch, for the run log (resim).
+                    r.count = l as u64;
+                }
                 let what = match s.kind {
-                    CommandKind::Fire => "launch",
+                    CommandKind::Fire | CommandKind::FireLaid(_) => "launch",
                     CommandKind::Abort => "abort",
                     CommandKind::Reset => "reset",
                     CommandKind::Engage => "platform engage",
@@ -717,6 +738,8 @@ mod tests {
         cfg.programs.push(NamedProgram {
             name: "pair".into(),
             offsets_ns: vec![0, 1_500_000_000],
+            laying: 0,
+            elevation_rad: None,
         });
         (Intake::new(cfg, tx, progress.clone()), rx, progress)
     }
@@ -817,6 +840,42 @@ mod tests {
             Some(When::AtTick(100 + lead + 1500))
         );
         assert!(rx.pop().is_none());
+    }
+
+    #[test]
+    fn a_program_with_its_own_laying_fires_at_it_and_checks_its_elevation() {
+        let (tx, rx) = command_queue(16);
+        let mut cfg = IntakeConfig::new(1_000_000, 10_000, 25f64.to_radians());
+        cfg.programs.push(NamedProgram {
+            name: "far".into(),
+            offsets_ns: vec![0, 500_000_000],
+            laying: 2,
+            elevation_rad: Some(45f64.to_radians()),
+        });
+        let mut i = Intake::new(cfg, tx, Arc::new(AtomicU64::new(0)));
+        let mut r = CommandRecord::new(command_kind::PROGRAM, 3, 9, timing::NOW, 0);
+        r.set_program_name("far");
+        r.flags |= command_flags::HAS_ELEVATION;
+        // The sender believes the profile's 25°: not this program's laying.
+        r.elevation_rad = 25f64.to_radians();
+        let e = submit(&mut i, &r, 0);
+        assert_eq!(e.len(), 1);
+        assert_eq!(e[0].reason, reason::BAD_ANGLE);
+        assert!(e[0].text().contains("laid at 45.00°"), "{}", e[0].text());
+        r.elevation_rad = 45f64.to_radians();
+        assert!(submit(&mut i, &r, 0).is_empty());
+        let kinds: Vec<CommandKind> = std::iter::from_fn(|| rx.pop()).map(|c| c.kind).collect();
+        assert_eq!(kinds, [CommandKind::FireLaid(2); 2]);
+        // Applied, the laying goes into the event (for the run log).
+        let a = i.translate(&Event::Applied(rt_core::command::StampedCommand {
+            tick: 5,
+            kind: CommandKind::FireLaid(2),
+            id: 1,
+        }));
+        assert_eq!(
+            (a.kind, a.command_kind, a.count),
+            (event_kind::APPLIED, command_kind::PROGRAM, 2)
+        );
     }
 
     #[test]

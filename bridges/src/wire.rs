@@ -36,7 +36,7 @@
 //! | 48 | `request_id` | u64 | the command's request id |
 //! | 56 | `command_kind` | u32 | [`command_kind`] of the command, 0 if none |
 //! | 60 | `reason` | u32 | [`reason`] for rejections, [`state`] for state events, [`fault`] for faults |
-//! | 64 | `count` | u64 | dropped ticks, rejected commands in a flood summary, lost items of an overflow, … |
+//! | 64 | `count` | u64 | dropped ticks, rejected commands in a flood summary, lost items of an overflow, the laying of an applied launch (0: the profile's), … |
 //! | 72 | `shot` | u32 | shot index within the command's program (0 for single shots) |
 //! | 76 | `shots` | u32 | shots in the command's program (1 for single shots) |
 //! | 80 | `tube` | u32 | round events: the tube (1-40); 0 otherwise |
@@ -369,7 +369,7 @@ impl EventRecord {
 pub fn command_kind_code(kind: rt_core::CommandKind) -> u32 {
     use rt_core::CommandKind as K;
     match kind {
-        K::Fire => command_kind::FIRE,
+        K::Fire | K::FireLaid(_) => command_kind::FIRE,
         K::Abort => command_kind::ABORT,
         K::Reset => command_kind::RESET,
         K::Engage => command_kind::ENGAGE,

@@ -12,7 +12,18 @@
 //! [[program]]
 //! name = "pair"
 //! at = ["0s", "1.5s"]  # or explicit times from the start
+//!
+//! [[program]]
+//! name = "far-left"    # a program may lay the launcher its own way
+//! shots = 5            # (models with one laying refuse this at load)
+//! interval = "0.5s"
+//! elevation_deg = 40.0
+//! traverse_deg = -20.0
 //! ```
+//!
+//! Layings: the profile's own is laying 0; the distinct (elevation,
+//! traverse) pairs of its programs are layings 1, 2, … in order of first
+//! appearance, at most [`MAX_LAYINGS`] − 1 of them.
 
 use serde::Deserialize;
 
@@ -23,6 +34,8 @@ use rt_core::time::parse_duration_ns;
 pub const MAX_PROGRAM_SHOTS: usize = 40;
 /// Longest program, from its first to its last shot, ns (10 min).
 pub const MAX_PROGRAM_SPAN_NS: u64 = 600_000_000_000;
+/// Most layings of one profile, its own included.
+pub const MAX_LAYINGS: usize = 8;
 
 /// A program as written in TOML.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -39,15 +52,50 @@ pub struct ProgramSpec {
     pub interval: Option<String>,
     /// Explicit shot times from the start (instead of `shots`/`interval`).
     pub at: Option<Vec<String>>,
+    /// The launcher's elevation for this program, degrees (with
+    /// `traverse_deg`; default: the profile's laying).
+    pub elevation_deg: Option<f64>,
+    /// The launcher's traverse for this program, degrees.
+    pub traverse_deg: Option<f64>,
+}
+
+impl ProgramSpec {
+    /// The program's own laying (elevation, traverse) in degrees, if any;
+    /// one of the two alone takes the other from `profile_deg`.
+    pub fn laying_deg(&self, profile_deg: (f64, f64)) -> Option<(f64, f64)> {
+        match (self.elevation_deg, self.traverse_deg) {
+            (None, None) => None,
+            (e, t) => Some((e.unwrap_or(profile_deg.0), t.unwrap_or(profile_deg.1))),
+        }
+    }
+}
+
+/// The layings of a profile whose own is `profile_deg` and whose programs
+/// are `specs`: index 0 the profile's, then each distinct program laying in
+/// order of first appearance (degrees).
+pub fn layings(profile_deg: (f64, f64), specs: &[ProgramSpec]) -> Vec<(f64, f64)> {
+    let mut v = vec![profile_deg];
+    for s in specs {
+        if let Some(l) = s.laying_deg(profile_deg)
+            && !v[1..].contains(&l)
+        {
+            v.push(l);
+        }
+    }
+    v
 }
 
 /// A resolved program.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Program {
     /// Name.
     pub name: String,
     /// Shot times from the program's start, ns, non-decreasing, first ≥ 0.
     pub offsets_ns: Vec<u64>,
+    /// The laying it fires at: 0 the profile's, n ≥ 1 its own ([`layings`]).
+    pub laying: u8,
+    /// Its own laying's (elevation, traverse), degrees.
+    pub laying_deg: Option<(f64, f64)>,
 }
 
 fn invalid(file: &str, key: &str, value: &str, why: &str) -> ProfileError {
@@ -139,15 +187,41 @@ impl ProgramSpec {
         Ok(Program {
             name: self.name.clone(),
             offsets_ns: offsets,
+            laying: 0,
+            laying_deg: None,
         })
     }
 }
 
-/// Resolves a profile's `[[program]]` list; names must be unique.
-pub fn resolve_all(file: &str, specs: &[ProgramSpec]) -> Result<Vec<Program>, ProfileError> {
+/// Resolves a profile's `[[program]]` list; names must be unique. Programs
+/// with their own laying get its number ([`layings`] of `profile_deg`).
+pub fn resolve_all(
+    file: &str,
+    specs: &[ProgramSpec],
+    profile_deg: (f64, f64),
+) -> Result<Vec<Program>, ProfileError> {
+    let all = layings(profile_deg, specs);
+    if all.len() > MAX_LAYINGS {
+        return Err(invalid(
+            file,
+            "program",
+            &format!("{} layings", all.len()),
+            &format!(
+                "at most {} programs' layings besides the profile's",
+                MAX_LAYINGS - 1
+            ),
+        ));
+    }
     let mut out: Vec<Program> = Vec::with_capacity(specs.len());
     for (i, s) in specs.iter().enumerate() {
-        let p = s.resolve(file, &format!("program[{i}]"))?;
+        let mut p = s.resolve(file, &format!("program[{i}]"))?;
+        if let Some(l) = s.laying_deg(profile_deg) {
+            p.laying = all[1..]
+                .iter()
+                .position(|x| *x == l)
+                .map_or(0, |k| k as u8 + 1);
+            p.laying_deg = Some(l);
+        }
         if out.iter().any(|q| q.name == p.name) {
             return Err(invalid(
                 file,
@@ -165,6 +239,14 @@ pub fn resolve_all(file: &str, specs: &[ProgramSpec]) -> Result<Vec<Program>, Pr
 /// table at top level).
 pub fn from_text(file: &str, text: &str) -> Result<Program, ProfileError> {
     let spec: ProgramSpec = parse_as(file, text)?;
+    if spec.laying_deg((0.0, 0.0)).is_some() {
+        return Err(invalid(
+            file,
+            "elevation_deg",
+            &spec.name,
+            "a program sent to the driver fires at the launcher's laying; layings belong to the profile's programs",
+        ));
+    }
     spec.resolve(file, "program")
 }
 

@@ -225,3 +225,59 @@ fn a_reset_forgets_exits_not_taken() {
     m.step(&mut out);
     assert_eq!(m.take_round_exit(), None);
 }
+
+#[test]
+fn a_round_fired_at_another_laying_pushes_along_that_tube_and_leaves_at_it() {
+    let mut p = Bm21Params::seed_000(DT_NS);
+    let far = (45f64.to_radians(), 0.0);
+    p.layings.push(far);
+    let mut m = Bm21Model::new(p.clone());
+    let mut out = ModelOutput::default();
+    assert_eq!(
+        m.fire_laid(2),
+        Err(ModelRefusal::UnknownLaying { laying: 2 })
+    );
+    m.fire().expect("laying 0");
+    // Not while that launch is under way…
+    m.step(&mut out);
+    assert_eq!(m.fire_laid(1), Err(ModelRefusal::LayingWhileFiring));
+    // …but once its force has ended (t_c + T_e ≈ 0.28 s).
+    let mut exits = Vec::new();
+    for tick in 1..1200u64 {
+        if tick == 500 {
+            m.fire_laid(1).expect("re-laid between launches");
+        }
+        m.step(&mut out);
+        while let Some(e) = m.take_round_exit() {
+            exits.push(e);
+        }
+    }
+    assert_eq!(exits.len(), 2);
+    assert_eq!(
+        (exits[0].laid_elevation_rad, exits[0].laid_traverse_rad),
+        (p.elevation_rad, p.traverse_rad)
+    );
+    assert_eq!(
+        (exits[1].laid_elevation_rad, exits[1].laid_traverse_rad),
+        far
+    );
+    assert!((exits[1].elevation_rad - far.0).abs() < 1e-2);
+    assert!(exits[1].traverse_rad.abs() < 1e-2);
+    // Straight ahead the force has no sideways part: a round fired that
+    // way sways the vehicle far less than one traversed 30° to the right.
+    let mut sway = |laying: u8| {
+        let mut m = Bm21Model::new(p.clone());
+        m.fire_laid(laying).expect("fire");
+        let mut sway: f64 = 0.0;
+        for _ in 0..600 {
+            m.step(&mut out);
+            sway = sway.max(out.truck.position_m[1].abs());
+        }
+        sway
+    };
+    let (side, ahead) = (sway(0), sway(1));
+    assert!(
+        ahead < 0.25 * side,
+        "sway {ahead} m ahead vs {side} m at 30°"
+    );
+}

@@ -38,6 +38,16 @@ pub enum CommandKind {
     Park,
     /// Launch.
     Fire,
+    /// Launch at laying `n` of the model (a program's elevation and
+    /// traverse; 0 is the profile's own, the same as `Fire`).
+    FireLaid(u8),
+}
+
+impl CommandKind {
+    /// A launch (`Fire` or `FireLaid`).
+    pub fn is_fire(self) -> bool {
+        matches!(self, Self::Fire | Self::FireLaid(_))
+    }
 }
 
 impl std::fmt::Display for CommandKind {
@@ -48,7 +58,7 @@ impl std::fmt::Display for CommandKind {
             Self::Abort => "abort",
             Self::Engage => "engage",
             Self::Park => "park",
-            Self::Fire => "fire",
+            Self::Fire | Self::FireLaid(_) => "fire",
         })
     }
 }

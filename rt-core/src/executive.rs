@@ -270,7 +270,7 @@ impl<M: Model> Executive<M> {
         let tick = self.current;
         for i in 0..PENDING_CAPACITY {
             if let Some(p) = self.pending[i]
-                && p.command.kind == CommandKind::Fire
+                && p.command.kind.is_fire()
                 && (including_now || p.tick > tick)
             {
                 self.pending[i] = None;
@@ -314,13 +314,19 @@ impl<M: Model> Executive<M> {
                     }
                 }
             }
-            CommandKind::Fire => match self.model.fire() {
-                Ok(()) => true,
-                Err(r) => {
-                    self.reject(command, RejectReason::Model(r));
-                    false
+            CommandKind::Fire | CommandKind::FireLaid(_) => {
+                let r = match command.kind {
+                    CommandKind::FireLaid(l) => self.model.fire_laid(l),
+                    _ => self.model.fire(),
+                };
+                match r {
+                    Ok(()) => true,
+                    Err(r) => {
+                        self.reject(command, RejectReason::Model(r));
+                        false
+                    }
                 }
-            },
+            }
         };
         if applied {
             self.emit(Event::Applied(StampedCommand {

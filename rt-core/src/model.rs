@@ -107,6 +107,14 @@ pub enum ModelRefusal {
     },
     /// The model's magazine or salvo program allows no further launch.
     NoRoundsLeft,
+    /// The model has no laying of this number.
+    UnknownLaying {
+        /// The laying asked for.
+        laying: u8,
+    },
+    /// A launch at another laying while a launch force still acts (the
+    /// launcher is re-laid only between launches).
+    LayingWhileFiring,
 }
 
 impl std::fmt::Display for ModelRefusal {
@@ -116,6 +124,11 @@ impl std::fmt::Display for ModelRefusal {
                 write!(f, "more than {capacity} launch forces would act at once")
             }
             Self::NoRoundsLeft => write!(f, "no rounds left"),
+            Self::UnknownLaying { laying } => write!(f, "the model has no laying {laying}"),
+            Self::LayingWhileFiring => write!(
+                f,
+                "the launcher cannot be re-laid while a launch is under way"
+            ),
         }
     }
 }
@@ -150,6 +163,16 @@ pub trait Model: Send {
 
     /// Starts a launch at the current tick boundary.
     fn fire(&mut self) -> Result<(), ModelRefusal>;
+
+    /// Starts a launch at laying `laying` (a firing program's elevation and
+    /// traverse; 0 = the profile's, as [`Model::fire`]). Models with one
+    /// laying keep the default, which refuses any other.
+    fn fire_laid(&mut self, laying: u8) -> Result<(), ModelRefusal> {
+        match laying {
+            0 => self.fire(),
+            _ => Err(ModelRefusal::UnknownLaying { laying }),
+        }
+    }
 
     /// Stops any launch program in progress (forces already acting run out:
     /// a missile that has left cannot be called back).

@@ -49,6 +49,10 @@ pub struct Bm21Params {
     pub elevation_rad: f64,
     /// Traverse β, rad.
     pub traverse_rad: f64,
+    /// Every laying the launcher fires at, (φ, β) rad: 0 is
+    /// (`elevation_rad`, `traverse_rad`), the others the profile programs'
+    /// ([`crate::program::layings`]).
+    pub layings: Vec<(f64, f64)>,
     /// Rocket mass at launch, kg (public 9M22U data: about 66.6 kg).
     pub rocket_mass_kg: f64,
     /// Where each tube's force acts, from the body's CG (x fwd, y left,
@@ -101,6 +105,7 @@ impl Bm21Params {
             },
             elevation_rad: 25f64.to_radians(),
             traverse_rad: 30f64.to_radians(),
+            layings: vec![(25f64.to_radians(), 30f64.to_radians())],
             rocket_mass_kg: 66.6,
             tube_points,
             dt_ns,
@@ -113,10 +118,27 @@ impl Bm21Params {
 
     /// The tube's direction (towards the muzzle), vehicle frame.
     pub fn tube_direction(&self) -> [f64; 3] {
-        let (p, b) = (self.elevation_rad, self.traverse_rad);
-        [p.cos() * b.cos(), -p.cos() * b.sin(), p.sin()]
+        direction(self.elevation_rad, self.traverse_rad)
+    }
+
+    /// Laying `l` (φ, β), rad; laying 0 is the profile's.
+    pub fn laying(&self, l: usize) -> (f64, f64) {
+        match l {
+            0 => (self.elevation_rad, self.traverse_rad),
+            _ => self.layings[l],
+        }
     }
 }
+
+/// The direction of a tube at elevation `p`, traverse `b` (towards the
+/// muzzle), vehicle frame.
+fn direction(p: f64, b: f64) -> [f64; 3] {
+    [p.cos() * b.cos(), -p.cos() * b.sin(), p.sin()]
+}
+
+/// One tube's loads: the vertical generalised forces of a unit force along
+/// it and of its rocket's weight, the horizontal load of the unit force.
+type TubeLoads = ([f64; 5], [f64; 5], [f64; 3]);
 
 /// The time derivative of (q, q̇, horizontal state): (q̇, q̈, d/dt h).
 type Deriv = ([f64; 5], [f64; 5], HorizontalState);
@@ -124,6 +146,8 @@ type Deriv = ([f64; 5], [f64; 5], HorizontalState);
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Shot {
     tube: usize,
+    /// The laying it was fired at.
+    laying: usize,
     /// The round's place in the salvo, from 1.
     round: u32,
     /// Sub-steps since ignition.
@@ -140,6 +164,8 @@ pub struct Bm21State {
     fired: usize,
     /// Rockets that have left their tube.
     gone: usize,
+    /// The laying the launcher is at.
+    laying: usize,
 }
 
 /// The BM-21 model.
@@ -150,10 +176,10 @@ pub struct Bm21Model {
     /// Per number of rockets gone: vertical masses (m_b, J_y, J_x, m1, J_x1),
     /// horizontal mass and yaw inertia.
     masses: Vec<([f64; 5], f64, f64)>,
-    /// Per tube: the generalised force of a unit force along the tube and
-    /// of the rocket's removed weight (vertical); the horizontal load of a
-    /// unit force along the tube.
-    unit: Vec<([f64; 5], [f64; 5], [f64; 3])>,
+    /// Per laying and tube: the generalised force of a unit force along
+    /// the tube and of the rocket's removed weight (vertical); the
+    /// horizontal load of a unit force along the tube.
+    unit: Vec<Vec<TubeLoads>>,
     damping: [[f64; 2]; 4],
     /// Per number of rockets gone: their removed weight Σ Q_w as a
     /// generalised force…
@@ -191,18 +217,22 @@ impl Bm21Model {
                 iz,
             ));
         }
-        let u = p.tube_direction();
         let w = mr * STANDARD_GRAVITY_M_PER_S2;
-        let unit: Vec<([f64; 5], [f64; 5], [f64; 3])> = p
-            .tube_points
-            .iter()
-            .map(|r| {
-                let hz = [u[0], u[1], r[0] * u[1] - r[1] * u[0]];
-                (
-                    generalised_force(*r, u),
-                    generalised_force(*r, [0.0, 0.0, w]),
-                    hz,
-                )
+        let unit: Vec<Vec<TubeLoads>> = (0..p.layings.len().max(1))
+            .map(|l| {
+                let (el, tr) = p.laying(l);
+                let u = direction(el, tr);
+                p.tube_points
+                    .iter()
+                    .map(|r| {
+                        let hz = [u[0], u[1], r[0] * u[1] - r[1] * u[0]];
+                        (
+                            generalised_force(*r, u),
+                            generalised_force(*r, [0.0, 0.0, w]),
+                            hz,
+                        )
+                    })
+                    .collect()
             })
             .collect();
         let h_s = p.dt_ns as f64 * 1e-9 / p.substeps as f64;
@@ -214,7 +244,7 @@ impl Bm21Model {
         let mut acc = [0.0f64; 5];
         for n in 0..=TUBES {
             if n > 0 {
-                let (_, gw, _) = &unit[p.order[n - 1].min(TUBES - 1)];
+                let (_, gw, _) = &unit[0][p.order[n - 1].min(TUBES - 1)];
                 for i in 0..5 {
                     acc[i] += gw[i];
                 }
@@ -265,16 +295,18 @@ impl Bm21Model {
     /// rocket's flight. Small angles; the muzzle height is the force
     /// point's height plus the tube's rise, over an assumed 1.2 m CG height.
     pub fn exit_state(&self, tube: usize, tube_length_m: f64) -> super::flight::LaunchState {
-        self.exit_state_of(&self.s, tube, tube_length_m)
+        self.exit_state_of(&self.s, tube, self.s.laying, tube_length_m)
     }
 
     fn exit_state_of(
         &self,
         s: &Bm21State,
         tube: usize,
+        laying: usize,
         tube_length_m: f64,
     ) -> super::flight::LaunchState {
-        let u = self.p.tube_direction();
+        let (elevation, traverse) = self.p.laying(laying);
+        let u = direction(elevation, traverse);
         let r0 = self.p.tube_points[tube.min(TUBES - 1)];
         let r: [f64; 3] = std::array::from_fn(|i| r0[i] + tube_length_m * u[i]);
         let w = [s.qd[2], s.qd[1], s.h.v[2]];
@@ -287,8 +319,8 @@ impl Bm21Model {
         // Rotate the vehicle-frame velocity into the earth frame of the
         // flight model (x downrange at zero traverse: the vehicle's x).
         super::flight::LaunchState {
-            elevation_rad: self.p.elevation_rad - s.q[1],
-            traverse_rad: self.p.traverse_rad - s.h.q[2],
+            elevation_rad: elevation - s.q[1],
+            traverse_rad: traverse - s.h.q[2],
             pitch_rate_rad_s: -s.qd[1],
             yaw_rate_rad_s: -s.h.v[2],
             tip_velocity_m_s: tip,
@@ -328,7 +360,7 @@ impl Bm21Model {
         for shot in s.shots.iter().flatten() {
             let t = shot.age as f64 * self.h_s + dt_extra;
             let f = self.p.force.along_tube(t);
-            let (gv, _, gh) = &self.unit[shot.tube];
+            let (gv, _, gh) = &self.unit[shot.laying][shot.tube];
             for i in 0..5 {
                 qv[i] += gv[i] * f;
             }
@@ -394,12 +426,13 @@ impl Bm21Model {
             shot.age += 1;
             if shot.age == exit {
                 o.gone += 1;
-                let ls = self.exit_state_of(&o, shot.tube, self.p.tube_length_m);
+                let ls = self.exit_state_of(&o, shot.tube, shot.laying, self.p.tube_length_m);
+                let (laid_elevation_rad, laid_traverse_rad) = self.p.laying(shot.laying);
                 let e = RoundExit {
                     round: shot.round,
                     tube: shot.tube as u32 + 1,
-                    laid_elevation_rad: self.p.elevation_rad,
-                    laid_traverse_rad: self.p.traverse_rad,
+                    laid_elevation_rad,
+                    laid_traverse_rad,
                     offset_ns: ((n + 1) as f64 * h * 1e9).round() as u64,
                     elevation_rad: ls.elevation_rad,
                     traverse_rad: ls.traverse_rad,
@@ -494,6 +527,20 @@ impl Model for Bm21Model {
     }
 
     fn fire(&mut self) -> Result<(), ModelRefusal> {
+        self.fire_laid(0)
+    }
+
+    /// Re-lays the launcher first if `laying` is not the present one: only
+    /// with no round in a tube, and instantly (the laying drive's motion is
+    /// not modelled; the vehicle stays at its equilibrium).
+    fn fire_laid(&mut self, laying: u8) -> Result<(), ModelRefusal> {
+        let l = laying as usize;
+        if l >= self.unit.len() {
+            return Err(ModelRefusal::UnknownLaying { laying });
+        }
+        if l != self.s.laying && self.s.shots.iter().flatten().any(|_| true) {
+            return Err(ModelRefusal::LayingWhileFiring);
+        }
         if self.s.fired >= self.p.rounds.min(TUBES) {
             return Err(ModelRefusal::NoRoundsLeft);
         }
@@ -502,8 +549,10 @@ impl Model for Bm21Model {
                 capacity: MAX_ACTIVE as u32,
             });
         };
+        self.s.laying = l;
         *slot = Some(Shot {
             tube: self.p.order[self.s.fired].min(TUBES - 1),
+            laying: l,
             round: self.s.fired as u32 + 1,
             age: 0,
         });

@@ -217,6 +217,25 @@ impl Bm21Profile {
             TRAVERSE_DEG.0,
             TRAVERSE_DEG.1,
         )?;
+        // Programs may lay the launcher their own way, within its limits.
+        for (i, s) in self.programs.iter().enumerate() {
+            if let Some(e) = s.elevation_deg {
+                c.range(
+                    &format!("program[{i}].elevation_deg"),
+                    e,
+                    ELEVATION_DEG.0,
+                    ELEVATION_DEG.1,
+                )?;
+            }
+            if let Some(t) = s.traverse_deg {
+                c.range(
+                    &format!("program[{i}].traverse_deg"),
+                    t,
+                    TRAVERSE_DEG.0,
+                    TRAVERSE_DEG.1,
+                )?;
+            }
+        }
         for (i, x) in l.tube1_point_m.iter().enumerate() {
             c.range(&format!("launcher.tube1_point_m[{i}]"), *x, -10.0, 10.0)?;
         }
@@ -290,9 +309,16 @@ impl Bm21Profile {
             shots: Some(self.salvo.tubes.len() as u32),
             interval: Some(format!("{}ms", (self.salvo.delay_s * 1e3).round() as u64)),
             at: None,
+            elevation_deg: None,
+            traverse_deg: None,
         }];
         v.extend(self.programs.iter().cloned());
         v
+    }
+
+    /// The launcher's own laying (elevation, traverse), degrees.
+    pub fn laying_deg(&self) -> (f64, f64) {
+        (self.launcher.elevation_deg, self.launcher.traverse_deg)
     }
 
     /// The model's parameters at tick `dt_ns`.
@@ -349,6 +375,10 @@ impl Bm21Profile {
             order,
             rounds: self.salvo.tubes.len(),
             tube_length_m: self.rocket.tube_travel_m,
+            layings: crate::program::layings(self.laying_deg(), &self.program_specs())
+                .into_iter()
+                .map(|(e, t)| (e.to_radians(), t.to_radians()))
+                .collect(),
         }
     }
 

@@ -45,7 +45,9 @@ uint64 request_id
 uint8 command_kind
 # REASON_* for REJECTED, STATE_* for STATE, fault kind for FAULT.
 uint32 reason
-# Dropped ticks (DROPPED), rejected commands (FLOOD), lost items (OVERFLOW).
+# Dropped ticks (DROPPED), rejected commands (FLOOD), lost items (OVERFLOW),
+# the laying of an applied launch (APPLIED; 0 = the profile's, n = the
+# laying of the profile program that fired it).
 uint64 count
 # Shot index within the command's program, and the program's length.
 uint32 shot
