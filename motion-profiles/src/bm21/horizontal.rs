@@ -102,19 +102,25 @@ pub fn derivative(
     s: &HorizontalState,
     load: &Load,
 ) -> (HorizontalState, [[f64; 2]; 4]) {
-    derivative_with_loads(p, damping, s, load, &p.load_n, p.mass_kg, p.yaw_inertia)
+    let inv = [
+        [1.0 / p.mass_kg, 0.0, 0.0],
+        [0.0, 1.0 / p.mass_kg, 0.0],
+        [0.0, 0.0, 1.0 / p.yaw_inertia],
+    ];
+    derivative_with_loads(p, damping, s, load, &p.load_n, &inv)
 }
 
 /// As [`derivative`] with tyre loads `fz_n` per tyre at each position (from
-/// the vertical model) and the present mass and yaw inertia.
+/// the vertical model) and the present inverse mass matrix of (X, Y, yaw)
+/// (full once rockets have gone: the centre of gravity moved off the
+/// reference point).
 pub fn derivative_with_loads(
     p: &HorizontalParams,
     damping: &[[f64; 2]; 4],
     s: &HorizontalState,
     load: &Load,
     fz_n: &[f64; 4],
-    mass_kg: f64,
-    yaw_inertia: f64,
+    inv_mass: &[[f64; 3]; 3],
 ) -> (HorizontalState, [[f64; 2]; 4]) {
     let mut f = *load;
     let mut forces = [[0.0; 2]; 4];
@@ -136,7 +142,7 @@ pub fn derivative_with_loads(
         f[2] += xi * fy - yi * fx;
         d.tyres[i] = rates;
     }
-    d.v = [f[0] / mass_kg, f[1] / mass_kg, f[2] / yaw_inertia];
+    d.v = std::array::from_fn(|i| (0..3).map(|j| inv_mass[i][j] * f[j]).sum());
     (d, forces)
 }
 

@@ -100,8 +100,8 @@ impl Bm21Params {
                 f_c1_n: 800.0,
                 f_c2_n: 400.0,
                 t_c_s: 0.121,
-                f_e_n: -10287.0,
-                t_e_s: 0.155,
+                f_e_n: -10886.0,
+                t_e_s: 0.145,
             },
             elevation_rad: 25f64.to_radians(),
             traverse_rad: 30f64.to_radians(),
@@ -134,6 +134,11 @@ impl Bm21Params {
 /// muzzle), vehicle frame.
 fn direction(p: f64, b: f64) -> [f64; 3] {
     [p.cos() * b.cos(), -p.cos() * b.sin(), p.sin()]
+}
+
+/// The N × N array of a matrix.
+fn square<const N: usize>(m: &DMatrix<f64>) -> [[f64; N]; N] {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
 }
 
 /// One tube's loads: the vertical generalised forces of a unit force along
@@ -173,9 +178,9 @@ pub struct Bm21Model {
     p: Bm21Params,
     k: [[f64; 5]; 5],
     c: [[f64; 5]; 5],
-    /// Per number of rockets gone: vertical masses (m_b, J_y, J_x, m1, J_x1),
-    /// horizontal mass and yaw inertia.
-    masses: Vec<([f64; 5], f64, f64)>,
+    /// Per number of rockets gone: the inverse mass matrices of the
+    /// vertical (z, θ, ψ, z1, ψ1) and horizontal (X, Y, yaw) motion.
+    inv_mass: Vec<([[f64; 5]; 5], [[f64; 3]; 3])>,
     /// Per laying and tube: the generalised force of a unit force along
     /// the tube and of the rocket's removed weight (vertical); the
     /// horizontal load of a unit force along the tube.
@@ -197,25 +202,46 @@ pub struct Bm21Model {
 impl Bm21Model {
     /// Builds the model; everything it needs is allocated here.
     pub fn new(p: Bm21Params) -> Self {
-        let (_, cm, km) = p.vertical.matrices();
-        let to_arr = |m: &DMatrix<f64>| std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
-        let v = &p.vertical;
+        let (mm, cm, km) = p.vertical.matrices();
         let mr = p.rocket_mass_kg;
-        let mut masses = Vec::with_capacity(TUBES + 1);
-        let (mut jy, mut jx, mut iz) = (v.j_body_y, v.j_body_x, p.horizontal.yaw_inertia);
+        // Per number of rockets gone, the inverse mass matrices about the
+        // fixed reference point (the loaded vehicle's CG): each rocket takes
+        // its kinetic energy ½ m_r |v_k|² with it. Vertically v_k = g·q̇ with
+        // g = (1, −x, y) over (z, θ, ψ) (the gradient of the point's height,
+        // as `generalised_force`) plus the horizontal velocities of pitch
+        // (z θ̇) and roll (−z ψ̇); in the plane (Ẋ − y r, Ẏ + x r). The
+        // diagonal is the parallel-axis update; the off-diagonal terms are
+        // the centre of gravity moving away from the reference point (seed
+        // 000 §3.1: mass, inertia and CG recalculated after each shot).
+        let mut mv = mm.clone();
+        let mut mh = nalgebra::DMatrix::<f64>::from_diagonal(&nalgebra::DVector::from_vec(vec![
+            p.horizontal.mass_kg,
+            p.horizontal.mass_kg,
+            p.horizontal.yaw_inertia,
+        ]));
+        let mut inv_mass = Vec::with_capacity(TUBES + 1);
         for n in 0..=TUBES {
             if n > 0 {
                 let [x, y, z] = p.tube_points[p.order[n - 1].min(TUBES - 1)];
-                jy -= mr * (x * x + z * z);
-                jx -= mr * (y * y + z * z);
-                iz -= mr * (x * x + y * y);
+                let g = [1.0, -x, y];
+                for i in 0..3 {
+                    for j in 0..3 {
+                        mv[(i, j)] -= mr * g[i] * g[j];
+                    }
+                }
+                mv[(1, 1)] -= mr * z * z;
+                mv[(2, 2)] -= mr * z * z;
+                let gh = [[1.0, 0.0, -y], [0.0, 1.0, x]];
+                for g in gh {
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            mh[(i, j)] -= mr * g[i] * g[j];
+                        }
+                    }
+                }
             }
-            let gone = n as f64 * mr;
-            masses.push((
-                [v.m_body - gone, jy, jx, v.m_axle, v.j_axle_x],
-                p.horizontal.mass_kg - gone,
-                iz,
-            ));
+            let inv = |m: &DMatrix<f64>| m.clone().try_inverse().unwrap_or_else(|| m.clone());
+            inv_mass.push((square::<5>(&inv(&mv)), square::<3>(&inv(&mh))));
         }
         let w = mr * STANDARD_GRAVITY_M_PER_S2;
         let unit: Vec<Vec<TubeLoads>> = (0..p.layings.len().max(1))
@@ -258,9 +284,9 @@ impl Bm21Model {
         Self {
             weight_q,
             static_q,
-            k: to_arr(&km),
-            c: to_arr(&cm),
-            masses,
+            k: square::<5>(&km),
+            c: square::<5>(&cm),
+            inv_mass,
             unit,
             damping: p.horizontal.damping(),
             s: Bm21State::default(),
@@ -375,18 +401,16 @@ impl Bm21Model {
     /// after the stored shot ages; also the accelerations.
     fn deriv(&self, s: &Bm21State, dt_extra: f64) -> Deriv {
         let (qv, lh) = self.forces(s, dt_extra);
-        let (mv, mh, iz) = self.masses[s.gone];
-        let mut qdd = [0.0; 5];
+        let (mv, mh) = &self.inv_mass[s.gone];
+        let mut f = qv;
         for i in 0..5 {
-            let mut f = qv[i];
             for j in 0..5 {
-                f -= self.k[i][j] * s.q[j] + self.c[i][j] * s.qd[j];
+                f[i] -= self.k[i][j] * s.q[j] + self.c[i][j] * s.qd[j];
             }
-            qdd[i] = f / mv[i];
         }
+        let qdd: [f64; 5] = std::array::from_fn(|i| (0..5).map(|j| mv[i][j] * f[j]).sum());
         let fz = self.tyre_loads(&s.q, &s.qd);
-        let (dh, _) =
-            derivative_with_loads(&self.p.horizontal, &self.damping, &s.h, &lh, &fz, mh, iz);
+        let (dh, _) = derivative_with_loads(&self.p.horizontal, &self.damping, &s.h, &lh, &fz, mh);
         (s.qd, qdd, dh)
     }
 
