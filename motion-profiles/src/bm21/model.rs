@@ -141,6 +141,9 @@ fn square<const N: usize>(m: &DMatrix<f64>) -> [[f64; N]; N] {
     std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
 }
 
+/// The inverse mass matrices of the vertical and the horizontal motion.
+type InverseMasses = ([[f64; 5]; 5], [[f64; 3]; 3]);
+
 /// One tube's loads: the vertical generalised forces of a unit force along
 /// it and of its rocket's weight, the horizontal load of the unit force.
 type TubeLoads = ([f64; 5], [f64; 5], [f64; 3]);
@@ -180,7 +183,7 @@ pub struct Bm21Model {
     c: [[f64; 5]; 5],
     /// Per number of rockets gone: the inverse mass matrices of the
     /// vertical (z, θ, ψ, z1, ψ1) and horizontal (X, Y, yaw) motion.
-    inv_mass: Vec<([[f64; 5]; 5], [[f64; 3]; 3])>,
+    inv_mass: Vec<InverseMasses>,
     /// Per laying and tube: the generalised force of a unit force along
     /// the tube and of the rocket's removed weight (vertical); the
     /// horizontal load of a unit force along the tube.
@@ -403,9 +406,9 @@ impl Bm21Model {
         let (qv, lh) = self.forces(s, dt_extra);
         let (mv, mh) = &self.inv_mass[s.gone];
         let mut f = qv;
-        for i in 0..5 {
+        for (i, fi) in f.iter_mut().enumerate() {
             for j in 0..5 {
-                f[i] -= self.k[i][j] * s.q[j] + self.c[i][j] * s.qd[j];
+                *fi -= self.k[i][j] * s.q[j] + self.c[i][j] * s.qd[j];
             }
         }
         let qdd: [f64; 5] = std::array::from_fn(|i| (0..5).map(|j| mv[i][j] * f[j]).sum());
