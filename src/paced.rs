@@ -262,6 +262,9 @@ impl ModelVisitor for PacedJob {
             Ok(d) => d,
             Err(e) => {
                 let _ = control.finish();
+                if let Some(w) = flights {
+                    let _ = w.finish();
+                }
                 if let Some(b) = ros_bridge {
                     let _ = b.finish();
                 }
@@ -315,10 +318,9 @@ impl ModelVisitor for PacedJob {
         let control_report = control
             .finish()
             .map_err(|_| anyhow::anyhow!("control thread panicked"))?;
-        if let Some(w) = flights {
-            w.finish()
-                .map_err(|_| anyhow::anyhow!("flight thread panicked"))?;
-        }
+        // A panicked flight thread must not keep the recorder from closing
+        // its file: the run fails only once everything is finished.
+        let flight_panicked = flights.is_some_and(|w| w.finish().is_err());
         let mut end = std::collections::BTreeMap::new();
         let record_report = match recorder {
             Some(r) => {
@@ -357,6 +359,12 @@ impl ModelVisitor for PacedJob {
         let collector = drain
             .finish()
             .map_err(|_| anyhow::anyhow!("drain thread panicked"))?;
+        if flight_panicked {
+            bail!(
+                "the flight thread panicked: {} rounds not flown (an OVERFLOW event in the recording says so)",
+                control_report.flights_unfinished
+            );
+        }
         match started {
             Ok(Ok(())) => {}
             Ok(Err(e)) => bail!("{e}"),

@@ -122,11 +122,29 @@ fn compare_impacts(
     profile: &motion_profiles::Profile,
     events: &[bridges::ros::msgs::LaunchEvent],
     exits: &[(u64, RoundExit)],
+    complete: bool,
 ) -> Result<usize> {
     let recorded: Vec<_> = events
         .iter()
         .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT)
         .collect();
+    // A complete recording holds every round's impact, unless the driver
+    // recorded that some were not flown.
+    let lost_recorded = events.iter().any(|e| {
+        e.kind as u32 == event_kind::OVERFLOW
+            && (e.text.contains("flight thread") || e.text.contains("not flown"))
+    });
+    if complete && recorded.len() < exits.len() && !lost_recorded {
+        return Err(ClientError {
+            message: format!(
+                "resim: {} rounds left their tubes in the re-simulation but the recording has {} impacts and no event saying why",
+                exits.len(),
+                recorded.len()
+            ),
+            code: 1,
+        }
+        .into());
+    }
     if recorded.is_empty() {
         return Ok(0);
     }
@@ -233,7 +251,15 @@ pub fn resim(a: ResimArgs) -> Result<()> {
             .into());
         }
     }
-    let impacts = compare_impacts(&name, &profile, &rec.events, &exits)?;
+    let complete = rec.complete && rec.damage.is_none();
+    // Only the rounds that left while the recorded run ran (it may have been
+    // stopped before its planned end).
+    let last_recorded = rec.frames[rec.frames.len() - 1].tick;
+    let exits: Vec<(u64, RoundExit)> = exits
+        .into_iter()
+        .filter(|(t, _)| *t <= last_recorded)
+        .collect();
+    let impacts = compare_impacts(&name, &profile, &rec.events, &exits, complete)?;
     let first = rec.frames[0].tick;
     let last = rec.frames[rec.frames.len() - 1].tick;
     println!(

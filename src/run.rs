@@ -413,7 +413,12 @@ pub(crate) fn schedule_commands(
             when: When::AtTick(t),
             id: i as u64 + 1,
         })
-        .with_context(|| format!("scheduling --{kind}-at"))?;
+        .with_context(|| {
+            format!(
+                "scheduling command-line command {} ({kind} at tick {t}): more than the queue holds",
+                i + 1
+            )
+        })?;
     }
     Ok(())
 }

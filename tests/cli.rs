@@ -376,6 +376,13 @@ fn bad_bm21_salvos_and_layings_are_refused_at_load() {
         e.contains("program[1].traverse_deg") && e.contains("[-102, 70]"),
         "{e}"
     );
+    // A user program's errors name it by its own index.
+    let e = bm21_fails_with(
+        "pshots.toml",
+        "name = \"five\"\nshots = 5",
+        "name = \"five\"\nshots = 0",
+    );
+    assert!(e.contains("program[0].shots"), "{e}");
     // The MFU has one laying: a program cannot lay it.
     let e = sim_fails_with(
         "mfulaid.toml",
@@ -451,6 +458,30 @@ fn a_program_fires_at_its_own_laying_and_unknown_programs_are_named() {
     assert!(o.status.success(), "{err}");
     assert!(
         out.contains("rejected fire") && out.contains("re-laid while a launch is under way"),
+        "{out}"
+    );
+    // A program laid as the profile is needs no re-laying.
+    let same = temp_profile(
+        "same.toml",
+        &format!(
+            "{BM21}\n[[program]]\nname = \"same\"\nshots = 2\ninterval = \"200ms\"\nelevation_deg = 25.0\ntraverse_deg = 30.0\n"
+        ),
+    );
+    let o = launchsim(&[
+        "sim",
+        "--profile",
+        same.to_str().expect("utf8"),
+        "--duration",
+        "1s",
+        "--fire-at",
+        "0s",
+        "--program-at",
+        "same@0.1s",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("launches 3") && !out.contains("rejected fire"),
         "{out}"
     );
     let o = launchsim(&["sim", "--profile", "bm21", "--program-at", "nine@0s"]);

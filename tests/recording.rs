@@ -638,6 +638,32 @@ fn a_recorded_bm21_salvo_resimulates_bit_for_bit() {
         assert!(e.time_of_flight_s > 30.0 && e.time_of_flight_s < 60.0);
         assert!(e.text.contains("range"), "{}", e.text);
     }
+
+    // One bit of the second round's recorded range: resim names it.
+    let bits = impacts[1].range_m.to_le_bytes();
+    let tampered = dir.join("tampered.mcap");
+    let mut hits = 0;
+    recordings::reader::copy(&file, &tampered, |topic, d| {
+        if topic.ends_with("/events")
+            && let Some(i) = d.windows(8).position(|w| w == bits)
+        {
+            d[i] ^= 1;
+            hits += 1;
+        }
+    })
+    .expect("copy");
+    assert_eq!(hits, 1);
+    let o = launchsim()
+        .arg("resim")
+        .arg(&tampered)
+        .output()
+        .expect("resim");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("round 2 (exit tick 820) differs: range_m"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -675,5 +701,22 @@ fn a_recorded_program_at_its_own_laying_resimulates_bit_for_bit() {
     assert!(
         out.contains("2600 recorded frames") && out.contains("and 5 round impacts identical"),
         "{out}"
+    );
+}
+
+#[test]
+fn a_recording_from_before_the_round_events_still_reads() {
+    // The fuzz seed was recorded in session 2, with LaunchEvent v1 (no
+    // round fields): its schema says so and the reader decodes it as such.
+    let seed = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fuzz/corpus/read_recording/seed.mcap");
+    let rec = recordings::reader::read_file(&seed).expect("read");
+    assert_eq!(rec.damage, None);
+    assert_eq!(rec.events.len(), 4, "{:?}", rec.events);
+    assert!(rec.events.iter().all(|e| e.range_m == 0.0 && e.tube == 0));
+    assert!(
+        rec.events.iter().any(|e| e.text.contains("launch")),
+        "{:?}",
+        rec.events
     );
 }

@@ -306,16 +306,42 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                         .flights_sent
                         .saturating_sub(f.flown.load(Ordering::Acquire))
                 });
-                if stopping && !any && unfinished > 0 {
+                let flying = spec.flights.as_ref().is_some_and(|f| f.alive());
+                if stopping && !any && unfinished > 0 && flying {
                     let since = *stopping_since.get_or_insert_with(std::time::Instant::now);
                     if since.elapsed() < FLIGHT_WAIT {
                         std::thread::sleep(Duration::from_millis(1));
                         continue;
                     }
-                    em.report.flights_unfinished = unfinished;
                 }
                 if stopping && !any && spec.flights.as_ref().is_none_or(|f| f.impacts.is_empty()) {
+                    // What was lost since the last diagnostics, and the
+                    // flights that did not finish, go into the event log
+                    // (and so the recording) before it closes.
+                    em.report.flights_unfinished = unfinished;
                     let tick = intake.now_tick();
+                    let counted: Vec<(&'static str, u64)> =
+                        spec.counters.iter().map(|(n, f)| (*n, f())).collect();
+                    for e in crate::diag::overflow_events(&last_overflows, &counted, tick) {
+                        em.emit(e);
+                    }
+                    if unfinished > 0 {
+                        let mut e = EventRecord {
+                            kind: event_kind::OVERFLOW,
+                            tick,
+                            count: unfinished,
+                            ..EventRecord::default()
+                        };
+                        e.set_text(&format!(
+                            "{unfinished} rounds not flown: the flight thread {}",
+                            if flying {
+                                "did not finish them in time"
+                            } else {
+                                "ended"
+                            }
+                        ));
+                        em.emit(e);
+                    }
                     em.state(state::STOPPING, tick, "driver stopping");
                     em.report.intake = intake.stats();
                     return em.report;

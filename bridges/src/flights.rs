@@ -32,6 +32,7 @@ pub struct FlightPorts {
     pub impacts: Arc<Handoff<(u64, RoundImpact)>>,
     /// Flights finished (flown, whether or not `impacts` took them).
     pub flown: Arc<AtomicU64>,
+    alive: Arc<AtomicBool>,
     worker: Thread,
 }
 
@@ -43,6 +44,21 @@ impl FlightPorts {
         self.worker.unpark();
         ok
     }
+
+    /// Whether the flight thread still runs (false after it ended or
+    /// panicked: nothing more will be flown).
+    pub fn alive(&self) -> bool {
+        self.alive.load(Ordering::Acquire)
+    }
+}
+
+/// Marks the flight thread ended when dropped (also on a panic).
+struct AliveGuard(Arc<AtomicBool>);
+
+impl Drop for AliveGuard {
+    fn drop(&mut self) {
+        self.0.store(false, Ordering::Release);
+    }
 }
 
 /// A running flight thread.
@@ -52,7 +68,9 @@ pub struct FlightWorker {
 }
 
 impl FlightWorker {
-    /// Flies what is still queued, then ends.
+    /// Ends the thread after the flight under way, if any; rounds still
+    /// queued are not flown (the control thread has waited for them up to
+    /// its bound and reported what was left).
     pub fn finish(self) -> std::thread::Result<()> {
         self.stop.store(true, Ordering::Release);
         self.handle.thread().unpark();
@@ -66,11 +84,14 @@ pub fn spawn(fly: FlyFn) -> std::io::Result<(FlightWorker, FlightPorts)> {
     let impacts = Handoff::<(u64, RoundImpact)>::new(FLIGHT_QUEUE);
     let flown = Arc::new(AtomicU64::new(0));
     let stop = Arc::new(AtomicBool::new(false));
+    let alive = Arc::new(AtomicBool::new(true));
     let (ex, im, fl, st) = (exits.clone(), impacts.clone(), flown.clone(), stop.clone());
+    let guard = AliveGuard(alive.clone());
     let handle = std::thread::Builder::new()
         .name("launchsim-flight".into())
         .spawn(move || {
-            loop {
+            let _guard = guard;
+            while !st.load(Ordering::Acquire) {
                 match ex.pop() {
                     Some((tick, exit)) => {
                         let impact = fly(&exit);
@@ -78,7 +99,6 @@ pub fn spawn(fly: FlyFn) -> std::io::Result<(FlightWorker, FlightPorts)> {
                         im.push((tick, impact));
                         fl.fetch_add(1, Ordering::Release);
                     }
-                    None if st.load(Ordering::Acquire) => return,
                     None => std::thread::park_timeout(Duration::from_millis(50)),
                 }
             }
@@ -90,6 +110,7 @@ pub fn spawn(fly: FlyFn) -> std::io::Result<(FlightWorker, FlightPorts)> {
             exits,
             impacts,
             flown,
+            alive,
             worker,
         },
     ))
@@ -116,7 +137,7 @@ mod tests {
     }
 
     #[test]
-    fn every_exit_is_flown_in_order_and_finish_flies_the_rest() {
+    fn every_exit_is_flown_in_order() {
         let fly: FlyFn = Arc::new(|e: &RoundExit| RoundImpact {
             exit: *e,
             range_m: 1000.0 * e.round as f64,
@@ -128,8 +149,12 @@ mod tests {
         for r in 1..=40 {
             assert!(p.send(r as u64 * 500, exit(r)));
         }
+        while p.flown.load(Ordering::Acquire) < 40 {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        assert!(p.alive());
         w.finish().unwrap();
-        assert_eq!(p.flown.load(Ordering::Acquire), 40);
+        assert!(!p.alive());
         for r in 1..=40u32 {
             let (tick, i) = p.impacts.pop().unwrap();
             assert_eq!(tick, r as u64 * 500);
@@ -162,8 +187,24 @@ mod tests {
             .count();
         assert!(sent < FLIGHT_QUEUE + 10);
         assert_eq!(p.exits.overflows() as usize, FLIGHT_QUEUE + 10 - sent);
+        // Finishing now ends the thread after the flight under way: the
+        // queued rounds are not flown.
+        let f = std::thread::spawn(move || w.finish());
+        std::thread::sleep(Duration::from_millis(20));
         gate.store(true, Ordering::Release);
-        w.finish().unwrap();
-        assert_eq!(p.flown.load(Ordering::Acquire) as usize, sent);
+        f.join().unwrap().unwrap();
+        assert!(p.flown.load(Ordering::Acquire) <= 1);
+    }
+
+    #[test]
+    fn a_panicking_flight_is_seen_as_a_dead_thread() {
+        let fly: FlyFn = Arc::new(|_: &RoundExit| panic!("flight model bug"));
+        let (w, p) = spawn(fly).unwrap();
+        p.send(0, exit(1));
+        while p.alive() {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        assert!(w.finish().is_err());
+        assert_eq!(p.flown.load(Ordering::Acquire), 0);
     }
 }

@@ -232,26 +232,28 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
         "mfu" => {
             let p: MfuProfile = parse_as(file, text)?;
             p.validate(file)?;
-            if let Some(i) = p
+            if let Some((i, (key, value))) = p
                 .programs
                 .iter()
-                .position(|s| s.laying_deg((0.0, 0.0)).is_some())
+                .enumerate()
+                .find_map(|(i, s)| s.laying_key().map(|k| (i, k)))
             {
                 return Err(ProfileError::Invalid {
                     file: file.to_string(),
-                    key: format!("program[{i}].elevation_deg"),
-                    value: p.programs[i].name.clone(),
+                    key: format!("program[{i}].{key}"),
+                    value: value.to_string(),
                     why: "the mfu model has one laying (its own elevation): programs cannot lay it"
                         .into(),
                 });
             }
-            let programs = crate::program::resolve_all(file, &p.programs, (0.0, 0.0))?;
+            let programs = crate::program::resolve_all(file, &p.programs, (0.0, 0.0), &[])?;
             (ModelProfile::Mfu(p), programs)
         }
         "bm21" => {
             let p: crate::bm21::profile::Bm21Profile = parse_as(file, text)?;
             p.validate(file)?;
-            let programs = crate::program::resolve_all(file, &p.program_specs(), p.laying_deg())?;
+            let programs =
+                crate::program::resolve_all(file, &p.program_specs(), p.laying_deg(), &["salvo"])?;
             (ModelProfile::Bm21(p), programs)
         }
         other => {

@@ -60,6 +60,15 @@ pub struct ProgramSpec {
 }
 
 impl ProgramSpec {
+    /// The first laying key the program sets, with its value.
+    pub fn laying_key(&self) -> Option<(&'static str, f64)> {
+        match (self.elevation_deg, self.traverse_deg) {
+            (Some(e), _) => Some(("elevation_deg", e)),
+            (None, Some(t)) => Some(("traverse_deg", t)),
+            (None, None) => None,
+        }
+    }
+
     /// The program's own laying (elevation, traverse) in degrees, if any;
     /// one of the two alone takes the other from `profile_deg`.
     pub fn laying_deg(&self, profile_deg: (f64, f64)) -> Option<(f64, f64)> {
@@ -71,13 +80,13 @@ impl ProgramSpec {
 }
 
 /// The layings of a profile whose own is `profile_deg` and whose programs
-/// are `specs`: index 0 the profile's, then each distinct program laying in
-/// order of first appearance (degrees).
+/// are `specs`: index 0 the profile's, then each distinct program laying
+/// other than it, in order of first appearance (degrees).
 pub fn layings(profile_deg: (f64, f64), specs: &[ProgramSpec]) -> Vec<(f64, f64)> {
     let mut v = vec![profile_deg];
     for s in specs {
         if let Some(l) = s.laying_deg(profile_deg)
-            && !v[1..].contains(&l)
+            && !v.contains(&l)
         {
             v.push(l);
         }
@@ -194,11 +203,14 @@ impl ProgramSpec {
 }
 
 /// Resolves a profile's `[[program]]` list; names must be unique. Programs
-/// with their own laying get its number ([`layings`] of `profile_deg`).
+/// with their own laying get its number ([`layings`] of `profile_deg`). The
+/// first `builtin.len()` specs are generated from other tables and named in
+/// errors by those keys; the rest are `program[i]` as written.
 pub fn resolve_all(
     file: &str,
     specs: &[ProgramSpec],
     profile_deg: (f64, f64),
+    builtin: &[&str],
 ) -> Result<Vec<Program>, ProfileError> {
     let all = layings(profile_deg, specs);
     if all.len() > MAX_LAYINGS {
@@ -214,18 +226,20 @@ pub fn resolve_all(
     }
     let mut out: Vec<Program> = Vec::with_capacity(specs.len());
     for (i, s) in specs.iter().enumerate() {
-        let mut p = s.resolve(file, &format!("program[{i}]"))?;
+        let key = match builtin.get(i) {
+            Some(k) => k.to_string(),
+            None => format!("program[{}]", i - builtin.len()),
+        };
+        let mut p = s.resolve(file, &key)?;
         if let Some(l) = s.laying_deg(profile_deg) {
-            p.laying = all[1..]
-                .iter()
-                .position(|x| *x == l)
-                .map_or(0, |k| k as u8 + 1);
-            p.laying_deg = Some(l);
+            // A program laid as the profile is fires at laying 0.
+            p.laying = all.iter().position(|x| *x == l).map_or(0, |k| k as u8);
+            p.laying_deg = (p.laying > 0).then_some(l);
         }
         if out.iter().any(|q| q.name == p.name) {
             return Err(invalid(
                 file,
-                &format!("program[{i}].name"),
+                &format!("{key}.name"),
                 &p.name,
                 "another program has this name",
             ));
@@ -239,11 +253,11 @@ pub fn resolve_all(
 /// table at top level).
 pub fn from_text(file: &str, text: &str) -> Result<Program, ProfileError> {
     let spec: ProgramSpec = parse_as(file, text)?;
-    if spec.laying_deg((0.0, 0.0)).is_some() {
+    if let Some((key, value)) = spec.laying_key() {
         return Err(invalid(
             file,
-            "elevation_deg",
-            &spec.name,
+            key,
+            &value.to_string(),
             "a program sent to the driver fires at the launcher's laying; layings belong to the profile's programs",
         ));
     }

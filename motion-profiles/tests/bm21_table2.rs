@@ -1,7 +1,9 @@
 //! Seed 000's Table 2 (the bounce angle θ at 0.121 s after each of 5 shots,
-//! for salvo delays Ts from 0.40 to 0.60 s) against the vertical model with
-//! the three-phase firing force, shots superposed (the vertical model is
-//! linear; the per-shot mass update is not built yet). The exhaust phase's
+//! for salvo delays Ts from 0.40 to 0.60 s) against the vertical model alone
+//! with the three-phase firing force, shots superposed (without the per-shot
+//! mass update it is linear and time-invariant). The first calibration
+//! study, session 3; the profile's force comes from the full model's fit,
+//! `tests/bm21_calibration.rs`, which superseded it. The exhaust phase's
 //! peak and duration (which the paper does not give) are calibrated here by
 //! least squares; F_k is fitted with them and must land in the paper's
 //! 6-8 kN. A calibration study, step 2 of issue 6: it finds F_k 6.4 kN, an

@@ -227,14 +227,24 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
         complete: bytes.len() >= 2 * MAGIC.len() && bytes.ends_with(MAGIC),
         ..Recording::default()
     };
-    let mut topics: BTreeMap<u16, (String, String)> = BTreeMap::new();
+    let mut topics: BTreeMap<u16, (String, String, bool)> = BTreeMap::new();
+    // Which schemas are the LaunchEvent with round fields (recordings made
+    // before them hold the shorter v1 message under the same name).
+    let mut round_fields: BTreeMap<u16, bool> = BTreeMap::new();
     let damage = each_record(bytes, |r| {
         match r {
+            Record::Schema { header, data } => {
+                round_fields.insert(
+                    header.id,
+                    String::from_utf8_lossy(&data).contains("time_of_flight_s"),
+                );
+            }
             Record::Channel(c) => {
-                topics.insert(c.id, (c.topic, c.message_encoding));
+                let v2 = round_fields.get(&c.schema_id).copied().unwrap_or(true);
+                topics.insert(c.id, (c.topic, c.message_encoding, v2));
             }
             Record::Message { header, data } => {
-                let Some((topic, enc)) = topics.get(&header.channel_id) else {
+                let Some((topic, enc, v2)) = topics.get(&header.channel_id) else {
                     return Err(format!(
                         "message on unknown channel {} (sequence {})",
                         header.channel_id, header.sequence
@@ -251,8 +261,12 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                     })?;
                     rec.frames.push(f);
                 } else if topic.ends_with("/events") && enc == "cdr" {
-                    let e = decode_cdr::<LaunchEvent>(&data)
-                        .ok_or_else(|| format!("{topic}: an event that does not decode"))?;
+                    let e = if *v2 {
+                        decode_cdr::<LaunchEvent>(&data)
+                    } else {
+                        decode_cdr::<bridges::ros::msgs::LaunchEventV1>(&data).map(Into::into)
+                    }
+                    .ok_or_else(|| format!("{topic}: an event that does not decode"))?;
                     rec.events.push(e);
                 }
             }

@@ -399,6 +399,14 @@ impl<M: Model> Executive<M> {
     ) {
         let tick = self.current;
         self.model.step(&mut self.out);
+        // Rounds that left their tube in this step, for their flights —
+        // taken before a fault's reset forgets them; one whose state is not
+        // finite cannot be flown and is left out (the fault event says why).
+        while let Some(exit) = self.model.take_round_exit() {
+            if exit.is_finite() {
+                self.emit(Event::RoundExit { tick, exit });
+            }
+        }
         let mut frame_flags = pacing_flags;
         let out_ok = self.out.is_finite();
         let valid = out_ok && self.model.state_is_finite();
@@ -416,12 +424,6 @@ impl<M: Model> Executive<M> {
                 ..ModelOutput::default()
             };
             frame_flags |= flags::FAULT;
-        }
-        if valid {
-            // Rounds that left their tube in this step, for their flights.
-            while let Some(exit) = self.model.take_round_exit() {
-                self.emit(Event::RoundExit { tick, exit });
-            }
         }
         if self.out.firing_phase != 0 {
             frame_flags |= flags::LAUNCH_ACTIVE;

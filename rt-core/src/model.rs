@@ -81,6 +81,24 @@ pub struct RoundExit {
     pub height_m: f64,
 }
 
+impl RoundExit {
+    /// Every value finite.
+    pub fn is_finite(&self) -> bool {
+        [
+            self.laid_elevation_rad,
+            self.laid_traverse_rad,
+            self.elevation_rad,
+            self.traverse_rad,
+            self.pitch_rate_rad_s,
+            self.yaw_rate_rad_s,
+            self.height_m,
+        ]
+        .iter()
+        .chain(&self.tip_velocity_m_s)
+        .all(|v| v.is_finite())
+    }
+}
+
 /// Where a round flown from a [`RoundExit`] lands.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RoundImpact {

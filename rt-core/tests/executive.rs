@@ -9,13 +9,16 @@ use rt_core::command::{
 };
 use rt_core::executive::{Executive, RunLog};
 use rt_core::frame::{BodyKinematics, flags};
-use rt_core::model::{LinearisedModel, Model, ModelOutput, ModelRefusal};
+use rt_core::model::{LinearisedModel, Model, ModelOutput, ModelRefusal, RoundExit};
 
 /// A model whose launcher pitch ramps while fired; it can be told to emit NaN.
 #[derive(Default)]
 struct Ramp {
     state: RampState,
     nan_at_step: Option<u64>,
+    /// Steps at which a round leaves (with a non-finite height if `true`).
+    exits: Vec<(u64, bool)>,
+    pending_exit: Option<RoundExit>,
 }
 
 #[derive(Clone, Copy, Default)]
@@ -41,6 +44,22 @@ impl Model for Ramp {
             out.launcher.position_m[2] = f64::NAN;
             self.nan_at_step = None;
         }
+        if let Some(i) = self.exits.iter().position(|(k, _)| *k == s.steps) {
+            let (_, bad) = self.exits.remove(i);
+            self.pending_exit = Some(RoundExit {
+                round: 1,
+                tube: 1,
+                offset_ns: 1_000_000,
+                laid_elevation_rad: 0.4,
+                laid_traverse_rad: 0.0,
+                elevation_rad: 0.4,
+                traverse_rad: 0.0,
+                pitch_rate_rad_s: 0.0,
+                yaw_rate_rad_s: 0.0,
+                tip_velocity_m_s: [0.0; 3],
+                height_m: if bad { f64::NAN } else { 2.0 },
+            });
+        }
         out.shot_index = s.shots;
         out.firing_phase = u32::from(s.rate != 0.0);
         s.angle += s.rate * 1e-3;
@@ -59,6 +78,10 @@ impl Model for Ramp {
     }
     fn reset(&mut self) {
         self.state = RampState::default();
+        self.pending_exit = None;
+    }
+    fn take_round_exit(&mut self) -> Option<RoundExit> {
+        self.pending_exit.take()
     }
     fn state(&self) -> RampState {
         self.state
@@ -282,4 +305,42 @@ fn replaying_a_run_log_with_drops_gives_the_same_frames_bit_for_bit() {
             a.tick
         );
     }
+}
+
+#[test]
+fn a_round_leaving_in_a_faulting_step_is_still_reported_unless_it_is_not_finite() {
+    let events = Handoff::new(64);
+    let model = Ramp {
+        nan_at_step: Some(3),
+        exits: vec![(3, false)],
+        ..Ramp::default()
+    };
+    let mut exec = Executive::new(model, 9, None, events.clone());
+    let mut frames: Vec<MotionFrame> = Vec::new();
+    exec.run_offline(0, &mut frames);
+    let seen: Vec<String> = drain(&events)
+        .iter()
+        .map(|e| match e {
+            Event::RoundExit { tick, exit } => format!("exit {tick} {}", exit.round),
+            Event::Fault { tick, .. } => format!("fault {tick}"),
+            other => format!("{other:?}"),
+        })
+        .collect();
+    // The exit of step 3 comes before that step's fault (and its reset).
+    assert_eq!(seen, ["exit 3 1", "fault 3"]);
+    let events = Handoff::new(64);
+    let model = Ramp {
+        exits: vec![(1, true), (2, false)],
+        ..Ramp::default()
+    };
+    let mut exec = Executive::new(model, 4, None, events.clone());
+    exec.run_offline(0, &mut frames);
+    let exits: Vec<u64> = drain(&events)
+        .iter()
+        .filter_map(|e| match e {
+            Event::RoundExit { tick, .. } => Some(*tick),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(exits, [2], "the non-finite exit of tick 1 is left out");
 }

@@ -300,3 +300,56 @@ pub struct LaunchEvent {
     pub text: String,
 }
 impl Message for LaunchEvent {}
+
+/// `LaunchEvent` as recordings before the round events (EventRecord v1)
+/// hold it: the same fields without `tube` … `time_of_flight_s`. Read only.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+pub struct LaunchEventV1 {
+    /// Stamp.
+    pub header: Header,
+    /// Sequence number.
+    pub seq: u64,
+    /// Kind.
+    pub kind: u8,
+    /// Tick.
+    pub tick: u64,
+    /// Sim time, ns.
+    pub sim_time_ns: u64,
+    /// Sender.
+    pub sender: u64,
+    /// Request id.
+    pub request_id: u64,
+    /// Command kind.
+    pub command_kind: u8,
+    /// Reason.
+    pub reason: u32,
+    /// Count.
+    pub count: u64,
+    /// Shot.
+    pub shot: u32,
+    /// Shots.
+    pub shots: u32,
+    /// Description.
+    pub text: String,
+}
+
+impl From<LaunchEventV1> for LaunchEvent {
+    fn from(e: LaunchEventV1) -> Self {
+        Self {
+            header: e.header,
+            seq: e.seq,
+            kind: e.kind,
+            tick: e.tick,
+            sim_time_ns: e.sim_time_ns,
+            sender: e.sender,
+            request_id: e.request_id,
+            command_kind: e.command_kind,
+            reason: e.reason,
+            count: e.count,
+            shot: e.shot,
+            shots: e.shots,
+            text: e.text,
+            ..Self::default()
+        }
+    }
+}

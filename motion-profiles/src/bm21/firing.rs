@@ -14,14 +14,14 @@
 //! - exhaust (from t_c, eq. 22): the jet of the departed rocket acts on the
 //!   launcher; the paper gives no pressure law, duration or size. Assumed: a
 //!   half-sine `−F_e·sin(π(t − t_c)/T_e)` over T_e, F_e and T_e calibrated to
-//!   Table 2 (test `bm21_table2`).
+//!   Table 2 on the full model (test `bm21_calibration`).
 //!
 //! Open (issue 6, NOTES.md): the least-squares calibration against Table 2
-//! gives F_k = 6.4 kN (inside the paper's 6-8 kN), T_e = 0.12 s and a
-//! *negative* F_e of 14.7 kN, i.e. an exhaust force towards the muzzle,
-//! where the text describes the jet acting on the launcher's front and eq.
-//! 22 gives the exhaust phase the opposite sign of the braking phase. Not
-//! resolved yet; nothing uses these numbers outside that test.
+//! (F_k held in the paper's 6-8 kN: 8 kN, T_e = 0.145 s) gives a *negative*
+//! F_e of 10.9 kN, i.e. an exhaust force towards the muzzle, where the text
+//! describes the jet acting on the launcher's front and eq. 22 gives the
+//! exhaust phase the opposite sign of the braking phase. The profile uses
+//! the fitted values; the sign is not resolved.
 
 /// The firing force's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,7 +36,8 @@ pub struct FiringForce {
     pub f_c2_n: f64,
     /// Muzzle exit t_c, s (seed 000: 0.121 s).
     pub t_c_s: f64,
-    /// Exhaust-phase peak, N, acting backwards (assumed, calibrated).
+    /// Exhaust-phase peak, N: the force is −F_e·sin(…), backwards for F_e > 0
+    /// (assumed law, calibrated; the fit gives F_e < 0).
     pub f_e_n: f64,
     /// Exhaust-phase duration, s (assumed, calibrated).
     pub t_e_s: f64,

@@ -83,7 +83,8 @@ pub fn pack_points(tube1: [f64; 3], pitch: f64) -> [[f64; 3]; TUBES] {
 
 impl Bm21Params {
     /// Table 1 of seed 000, φ = 25°, β = 30° (the paper's studies), the
-    /// provisional calibration of `tests/bm21_table2.rs`, at tick `dt_ns`.
+    /// force calibrated on this model (`tests/bm21_calibration.rs`; the
+    /// bundled profile has the same numbers), at tick `dt_ns`.
     pub fn seed_000(dt_ns: u64) -> Self {
         let v = VerticalParams::table_1();
         let tube_points = pack_points([-2.18, -0.715, 1.255], 0.155);
