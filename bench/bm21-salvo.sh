@@ -4,6 +4,8 @@
 #      the `salvo` program (40 rounds, 0.5 s apart) from 0.5 s, publishing on
 #      iceoryx2 and ROS 2, recording, and every rocket flown to impact on
 #      the flight thread;
+#   A0. the same with `--no-flights` (exits reported, nothing flown): what
+#      the flights on the other core cost the loop;
 #   B. `launchsim bench loop` of the same model and salvo: the executive and
 #      the platform alone, no flights, no publishing.
 # Alternated N times (default 2). Prints each run's tick-compute line; if
@@ -23,6 +25,10 @@ for i in $(seq "$n"); do
   scripts/netns-run "$bin" run --profile bm21 --duration 22s --engage-at 0s \
     --program-at salvo@0.5s --record-dir "$rec" |
     grep -E "tick compute|flights:|rounds \(|^RESULT" | sed 's/^/  /'
+  echo "== run $i A0: the same with --no-flights"
+  scripts/netns-run "$bin" run --profile bm21 --duration 22s --engage-at 0s \
+    --program-at salvo@0.5s --record-dir "$rec" --no-flights |
+    grep -E "tick compute|^RESULT" | sed 's/^/  /'
   echo "== run $i B: launchsim bench loop --profile bm21 --duration 22s --fire-every 0.5s"
   "$bin" bench loop --profile bm21 --duration 22s --fire-every 0.5s |
     grep -E "tick compute" | sed 's/^/  /'

@@ -5,8 +5,10 @@ tube points, 5 shots at Ts = 0.40..0.60 s; solve_ivp RK45 with max_step
 bounding the step below the force's shortest phase. Prints the bounce angle
 at 0.121 s after each shot and the wall time per sweep."""
 import math
+import os
 import sys
 import time
+import tomllib
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -22,7 +24,12 @@ C = sum(c * np.outer(g, g) for g, _, c in els)
 minv = 1.0 / np.array([mb, jy, jx, m1, jx1])
 phi, beta = math.radians(25), math.radians(30)
 u = np.array([math.cos(phi) * math.cos(beta), -math.cos(phi) * math.sin(beta), math.sin(phi)])
-F = dict(fk=6431.0, tk=0.025, fc1=643.0, fc2=322.0, tc=0.121, fe=-14725.0, te=0.12)
+# The force of the bundled profile, as the Rust side reads it.
+with open(os.path.join(os.path.dirname(__file__), "..", "motion-profiles", "profiles", "bm21.toml"), "rb") as fh:
+    _f = tomllib.load(fh)["firing"]
+F = dict(fk=_f["detent_force_n"], tk=_f["braking_time_s"], fc1=_f["guide_force_start_n"],
+         fc2=_f["guide_force_end_n"], tc=_f["muzzle_exit_s"], fe=_f["exhaust_peak_n"],
+         te=_f["exhaust_duration_s"])
 shots = 5
 
 

@@ -501,7 +501,7 @@ pub fn paced(a: PacedArgs) -> Result<()> {
         iceoryx: !a.bridges.no_iceoryx,
         ros,
         intake,
-        flight: motion_profiles::flight_of(&plan.profile),
+        flight: motion_profiles::flight_of(&plan.profile).filter(|_| plan.flights),
     };
     let (stats, collector, bridges) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
     if STOP.load(Ordering::Relaxed) {

@@ -37,6 +37,9 @@ pub struct CommonArgs {
     /// Fire the profile's program NAME starting at TIME, at its laying (repeatable).
     #[arg(long = "program-at", value_name = "NAME@TIME")]
     pub program_at: Vec<String>,
+    /// Do not fly the rounds to impact (exits are still reported).
+    #[arg(long)]
+    pub no_flights: bool,
     /// Tick rate, overriding the profile's dt_ns (must divide 1 s into whole ns).
     #[arg(long)]
     pub rate_hz: Option<u64>,
@@ -127,6 +130,8 @@ pub struct Plan {
     /// Commands from the command line (`--fire-at`, `--engage-at`, …), in
     /// tick order; ids 1, 2, … in this order.
     pub commands: Vec<(u64, CommandKind)>,
+    /// Fly the rounds (not `--no-flights`).
+    pub flights: bool,
 }
 
 pub fn plan(a: &CommonArgs) -> Result<Plan> {
@@ -214,6 +219,7 @@ pub fn plan(a: &CommonArgs) -> Result<Plan> {
         dt_ns,
         ticks,
         commands,
+        flights: !a.no_flights,
     })
 }
 
@@ -312,7 +318,8 @@ impl Consumer for Collector {
 /// flown now with the profile's flight model.
 fn print_impacts(plan: &Plan, c: &Collector, flown: Option<&[(u64, RoundImpact)]>) {
     let computed: Vec<(u64, RoundImpact)>;
-    let impacts = match (flown, motion_profiles::flight_of(&plan.profile)) {
+    let fly = motion_profiles::flight_of(&plan.profile).filter(|_| plan.flights);
+    let impacts = match (flown, fly) {
         (Some(f), _) => f,
         (None, Some(fly)) => {
             computed = c.rounds.iter().map(|(t, e)| (*t, fly(e))).collect();
