@@ -651,3 +651,83 @@ fn platform_setpoints_reach_a_ros_2_peer_and_engage_park_estop_work_through_serv
     }
     assert!(stdout.contains("e-stop"), "{stdout}");
 }
+
+#[test]
+fn a_cyclone_dds_peer_receives_each_rounds_exit_and_impact_as_recorded() {
+    assert_loopback_only_namespace();
+    let test = "ros_rounds";
+    let domain = ros_domain(test).to_string();
+    let dir = temp_dir(test);
+    let rec_dir = dir.join("rec");
+    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
+    let mut ros = python();
+    ros.arg(peer("ros_peer.py"))
+        .args(["listen", dir.to_str().expect("utf8"), "6"])
+        .env("PYTHONPATH", peer(""))
+        .env("CYCLONEDDS_URI", &cyclone)
+        .env("ROS_DOMAIN_ID", &domain);
+    let mut ros = spawn(ros);
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let o = launchsim()
+        .args([
+            "run",
+            "--no-rt",
+            "--no-iceoryx",
+            "--max-late",
+            "10000",
+            "--profile",
+            "bm21",
+            "--duration",
+            "2.5s",
+            "--program-at",
+            "five-far@0.2s",
+        ])
+        .args(["--ros-domain-id", &domain])
+        .args(["--record-dir", rec_dir.to_str().expect("utf8")])
+        .output()
+        .expect("run");
+    let dout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{dout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (ok, rout, rerr) = output(ros.take());
+    assert!(ok, "ros peer: {rout}{rerr}");
+    // What the peer decoded from ~/events, against the recording's events.
+    let got: Vec<String> = read(&dir.join("events.jsonl"))
+        .lines()
+        .filter(|l| l.contains("\"round\": "))
+        .map(|l| field(l, "round").trim_matches('"').to_string())
+        .collect();
+    let rec = recordings::reader::read_file(&one_file(&rec_dir)).expect("read");
+    let want: Vec<String> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind == 10 || e.kind == 11)
+        .map(|e| {
+            let bits = [
+                e.elevation_rad,
+                e.traverse_rad,
+                e.range_m,
+                e.deviation_m,
+                e.time_of_flight_s,
+            ]
+            .map(|v| v.to_bits().to_string());
+            format!(
+                "round {} {} {} {} {}",
+                e.kind,
+                e.shot,
+                e.tube,
+                e.tick,
+                bits.join(" ")
+            )
+        })
+        .collect();
+    // Five shots (0.2-2.2 s) leave in the run: five exits, five impacts.
+    assert_eq!(want.len(), 10, "{dout}");
+    assert_eq!(got, want);
+    // Laid at 45° straight ahead (five-far): near the longest range.
+    let impacts: Vec<_> = rec.events.iter().filter(|e| e.kind == 11).collect();
+    assert!(impacts.iter().all(|e| e.range_m > 18_500.0), "{impacts:?}");
+}

@@ -21,6 +21,7 @@ end-to-end tests and the latency benchmark.
 """
 import json
 import os
+import struct
 import sys
 import time
 
@@ -99,9 +100,13 @@ def listen(out_dir, seconds, fire_after, command_after):
                     files[name].write(json.dumps({"stamp": stamp_ns(m.header), "frame_id": m.header.frame_id,
                                                   "linear": vec(m.twist.linear), "angular": vec(m.twist.angular)}) + "\n")
                 elif name == "events":
-                    files[name].write(json.dumps({"seq": m.seq, "kind": m.kind, "tick": m.tick, "sender": m.sender,
-                                                  "request_id": m.request_id, "reason": m.reason,
-                                                  "shots": m.shots, "text": m.text}) + "\n")
+                    e = {"seq": m.seq, "kind": m.kind, "tick": m.tick, "sender": m.sender,
+                         "request_id": m.request_id, "reason": m.reason, "shots": m.shots, "text": m.text}
+                    if m.kind in (10, 11):  # ROUND_EXIT, ROUND_IMPACT: as iox_events.py writes them
+                        bits = [struct.unpack("<Q", struct.pack("<d", v))[0] for v in
+                                (m.elevation_rad, m.traverse_rad, m.range_m, m.deviation_m, m.time_of_flight_s)]
+                        e["round"] = " ".join(str(x) for x in ["round", m.kind, m.shot, m.tube, m.tick] + bits)
+                    files[name].write(json.dumps(e) + "\n")
                 else:
                     files[name].write(json.dumps({"stamp": stamp_ns(m.header), "status": [
                         {"level": s.level, "name": s.name, "message": s.message,
