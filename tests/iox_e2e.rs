@@ -124,29 +124,7 @@ fn a_python_subscriber_receives_the_round_events_of_a_salvo_as_recorded() {
     let got: Vec<String> = read(&out).lines().map(String::from).collect();
     // What the recording holds, through launchsim's own reader.
     let rec = recordings::reader::read_file(&one_file(&rec_dir)).expect("read");
-    let want: Vec<String> = rec
-        .events
-        .iter()
-        .filter(|e| e.kind == 10 || e.kind == 11)
-        .map(|e| {
-            let bits = [
-                e.elevation_rad,
-                e.traverse_rad,
-                e.range_m,
-                e.deviation_m,
-                e.time_of_flight_s,
-            ]
-            .map(|v| v.to_bits().to_string());
-            format!(
-                "round {} {} {} {} {}",
-                e.kind,
-                e.shot,
-                e.tube,
-                e.tick,
-                bits.join(" ")
-            )
-        })
-        .collect();
+    let want: Vec<String> = round_lines(&rec.events);
     assert_eq!(got, want);
     // Two exits, then (flown off the loop, some ms later) their impacts;
     // an exit always precedes its impact.

@@ -600,29 +600,7 @@ fn a_recorded_bm21_salvo_resimulates_bit_for_bit() {
         })
         .collect();
     let rec = recordings::reader::read_file(&file).expect("read");
-    let ours: Vec<String> = rec
-        .events
-        .iter()
-        .filter(|e| e.kind == 10 || e.kind == 11)
-        .map(|e| {
-            let bits = [
-                e.elevation_rad,
-                e.traverse_rad,
-                e.range_m,
-                e.deviation_m,
-                e.time_of_flight_s,
-            ]
-            .map(|v| v.to_bits().to_string());
-            format!(
-                "round {} {} {} {} {}",
-                e.kind,
-                e.shot,
-                e.tube,
-                e.tick,
-                bits.join(" ")
-            )
-        })
-        .collect();
+    let ours: Vec<String> = round_lines(&rec.events);
     assert_eq!(py, ours);
     // Three exits (10) and three impacts (11): rounds 1-3 from tubes 1-3,
     // each leaving in the step that ends t_c = 0.121 s after its fire.

@@ -701,29 +701,7 @@ fn a_cyclone_dds_peer_receives_each_rounds_exit_and_impact_as_recorded() {
         .map(|l| field(l, "round").trim_matches('"').to_string())
         .collect();
     let rec = recordings::reader::read_file(&one_file(&rec_dir)).expect("read");
-    let want: Vec<String> = rec
-        .events
-        .iter()
-        .filter(|e| e.kind == 10 || e.kind == 11)
-        .map(|e| {
-            let bits = [
-                e.elevation_rad,
-                e.traverse_rad,
-                e.range_m,
-                e.deviation_m,
-                e.time_of_flight_s,
-            ]
-            .map(|v| v.to_bits().to_string());
-            format!(
-                "round {} {} {} {} {}",
-                e.kind,
-                e.shot,
-                e.tube,
-                e.tick,
-                bits.join(" ")
-            )
-        })
-        .collect();
+    let want: Vec<String> = round_lines(&rec.events);
     // Five shots (0.2-2.2 s) leave in the run: five exits, five impacts.
     assert_eq!(want.len(), 10, "{dout}");
     assert_eq!(got, want);

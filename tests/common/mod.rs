@@ -246,3 +246,31 @@ pub fn record_quietly(rec_dir: &std::path::Path, args: &[&str]) -> std::path::Pa
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     one_file(rec_dir)
 }
+
+/// A recording's round events (ROUND_EXIT 10, ROUND_IMPACT 11) as
+/// "round KIND SHOT TUBE TICK" and the f64 bits of elevation, traverse,
+/// range, deviation and time of flight — the form the Python peers write.
+pub fn round_lines(events: &[bridges::ros::msgs::LaunchEvent]) -> Vec<String> {
+    events
+        .iter()
+        .filter(|e| e.kind == 10 || e.kind == 11)
+        .map(|e| {
+            let bits = [
+                e.elevation_rad,
+                e.traverse_rad,
+                e.range_m,
+                e.deviation_m,
+                e.time_of_flight_s,
+            ]
+            .map(|v| v.to_bits().to_string());
+            format!(
+                "round {} {} {} {} {}",
+                e.kind,
+                e.shot,
+                e.tube,
+                e.tick,
+                bits.join(" ")
+            )
+        })
+        .collect()
+}
