@@ -145,7 +145,7 @@ mod tests {
             time_of_flight_s: 1.0,
             apex_m: 10.0,
         });
-        let (w, p) = spawn(fly).unwrap();
+        let (w, p) = spawn(fly).expect("spawn");
         for r in 1..=40 {
             assert!(p.send(r as u64 * 500, exit(r)));
         }
@@ -153,10 +153,10 @@ mod tests {
             std::thread::sleep(Duration::from_millis(1));
         }
         assert!(p.alive());
-        w.finish().unwrap();
+        w.finish().expect("finish");
         assert!(!p.alive());
         for r in 1..=40u32 {
-            let (tick, i) = p.impacts.pop().unwrap();
+            let (tick, i) = p.impacts.pop().expect("an impact");
             assert_eq!(tick, r as u64 * 500);
             assert_eq!(i.exit.round, r);
             assert_eq!(i.range_m, 1000.0 * r as f64);
@@ -181,7 +181,7 @@ mod tests {
                 apex_m: 0.0,
             }
         });
-        let (w, p) = spawn(fly).unwrap();
+        let (w, p) = spawn(fly).expect("spawn");
         let sent = (0..FLIGHT_QUEUE as u32 + 10)
             .filter(|&r| p.send(0, exit(r)))
             .count();
@@ -192,14 +192,14 @@ mod tests {
         let f = std::thread::spawn(move || w.finish());
         std::thread::sleep(Duration::from_millis(20));
         gate.store(true, Ordering::Release);
-        f.join().unwrap().unwrap();
+        f.join().expect("join").expect("finish");
         assert!(p.flown.load(Ordering::Acquire) <= 1);
     }
 
     #[test]
     fn a_panicking_flight_is_seen_as_a_dead_thread() {
         let fly: FlyFn = Arc::new(|_: &RoundExit| panic!("flight model bug"));
-        let (w, p) = spawn(fly).unwrap();
+        let (w, p) = spawn(fly).expect("spawn");
         p.send(0, exit(1));
         while p.alive() {
             std::thread::sleep(Duration::from_millis(1));

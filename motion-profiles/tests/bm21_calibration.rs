@@ -51,9 +51,12 @@ fn with_force(p: &Bm21Params, fk: f64, fe: f64, te: f64) -> Bm21Params {
     q
 }
 
-/// The fit at exhaust duration `te`: (free F_k, its F_e), F_e with F_k
-/// held at `fk_bound`, and that constrained fit's RMS error, rad.
-fn fit(te: f64, fk_bound: f64) -> ((f64, f64), f64, f64) {
+/// A fit: (free F_k, its F_e), F_e with F_k held at the bound, and that
+/// constrained fit's RMS error, rad.
+type Fit = ((f64, f64), f64, f64);
+
+/// The fit at exhaust duration `te` with F_k held at `fk_bound`.
+fn fit(te: f64, fk_bound: f64) -> Fit {
     let p = Bm21Params::seed_000(1_000_000);
     let unit = 1000.0;
     let (mut a11, mut a12, mut a22, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
@@ -104,7 +107,7 @@ fn the_profiles_force_is_the_least_squares_fit_of_table_2_on_the_full_model() {
         / 55.0)
         .sqrt();
     // The calibrated duration is the grid's best, its neighbours worse.
-    let fits: Vec<(f64, ((f64, f64), f64, f64))> = [0.140, 0.145, 0.150]
+    let fits: Vec<(f64, Fit)> = [0.140, 0.145, 0.150]
         .into_iter()
         .map(|te| (te, fit(te, fk)))
         .collect();
