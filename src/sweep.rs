@@ -6,7 +6,10 @@
 //! deviation in its sign, − = left); mean and spread over shots
 //! 2..n (shot 1 fires from rest, as both papers exclude it). Cases run in
 //! parallel on all cores, with progress on stderr; a table on stdout,
-//! `DIR/sweep.csv` and `DIR/sweep.png`.
+//! `DIR/sweep.csv` and `DIR/sweep.png`. Sweeping `salvo.delay_s` over the
+//! papers' delays with 5 shots, each row is followed by the papers' own
+//! (Table 2: bounce angles, mean and σ; Table I: range and lateral mean and
+//! MSD).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -18,6 +21,7 @@ use clap::Args;
 use motion_profiles::ModelProfile;
 use motion_profiles::bm21::flight::fly_round;
 use motion_profiles::bm21::model::Bm21Model;
+use motion_profiles::bm21::{TABLE_2, TABLE_I};
 use rt_core::model::{Model, ModelOutput};
 
 use crate::plot::{Panel, Series, write_png};
@@ -255,6 +259,38 @@ pub fn run(a: SweepArgs) -> Result<()> {
             lm,
             ls
         );
+        // Sweeping the delay over the papers' values: their rows beneath ours.
+        if key == "salvo.delay_s" && a.shots == 5 {
+            let near = |ts: f64| (ts - c.value).abs() < 1e-9;
+            let t2 = TABLE_2.iter().find(|(ts, _)| near(*ts));
+            let t1 = TABLE_I.iter().find(|(ts, _, _)| near(*ts));
+            if t2.is_some() || t1.is_some() {
+                let (b, bm, bs) = t2.map_or(
+                    (String::from("(not in Table 2)"), f64::NAN, f64::NAN),
+                    |(_, r)| {
+                        let (m, s) = stats(&r[1..], true);
+                        (
+                            r.iter()
+                                .map(|v| format!("{v:+.3}"))
+                                .collect::<Vec<_>>()
+                                .join(" "),
+                            m,
+                            s,
+                        )
+                    },
+                );
+                let flights = t1.map_or(String::from("(not in Table I)"), |(_, fr, ld)| {
+                    let (rm, rs) = stats(&fr[1..], false);
+                    let (lm, ls) = stats(&ld[1..], false);
+                    format!("{rm:.1}, {rs:.2} | {lm:.2}, {ls:.2}")
+                });
+                let _ = writeln!(
+                    table,
+                    "{:>12} | {b} | {bm:+.3}, {bs:.3} | {flights}",
+                    "paper"
+                );
+            }
+        }
         let _ = write!(csv, "{}", c.value);
         for k in 0..a.shots {
             let _ = write!(
@@ -280,6 +316,17 @@ pub fn run(a: SweepArgs) -> Result<()> {
             a.shots,
             s * 1e3
         );
+    }
+    // And the paper's, over the same delays.
+    if key == "salvo.delay_s" && a.shots == 5 {
+        let paper = TABLE_2
+            .iter()
+            .filter(|(ts, _)| values.iter().any(|v| (v - ts).abs() < 1e-9))
+            .map(|(ts, r)| (*ts, stats(&r[1..], true).1))
+            .min_by(|x, y| x.1.total_cmp(&y.1));
+        if let Some((ts, sd)) = paper {
+            println!("seed 000 Table 2 over the same delays: smallest at {ts} ({sd:.3}×10⁻³ rad)");
+        }
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("--out {}", a.out.display()))?;
     let csv_path = a.out.join("sweep.csv");

@@ -536,6 +536,15 @@ fn the_sweep_runs_cases_in_parallel_and_names_the_best_delay() {
     let (out, err) = text(&o);
     assert!(o.status.success(), "{err}");
     assert!(err.contains("3/3 cases"), "progress: {err}");
+    // The papers' rows beneath ours, and their optimum.
+    assert!(
+        out.contains("paper | +0.206 -2.201 -2.574 -1.971 -1.426 | -2.043, 0.481 | 15310.5, 5.85 | -95.57, 6.42"),
+        "{out}"
+    );
+    assert!(
+        out.contains("Table 2 over the same delays: smallest at 0.5 (0.481"),
+        "{out}"
+    );
     assert!(
         out.contains("smallest at salvo.delay_s = 0.5 "),
         "the paper's best delay: {out}"
