@@ -138,6 +138,47 @@ fn a_python_subscriber_receives_the_round_events_of_a_salvo_as_recorded() {
 }
 
 #[test]
+fn a_client_fires_a_profile_program_at_its_own_laying() {
+    let prefix = iox_prefix("laid");
+    let dir = temp_dir("laid");
+    let rec_dir = dir.join("rec");
+    // Long enough that the program fits after a slow start.
+    let mut drv = spawn(driver(
+        &prefix,
+        "8s",
+        &[
+            "--profile",
+            "bm21",
+            "--record-dir",
+            rec_dir.to_str().expect("utf8"),
+        ],
+    ));
+    wait_for_driver(&prefix);
+    // The sender's elevation is checked against the program's laying.
+    let (code, _, err) = client(
+        &prefix,
+        &["fire", "--program", "five-far", "--elevation", "25"],
+    );
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("laid at 45.00°"), "{err}");
+    let (code, out, err) = client(
+        &prefix,
+        &["fire", "--program", "five-far", "--elevation", "45"],
+    );
+    assert_eq!(code, Some(0), "{out}{err}");
+    assert!(out.contains("5 shots scheduled"), "{out}");
+    let (ok, dout, derr) = output(drv.take());
+    assert!(ok, "driver: {dout}{derr}");
+    let rec = recordings::reader::read_file(&one_file(&rec_dir)).expect("read");
+    let impacts: Vec<_> = rec.events.iter().filter(|e| e.kind == 11).collect();
+    assert!(!impacts.is_empty(), "{dout}");
+    for e in impacts {
+        assert!((e.elevation_rad.to_degrees() - 45.0).abs() < 0.3, "{e:?}");
+        assert!(e.traverse_rad.to_degrees().abs() < 0.3, "{e:?}");
+    }
+}
+
+#[test]
 fn a_subscriber_lagging_by_more_than_100_ms_loses_nothing() {
     let prefix = iox_prefix("lag");
     let dir = temp_dir("lag");
