@@ -12,6 +12,7 @@ pub mod firing;
 pub mod flight;
 pub mod horizontal;
 pub mod model;
+pub mod params;
 pub mod profile;
 pub mod tyre;
 pub mod vertical;
