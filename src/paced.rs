@@ -569,6 +569,10 @@ fn record_config(a: &PacedArgs, plan: &Plan, ros: Option<&RosConfig>) -> Recorde
     );
     m.insert("platform".into(), plan.platform.source.clone());
     m.insert(
+        "flights".into(),
+        if plan.flights { "on" } else { "off" }.into(),
+    );
+    m.insert(
         "platform fnv1a64".into(),
         recorder::fnv1a64(plan.platform.text.as_bytes()),
     );

@@ -123,23 +123,37 @@ fn compare_impacts(
     events: &[bridges::ros::msgs::LaunchEvent],
     exits: &[(u64, RoundExit)],
     complete: bool,
+    flights: bool,
 ) -> Result<usize> {
     let recorded: Vec<_> = events
         .iter()
         .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT)
         .collect();
-    // A complete recording holds every round's impact, unless the driver
-    // recorded that some were not flown.
-    let lost_recorded = events.iter().any(|e| {
-        e.kind as u32 == event_kind::OVERFLOW
-            && (e.text.contains("flight thread") || e.text.contains("not flown"))
-    });
-    if complete && recorded.len() < exits.len() && !lost_recorded {
+    // A complete recording of a run that flew its rounds holds every
+    // impact, less the items its OVERFLOW events say were lost (an exit or
+    // an impact among them), and never one twice.
+    let lost: u64 = events
+        .iter()
+        .filter(|e| e.kind as u32 == event_kind::OVERFLOW)
+        .map(|e| e.count)
+        .sum();
+    if complete && flights && (recorded.len() as u64).saturating_add(lost) < exits.len() as u64 {
         return Err(ClientError {
             message: format!(
-                "resim: {} rounds left their tubes in the re-simulation but the recording has {} impacts and no event saying why",
+                "resim: {} rounds left their tubes in the re-simulation but the recording has {} impacts and counts {lost} items lost",
                 exits.len(),
                 recorded.len()
+            ),
+            code: 1,
+        }
+        .into());
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    if let Some(e) = recorded.iter().find(|e| !seen.insert((e.tick, e.shot))) {
+        return Err(ClientError {
+            message: format!(
+                "resim: round {} (exit tick {}) has two impacts in the recording",
+                e.shot, e.tick
             ),
             code: 1,
         }
@@ -253,13 +267,17 @@ pub fn resim(a: ResimArgs) -> Result<()> {
     }
     let complete = rec.complete && rec.damage.is_none();
     // Only the rounds that left while the recorded run ran (it may have been
-    // stopped before its planned end).
-    let last_recorded = rec.frames[rec.frames.len() - 1].tick;
-    let exits: Vec<(u64, RoundExit)> = exits
-        .into_iter()
-        .filter(|(t, _)| *t <= last_recorded)
-        .collect();
-    let impacts = compare_impacts(&name, &profile, &rec.events, &exits, complete)?;
+    // stopped before its planned end): before its STOPPING event's tick,
+    // else (no such event: it crashed) up to its last frame.
+    let end = rec
+        .events
+        .iter()
+        .find(|e| e.kind as u32 == event_kind::STATE && e.reason == bridges::wire::state::STOPPING)
+        .map_or(rec.frames[rec.frames.len() - 1].tick + 1, |e| e.tick);
+    let exits: Vec<(u64, RoundExit)> = exits.into_iter().filter(|(t, _)| *t < end).collect();
+    // Runs with --no-flights say so in their metadata.
+    let flights = meta.get("flights").is_none_or(|v| v != "off");
+    let impacts = compare_impacts(&name, &profile, &rec.events, &exits, complete, flights)?;
     let first = rec.frames[0].tick;
     let last = rec.frames[rec.frames.len() - 1].tick;
     println!(

@@ -376,6 +376,12 @@ fn bad_bm21_salvos_and_layings_are_refused_at_load() {
         e.contains("program[1].traverse_deg") && e.contains("[-102, 70]"),
         "{e}"
     );
+    // Rockets the vehicle cannot carry: its heave mass would go negative.
+    let e = bm21_fails_with("heavy.toml", "mass_kg = 66.6", "mass_kg = 578.0");
+    assert!(
+        e.contains("rocket.mass_kg") && e.contains("not positive definite"),
+        "{e}"
+    );
     // A user program's errors name it by its own index.
     let e = bm21_fails_with(
         "pshots.toml",

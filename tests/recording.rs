@@ -698,3 +698,45 @@ fn a_recording_from_before_the_round_events_still_reads() {
         rec.events
     );
 }
+
+#[test]
+fn a_run_without_flights_resimulates_and_says_it_flew_nothing() {
+    let dir = temp_dir("noflights");
+    let rec_dir = dir.join("rec");
+    let file = record_quietly(
+        &rec_dir,
+        &[
+            "--profile",
+            "bm21",
+            "--duration",
+            "1s",
+            "--fire-at",
+            "0.2s",
+            "--no-flights",
+        ],
+    );
+    let rec = recordings::reader::read_file(&file).expect("read");
+    assert_eq!(
+        rec.metadata["launchsim"].get("flights").map(String::as_str),
+        Some("off")
+    );
+    // The exit is reported, no impact.
+    let kinds: Vec<u8> = rec
+        .events
+        .iter()
+        .map(|e| e.kind)
+        .filter(|k| *k >= 10)
+        .collect();
+    assert_eq!(kinds, [10]);
+    let o = launchsim().arg("resim").arg(&file).output().expect("resim");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("1000 recorded frames (ticks 0 to 999) identical"),
+        "{out}"
+    );
+}

@@ -95,6 +95,8 @@ pub struct ControlReport {
     pub last_diagnostics: Option<Diagnostics>,
     /// Rounds handed to the flight thread.
     pub flights_sent: u64,
+    /// Impacts taken back from it (and published).
+    pub impacts_received: u64,
     /// Rounds the flight thread's handoff could not take (not flown).
     pub flight_overflows: u64,
     /// Flights not finished when the thread stopped (after [`FLIGHT_WAIT`]).
@@ -234,6 +236,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                 }
                 if let Some(f) = &spec.flights {
                     while let Some((tick, impact)) = f.impacts.pop() {
+                        em.report.impacts_received += 1;
                         em.emit(crate::intake::round_impact_record(tick, em.dt_ns, &impact));
                         if em.report.impacts.len() < MAX_REPORTED_IMPACTS {
                             em.report.impacts.push((tick, impact));
@@ -318,10 +321,31 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                     // What was lost since the last diagnostics, and the
                     // flights that did not finish, go into the event log
                     // (and so the recording) before it closes.
+                    // Exactly: sent, less those published and those whose
+                    // impact the handoff dropped (counted on their own).
+                    let unfinished = spec.flights.as_ref().map_or(0, |f| {
+                        em.report
+                            .flights_sent
+                            .saturating_sub(em.report.impacts_received + f.impacts.overflows())
+                    });
                     em.report.flights_unfinished = unfinished;
                     let tick = intake.now_tick();
-                    let counted: Vec<(&'static str, u64)> =
-                        spec.counters.iter().map(|(n, f)| (*n, f())).collect();
+                    let counted: Vec<(&'static str, u64)> = spec
+                        .counters
+                        .iter()
+                        .map(|(n, f)| (*n, f()))
+                        .chain([
+                            (
+                                "control: collector event overflows",
+                                em.report.collector_overflows,
+                            ),
+                            (
+                                "control: ROS event overflows",
+                                em.report.ros_event_overflows,
+                            ),
+                            ("loop: events not taken", spec.exec_events.overflows()),
+                        ])
+                        .collect();
                     for e in crate::diag::overflow_events(&last_overflows, &counted, tick) {
                         em.emit(e);
                     }

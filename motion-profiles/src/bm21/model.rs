@@ -30,6 +30,74 @@ pub use super::params::{Bm21Params, MAX_ACTIVE, TUBES, pack_points};
 use super::tyre::standstill_stiffness;
 use super::vertical::{VerticalParams, generalised_force};
 
+/// Per number of rockets gone (0..=40), the mass matrices of the vertical
+/// (z, θ, ψ, z1, ψ1) and horizontal (X, Y, yaw) motion about the fixed
+/// reference point (the loaded vehicle's CG): each rocket, a point mass at
+/// its tube point (x, y, z), takes its kinetic energy ½ m_r |v_k|² with it.
+/// Vertically v_k = g·q̇ with g = (1, −x, y) over (z, θ, ψ) (the gradient of
+/// the point's height, as `generalised_force`) plus the horizontal
+/// velocities of pitch (z θ̇) and roll (−z ψ̇); in the plane (Ẋ − y r,
+/// Ẏ + x r). The diagonal is the parallel-axis update; the off-diagonal
+/// terms are the centre of gravity moving away from the reference point
+/// (seed 000 §3.1: mass, inertia and CG recalculated after each shot).
+/// Left out, as the paper's two planes are separate models: the terms
+/// between them (Ẋ with z θ̇, Ẏ with z ψ̇: the CG's height shift). With
+/// them, Table 1's J_x and the assumed pack give a roll inertia about the
+/// remaining CG that turns negative after 32 rounds — J_x seems not to hold
+/// the rockets as this pack places them (NOTES.md).
+pub(crate) fn mass_matrices(p: &Bm21Params) -> Vec<(DMatrix<f64>, DMatrix<f64>)> {
+    let (mut mv, _, _) = p.vertical.matrices();
+    let mr = p.rocket_mass_kg;
+    let mut mh = DMatrix::<f64>::from_diagonal(&nalgebra::DVector::from_vec(vec![
+        p.horizontal.mass_kg,
+        p.horizontal.mass_kg,
+        p.horizontal.yaw_inertia,
+    ]));
+    let mut out = Vec::with_capacity(TUBES + 1);
+    for n in 0..=TUBES {
+        if n > 0 {
+            let [x, y, z] = p.tube_points[p.order[n - 1].min(TUBES - 1)];
+            let g = [1.0, -x, y];
+            for i in 0..3 {
+                for j in 0..3 {
+                    mv[(i, j)] -= mr * g[i] * g[j];
+                }
+            }
+            mv[(1, 1)] -= mr * z * z;
+            mv[(2, 2)] -= mr * z * z;
+            for g in [[1.0, 0.0, -y], [0.0, 1.0, x]] {
+                for i in 0..3 {
+                    for j in 0..3 {
+                        mh[(i, j)] -= mr * g[i] * g[j];
+                    }
+                }
+            }
+        }
+        out.push((mv.clone(), mh.clone()));
+    }
+    out
+}
+
+/// The first number of rounds gone (of those the salvo fires) after which
+/// the vertical or the horizontal mass matrix is not positive definite —
+/// the rockets would weigh more, or sit farther out, than the vehicle's
+/// mass and inertias can hold — and which of the two.
+pub fn check_masses(p: &Bm21Params) -> Result<(), (usize, &'static str)> {
+    for (n, (mv, mh)) in mass_matrices(p)
+        .iter()
+        .enumerate()
+        .take(p.rounds.min(TUBES) + 1)
+    {
+        if mv.clone().cholesky().is_none() {
+            return Err((n, "vertical"));
+        }
+        if mh.clone().cholesky().is_none() {
+            return Err((n, "horizontal"));
+        }
+    }
+    Ok(())
+}
+
 /// The N × N array of a matrix.
 fn square<const N: usize>(m: &DMatrix<f64>) -> [[f64; N]; N] {
     std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
@@ -99,47 +167,15 @@ pub struct Bm21Model {
 impl Bm21Model {
     /// Builds the model; everything it needs is allocated here.
     pub fn new(p: Bm21Params) -> Self {
-        let (mm, cm, km) = p.vertical.matrices();
+        let (_, cm, km) = p.vertical.matrices();
         let mr = p.rocket_mass_kg;
-        // Per number of rockets gone, the inverse mass matrices about the
-        // fixed reference point (the loaded vehicle's CG): each rocket takes
-        // its kinetic energy ½ m_r |v_k|² with it. Vertically v_k = g·q̇ with
-        // g = (1, −x, y) over (z, θ, ψ) (the gradient of the point's height,
-        // as `generalised_force`) plus the horizontal velocities of pitch
-        // (z θ̇) and roll (−z ψ̇); in the plane (Ẋ − y r, Ẏ + x r). The
-        // diagonal is the parallel-axis update; the off-diagonal terms are
-        // the centre of gravity moving away from the reference point (seed
-        // 000 §3.1: mass, inertia and CG recalculated after each shot).
-        let mut mv = mm.clone();
-        let mut mh = nalgebra::DMatrix::<f64>::from_diagonal(&nalgebra::DVector::from_vec(vec![
-            p.horizontal.mass_kg,
-            p.horizontal.mass_kg,
-            p.horizontal.yaw_inertia,
-        ]));
-        let mut inv_mass = Vec::with_capacity(TUBES + 1);
-        for n in 0..=TUBES {
-            if n > 0 {
-                let [x, y, z] = p.tube_points[p.order[n - 1].min(TUBES - 1)];
-                let g = [1.0, -x, y];
-                for i in 0..3 {
-                    for j in 0..3 {
-                        mv[(i, j)] -= mr * g[i] * g[j];
-                    }
-                }
-                mv[(1, 1)] -= mr * z * z;
-                mv[(2, 2)] -= mr * z * z;
-                let gh = [[1.0, 0.0, -y], [0.0, 1.0, x]];
-                for g in gh {
-                    for i in 0..3 {
-                        for j in 0..3 {
-                            mh[(i, j)] -= mr * g[i] * g[j];
-                        }
-                    }
-                }
-            }
-            let inv = |m: &DMatrix<f64>| m.clone().try_inverse().unwrap_or_else(|| m.clone());
-            inv_mass.push((square::<5>(&inv(&mv)), square::<3>(&inv(&mh))));
-        }
+        let inv = |m: &DMatrix<f64>| m.clone().try_inverse().unwrap_or_else(|| m.clone());
+        // (A profile whose matrices are not positive definite is refused at
+        // load, `check_masses`; the fallback only keeps `new` infallible.)
+        let inv_mass: Vec<InverseMasses> = mass_matrices(&p)
+            .iter()
+            .map(|(mv, mh)| (square::<5>(&inv(mv)), square::<3>(&inv(mh))))
+            .collect();
         let w = mr * STANDARD_GRAVITY_M_PER_S2;
         let unit: Vec<Vec<TubeLoads>> = (0..p.layings.len().max(1))
             .map(|l| {

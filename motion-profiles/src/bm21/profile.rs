@@ -297,6 +297,17 @@ impl Bm21Profile {
                 why: "must lie in (0, 10] s".into(),
             });
         }
+        // The vehicle must still have a mass and inertias after the salvo.
+        if let Err((n, which)) = super::model::check_masses(&self.params(self.sim.dt_ns)) {
+            return Err(ProfileError::Invalid {
+                file: file.into(),
+                key: "rocket.mass_kg".into(),
+                value: self.rocket.mass_kg.to_string(),
+                why: format!(
+                    "after {n} rounds the vehicle's {which} mass matrix is not positive definite: the rockets gone weigh more, or sat farther out, than vehicle.body_mass_kg and its inertias hold"
+                ),
+            });
+        }
         Ok(())
     }
 
