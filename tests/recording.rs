@@ -218,13 +218,7 @@ fn resim_passes_on_a_recording_and_fails_on_a_tampered_one_at_its_tick() {
         &rec_dir,
         &["--duration", "2s", "--fire-at", "0.3s", "--fire-at", "1.2s"],
     );
-    let o = launchsim().arg("resim").arg(&file).output().expect("resim");
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let out = resim_ok(&file);
     assert!(
         out.contains("2000 recorded frames (ticks 0 to 1999) identical"),
         "{out}"
@@ -566,13 +560,7 @@ fn a_recorded_bm21_salvo_resimulates_bit_for_bit() {
             "1.2s",
         ],
     );
-    let o = launchsim().arg("resim").arg(&file).output().expect("resim");
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let out = resim_ok(&file);
     // Frames and every round's impact (flown on the flight thread in the
     // run, flown again here) bit for bit.
     assert!(
@@ -669,13 +657,7 @@ fn a_recorded_program_at_its_own_laying_resimulates_bit_for_bit() {
         .map(|e| e.count)
         .collect();
     assert_eq!(applied, [1; 5], "{:?}", rec.events);
-    let o = launchsim().arg("resim").arg(&file).output().expect("resim");
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let out = resim_ok(&file);
     assert!(
         out.contains("2600 recorded frames") && out.contains("and 5 round impacts identical"),
         "{out}"
@@ -728,13 +710,7 @@ fn a_run_without_flights_resimulates_and_says_it_flew_nothing() {
         .filter(|k| *k >= 10)
         .collect();
     assert_eq!(kinds, [10]);
-    let o = launchsim().arg("resim").arg(&file).output().expect("resim");
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let out = resim_ok(&file);
     assert!(
         out.contains("1000 recorded frames (ticks 0 to 999) identical"),
         "{out}"

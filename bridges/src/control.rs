@@ -271,21 +271,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                     let d = Diagnostics {
                         live: l,
                         intake: intake.stats(),
-                        overflows: spec
-                            .counters
-                            .iter()
-                            .map(|(n, f)| (*n, f()))
-                            .chain([
-                                (
-                                    "control: collector event overflows",
-                                    em.report.collector_overflows,
-                                ),
-                                (
-                                    "control: ROS event overflows",
-                                    em.report.ros_event_overflows,
-                                ),
-                            ])
-                            .collect(),
+                        overflows: overflow_counts(&spec.counters, &em.report),
                     };
                     // Every loss also becomes an event (and so is in the recording).
                     let mut counted = d.overflows.clone();
@@ -330,22 +316,8 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                     });
                     em.report.flights_unfinished = unfinished;
                     let tick = intake.now_tick();
-                    let counted: Vec<(&'static str, u64)> = spec
-                        .counters
-                        .iter()
-                        .map(|(n, f)| (*n, f()))
-                        .chain([
-                            (
-                                "control: collector event overflows",
-                                em.report.collector_overflows,
-                            ),
-                            (
-                                "control: ROS event overflows",
-                                em.report.ros_event_overflows,
-                            ),
-                            ("loop: events not taken", spec.exec_events.overflows()),
-                        ])
-                        .collect();
+                    let mut counted = overflow_counts(&spec.counters, &em.report);
+                    counted.push(("loop: events not taken", spec.exec_events.overflows()));
                     for e in crate::diag::overflow_events(&last_overflows, &counted, tick) {
                         em.emit(e);
                     }
@@ -387,6 +359,25 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
         }
         Err(_) => Err(IoxError("the control thread ended while starting".into())),
     }
+}
+
+/// Every named overflow count: the handoffs' and the control thread's own
+/// (the diagnostics' list, and what overflow events are made from).
+fn overflow_counts(
+    counters: &[OverflowCounter],
+    report: &ControlReport,
+) -> Vec<(&'static str, u64)> {
+    counters
+        .iter()
+        .map(|(n, f)| (*n, f()))
+        .chain([
+            (
+                "control: collector event overflows",
+                report.collector_overflows,
+            ),
+            ("control: ROS event overflows", report.ros_event_overflows),
+        ])
+        .collect()
 }
 
 fn submit(intake: &mut Intake, em: &mut Emitter, c: &CommandRecord, now: u64, stopping: bool) {

@@ -274,3 +274,15 @@ pub fn round_lines(events: &[bridges::ros::msgs::LaunchEvent]) -> Vec<String> {
         })
         .collect()
 }
+
+/// `launchsim resim FILE`, asserting success: its stdout.
+pub fn resim_ok(file: &std::path::Path) -> String {
+    let o = launchsim().arg("resim").arg(file).output().expect("resim");
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
