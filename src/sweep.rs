@@ -19,7 +19,6 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use motion_profiles::ModelProfile;
-use motion_profiles::bm21::flight::fly_round;
 use motion_profiles::bm21::model::Bm21Model;
 use motion_profiles::bm21::{TABLE_2, TABLE_I};
 use rt_core::model::{Model, ModelOutput};
@@ -117,7 +116,9 @@ fn run_case(
     let exit = (params.force.t_c_s * 1e9 / dt_ns as f64).ceil() as u64;
     let mut m = Bm21Model::new(params);
     let mut out = ModelOutput::default();
-    let rocket = p.rocket_params();
+    // The same flight model as a live run's flight thread.
+    let fly = motion_profiles::flight_of(&profile)
+        .ok_or_else(|| anyhow::anyhow!("the profile's model has no rocket flight"))?;
     let mut case = Case {
         value,
         bounce: Vec::new(),
@@ -137,7 +138,7 @@ fn run_case(
         while let Some(e) = m.take_round_exit() {
             case.bounce.push(m.bounce_angle());
             if flights {
-                let i = fly_round(&rocket, &e, motion_profiles::FLIGHT_STEP_S);
+                let i = fly(&e);
                 case.range.push(i.range_m);
                 case.lateral.push(i.deviation_m);
             }

@@ -17,6 +17,20 @@ use bridges::wire::{event_kind, reason};
 use common::*;
 use rt_core::MotionFrame;
 
+/// A Python Cyclone DDS peer running `script` (tests/peers), pinned to lo
+/// and to `domain`; the caller adds its arguments.
+fn cyclone_peer(script: &str, domain: &str) -> std::process::Command {
+    let mut c = python();
+    c.arg(peer(script))
+        .env("PYTHONPATH", peer(""))
+        .env(
+            "CYCLONEDDS_URI",
+            format!("file://{}", peer("cyclonedds-lo.xml").display()),
+        )
+        .env("ROS_DOMAIN_ID", domain);
+    c
+}
+
 /// A JSON field of the peer's flat output, found by key (the peer writes one
 /// object per line with known keys; values are numbers, strings, booleans or
 /// arrays of hex-float strings).
@@ -72,7 +86,6 @@ fn a_cyclone_dds_peer_decodes_every_field_and_fires_through_the_service() {
     let prefix = iox_prefix(test);
     let domain = ros_domain(test).to_string();
     let dir = temp_dir(test);
-    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
     let frames_file = dir.join("frames.hex");
 
     let mut iox = python();
@@ -82,20 +95,16 @@ fn a_cyclone_dds_peer_decodes_every_field_and_fires_through_the_service() {
         .arg("3")
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut iox = spawn(iox);
-    let mut ros = python();
-    ros.arg(peer("ros_peer.py"))
-        .args([
-            "listen",
-            dir.to_str().expect("utf8"),
-            "7",
-            "--fire-after",
-            "1",
-            "--command-after",
-            "1.3",
-        ])
-        .env("PYTHONPATH", peer(""))
-        .env("CYCLONEDDS_URI", &cyclone)
-        .env("ROS_DOMAIN_ID", &domain);
+    let mut ros = cyclone_peer("ros_peer.py", &domain);
+    ros.args([
+        "listen",
+        dir.to_str().expect("utf8"),
+        "7",
+        "--fire-after",
+        "1",
+        "--command-after",
+        "1.3",
+    ]);
     let mut ros = spawn(ros);
     // Cyclone is up before the driver starts publishing.
     std::thread::sleep(std::time::Duration::from_millis(800));
@@ -281,24 +290,15 @@ fn name_namespace_domain_and_decimation_are_honoured_and_a_killed_reader_does_no
     let test = "ros_names";
     let domain = ros_domain(test).to_string();
     let dir = temp_dir(test);
-    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
-    let mut ros = python();
-    ros.arg(peer("ros_peer.py"))
-        .args(["listen", dir.to_str().expect("utf8"), "5"])
-        .env("PYTHONPATH", peer(""))
-        .env("CYCLONEDDS_URI", &cyclone)
-        .env("ROS_DOMAIN_ID", &domain)
+    let mut ros = cyclone_peer("ros_peer.py", &domain);
+    ros.args(["listen", dir.to_str().expect("utf8"), "5"])
         .env("LAUNCHSIM_ROS_NODE", "/trainer/bay2");
     let mut ros = spawn(ros);
     // A second reader of the same topics, killed with SIGKILL mid-run.
     let doomed_dir = temp_dir("ros_names_doomed");
-    let mut doomed = python();
+    let mut doomed = cyclone_peer("ros_peer.py", &domain);
     doomed
-        .arg(peer("ros_peer.py"))
         .args(["listen", doomed_dir.to_str().expect("utf8"), "30"])
-        .env("PYTHONPATH", peer(""))
-        .env("CYCLONEDDS_URI", &cyclone)
-        .env("ROS_DOMAIN_ID", &domain)
         .env("LAUNCHSIM_ROS_NODE", "/trainer/bay2");
     let mut doomed = spawn(doomed);
     std::thread::sleep(std::time::Duration::from_millis(800));
@@ -365,13 +365,8 @@ fn replay_republishes_a_recording_on_ros_2_with_the_recorded_values() {
     let recorded = recordings::reader::read_file(&file).expect("read").frames;
     let by_stamp: HashMap<i64, &MotionFrame> =
         recorded.iter().map(|f| (f.wall_time_ns, f)).collect();
-    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
-    let mut ros = python();
-    ros.arg(peer("ros_peer.py"))
-        .args(["listen", dir.to_str().expect("utf8"), "4"])
-        .env("PYTHONPATH", peer(""))
-        .env("CYCLONEDDS_URI", &cyclone)
-        .env("ROS_DOMAIN_ID", &domain);
+    let mut ros = cyclone_peer("ros_peer.py", &domain);
+    ros.args(["listen", dir.to_str().expect("utf8"), "4"]);
     let mut ros = spawn(ros);
     std::thread::sleep(std::time::Duration::from_millis(800));
     let o = launchsim()
@@ -425,15 +420,10 @@ fn a_replay_pauses_and_resumes_through_ros_2_services() {
     let dir = temp_dir(test);
     let rec_dir = dir.join("rec");
     let file = record_quietly(&rec_dir, &["--duration", "2s"]);
-    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
     let replies = dir.join("replies.jsonl");
-    let mut ros = python();
-    ros.arg(peer("ros_peer.py"))
-        .args(["calls", replies.to_str().expect("utf8"), "6"])
-        .args(["step@0.2", "pause@0.4", "step@0.8", "resume@1.2"])
-        .env("PYTHONPATH", peer(""))
-        .env("CYCLONEDDS_URI", &cyclone)
-        .env("ROS_DOMAIN_ID", &domain);
+    let mut ros = cyclone_peer("ros_peer.py", &domain);
+    ros.args(["calls", replies.to_str().expect("utf8"), "6"])
+        .args(["step@0.2", "pause@0.4", "step@0.8", "resume@1.2"]);
     let mut ros = spawn(ros);
     std::thread::sleep(std::time::Duration::from_millis(800));
     let o = launchsim()
@@ -472,15 +462,8 @@ fn the_recording_holds_the_bytes_published_on_ros_2() {
     let domain = ros_domain(test).to_string();
     let dir = temp_dir(test);
     let rec_dir = dir.join("rec");
-    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
-    let mut peer_proc = python();
-    peer_proc
-        .arg(peer("ros_bytes.py"))
-        .arg("5")
-        .arg(&rec_dir)
-        .env("PYTHONPATH", peer(""))
-        .env("CYCLONEDDS_URI", &cyclone)
-        .env("ROS_DOMAIN_ID", &domain);
+    let mut peer_proc = cyclone_peer("ros_bytes.py", &domain);
+    peer_proc.arg("5").arg(&rec_dir);
     let mut peer_proc = spawn(peer_proc);
     std::thread::sleep(std::time::Duration::from_millis(800));
     let o = launchsim()
@@ -522,14 +505,9 @@ fn platform_setpoints_reach_a_ros_2_peer_and_engage_park_estop_work_through_serv
     let rec_dir = dir.join("rec");
     let out_dir = dir.join("peer");
     std::fs::create_dir_all(&out_dir).expect("dir");
-    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
-    let mut ros = python();
-    ros.arg(peer("ros_peer.py"))
-        .args(["platform", out_dir.to_str().expect("utf8"), "7"])
-        .args(["engage@0.3", "estop@3.0", "engage@3.1", "park@3.3"])
-        .env("PYTHONPATH", peer(""))
-        .env("CYCLONEDDS_URI", &cyclone)
-        .env("ROS_DOMAIN_ID", &domain);
+    let mut ros = cyclone_peer("ros_peer.py", &domain);
+    ros.args(["platform", out_dir.to_str().expect("utf8"), "7"])
+        .args(["engage@0.3", "estop@3.0", "engage@3.1", "park@3.3"]);
     let mut ros = spawn(ros);
     std::thread::sleep(std::time::Duration::from_millis(800));
     let o = launchsim()
@@ -659,13 +637,8 @@ fn a_cyclone_dds_peer_receives_each_rounds_exit_and_impact_as_recorded() {
     let domain = ros_domain(test).to_string();
     let dir = temp_dir(test);
     let rec_dir = dir.join("rec");
-    let cyclone = format!("file://{}", peer("cyclonedds-lo.xml").display());
-    let mut ros = python();
-    ros.arg(peer("ros_peer.py"))
-        .args(["listen", dir.to_str().expect("utf8"), "6"])
-        .env("PYTHONPATH", peer(""))
-        .env("CYCLONEDDS_URI", &cyclone)
-        .env("ROS_DOMAIN_ID", &domain);
+    let mut ros = cyclone_peer("ros_peer.py", &domain);
+    ros.args(["listen", dir.to_str().expect("utf8"), "6"]);
     let mut ros = spawn(ros);
     std::thread::sleep(std::time::Duration::from_millis(800));
     let o = launchsim()

@@ -315,11 +315,12 @@ impl<M: Model> Executive<M> {
                 }
             }
             CommandKind::Fire | CommandKind::FireLaid(_) => {
-                let r = match command.kind {
-                    CommandKind::FireLaid(l) => self.model.fire_laid(l),
-                    _ => self.model.fire(),
+                // `Fire` is laying 0, the profile's (`Model::fire_laid`).
+                let laying = match command.kind {
+                    CommandKind::FireLaid(l) => l,
+                    _ => 0,
                 };
-                match r {
+                match self.model.fire_laid(laying) {
                     Ok(()) => true,
                     Err(r) => {
                         self.reject(command, RejectReason::Model(r));

@@ -147,35 +147,46 @@ def latency(out, seconds):
                 f.write(f"{time.time_ns() - stamp_ns(m.header)}\n")
 
 
+class TriggerPlan:
+    """Trigger service calls NAME@DELAY, each DELAY seconds after a start
+    time, over the rq/rr topics; `poll` sends what is due and writes each
+    reply as a JSON line."""
+
+    def __init__(self, dp, plan, guid_base):
+        self.steps, self.sent, self.guid = [], set(), guid_base
+        for item in plan:
+            name, delay = item.split("@")
+            rq = DataWriter(dp, Topic(dp, f"rq{NODE}/{name}Request", R.TriggerRequest), qos=writer_qos)
+            rr = DataReader(dp, Topic(dp, f"rr{NODE}/{name}Reply", R.TriggerResponse), qos=reliable)
+            self.steps.append((name, float(delay), rq, rr))
+
+    def poll(self, first, f):
+        for k, (name, delay, rq, rr) in enumerate(self.steps):
+            if first is not None and k not in self.sent and time.monotonic() - first >= delay:
+                rq.write(R.TriggerRequest(client_guid=self.guid + k, sequence_number=k + 1,
+                                          structure_needs_at_least_one_member=0))
+                self.sent.add(k)
+            for m in rr.take(N=10):
+                # Several calls of one service share its reply topic: the
+                # echoed request header says which call this answers.
+                if isinstance(m, InvalidSample) or m.client_guid != self.guid + k:
+                    continue
+                f.write(json.dumps({"service": name, "success": m.success, "message": m.message}) + "\n")
+                f.flush()
+
+
 def calls(out, seconds, plan):
     dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
     imu = DataReader(dp, Topic(dp, f"rt{NODE}/truck/imu", R.Imu), qos=best_effort)
-    steps = []
-    for item in plan:
-        name, delay = item.split("@")
-        rq = DataWriter(dp, Topic(dp, f"rq{NODE}/{name}Request", R.TriggerRequest), qos=writer_qos)
-        rr = DataReader(dp, Topic(dp, f"rr{NODE}/{name}Reply", R.TriggerResponse), qos=reliable)
-        steps.append((name, float(delay), rq, rr))
+    trig = TriggerPlan(dp, plan, 0x5555)
     t_end = time.monotonic() + seconds
     first = None
-    sent = set()
     with open(out, "w") as f:
         while time.monotonic() < t_end:
             time.sleep(0.005)
             if first is None and any(not isinstance(m, InvalidSample) for m in imu.take(N=100)):
                 first = time.monotonic()
-            for k, (name, delay, rq, rr) in enumerate(steps):
-                if first is not None and k not in sent and time.monotonic() - first >= delay:
-                    rq.write(R.TriggerRequest(client_guid=0x5555 + k, sequence_number=k + 1,
-                                              structure_needs_at_least_one_member=0))
-                    sent.add(k)
-                for m in rr.take(N=10):
-                    # Several calls of one service share its reply topic: the
-                    # echoed request header says which call this answers.
-                    if isinstance(m, InvalidSample) or m.client_guid != 0x5555 + k:
-                        continue
-                    f.write(json.dumps({"service": name, "success": m.success, "message": m.message}) + "\n")
-                    f.flush()
+            trig.poll(first, f)
 
 
 def platform(out_dir, seconds, plan):
@@ -187,16 +198,10 @@ def platform(out_dir, seconds, plan):
         "accel": DataReader(dp, Topic(dp, f"{p}/accel_setpoint", R.AccelStamped), qos=best_effort),
         "actuators": DataReader(dp, Topic(dp, f"{p}/actuator_commands", R.Float64MultiArray), qos=best_effort),
     }
-    steps = []
-    for item in plan:
-        name, delay = item.split("@")
-        rq = DataWriter(dp, Topic(dp, f"rq{NODE}/{name}Request", R.TriggerRequest), qos=writer_qos)
-        rr = DataReader(dp, Topic(dp, f"rr{NODE}/{name}Reply", R.TriggerResponse), qos=reliable)
-        steps.append((name, float(delay), rq, rr))
+    trig = TriggerPlan(dp, plan, 0x7777)
     files = {k: open(f"{out_dir}/{k}.jsonl", "w") for k in list(readers) + ["replies"]}
     t_end = time.monotonic() + seconds
     first = None
-    sent = set()
     while time.monotonic() < t_end:
         time.sleep(0.005)
         for name, r in readers.items():
@@ -216,16 +221,7 @@ def platform(out_dir, seconds, plan):
                 else:
                     j = {"labels": [d.label for d in m.layout.dim], "data": [x.hex() for x in m.data]}
                 files[name].write(json.dumps(j) + "\n")
-        for k, (name, delay, rq, rr) in enumerate(steps):
-            if first is not None and k not in sent and time.monotonic() - first >= delay:
-                rq.write(R.TriggerRequest(client_guid=0x7777 + k, sequence_number=k + 1,
-                                          structure_needs_at_least_one_member=0))
-                sent.add(k)
-            for m in rr.take(N=10):
-                if isinstance(m, InvalidSample) or m.client_guid != 0x7777 + k:
-                    continue
-                files["replies"].write(json.dumps({"service": name, "success": m.success, "message": m.message}) + "\n")
-                files["replies"].flush()
+        trig.poll(first, files["replies"])
     for f in files.values():
         f.close()
 
