@@ -309,6 +309,13 @@ impl Consumer for Collector {
                 ));
                 self.rounds.push((tick, exit));
             }
+            Event::Parked { tick, report } => self.notes.push(format!(
+                "{} platform parked: {} took {} (bound {})",
+                t(tick),
+                report.cause.name(),
+                format_ns_as_s(report.ticks * self.dt_ns),
+                format_ns_as_s(report.bound_ticks * self.dt_ns)
+            )),
         }
     }
 }

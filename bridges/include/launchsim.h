@@ -67,6 +67,12 @@
 #define LAUNCHSIM_EVENT_OVERFLOW 9u
 #define LAUNCHSIM_EVENT_ROUND_EXIT 10u   /* a round left its tube */
 #define LAUNCHSIM_EVENT_ROUND_IMPACT 11u /* its flight to impact */
+#define LAUNCHSIM_EVENT_PARKED 12u       /* platform parked: reason = cause, count = ticks */
+/* EventRecord.reason (PARKED) */
+#define LAUNCHSIM_PARKED_PARK 1u
+#define LAUNCHSIM_PARKED_ESTOP 2u
+#define LAUNCHSIM_PARKED_WATCHDOG 3u
+#define LAUNCHSIM_PARKED_ENGAGE_REFUSED 4u
 /* EventRecord.reason (rejections) */
 #define LAUNCHSIM_REASON_NONE 0u
 #define LAUNCHSIM_REASON_MALFORMED 1u

@@ -41,7 +41,7 @@ use rt_core::time::{NS_PER_S, format_ns_as_s, tick_at_or_after};
 
 use crate::wire::{
     COMMAND_RECORD_VERSION, CommandRecord, EventRecord, MAX_PROGRAM_SHOTS, command_flags,
-    command_kind, event_kind, fault, reason, timing,
+    command_kind, event_kind, fault, parked, reason, timing,
 };
 
 /// Rate-limited rejections that get an event each per one-second window.
@@ -672,6 +672,25 @@ impl Intake {
                 r.set_text(&format!("{count} tick(s) dropped from {}", at(first)));
             }
             Event::RoundExit { tick, exit } => r = round_exit_record(tick, dt, &exit),
+            Event::Parked { tick, report } => {
+                use rt_core::cueing::StopCause;
+                r.kind = event_kind::PARKED;
+                r.tick = tick;
+                r.count = report.ticks;
+                (r.reason, r.command_kind) = match report.cause {
+                    StopCause::Park => (parked::PARK, command_kind::PARK),
+                    StopCause::EStop => (parked::ESTOP, command_kind::ESTOP),
+                    StopCause::Watchdog => (parked::WATCHDOG, 0),
+                    StopCause::PlanRefused => (parked::ENGAGE_REFUSED, 0),
+                };
+                r.set_text(&format!(
+                    "platform parked at {}: {} took {} (bound {})",
+                    at(tick),
+                    report.cause.name(),
+                    format_ns_as_s(report.ticks * dt),
+                    format_ns_as_s(report.bound_ticks * dt)
+                ));
+            }
         }
         r.sim_time_ns = r.tick * dt;
         r

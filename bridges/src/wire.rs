@@ -35,8 +35,8 @@
 //! | 40 | `sender` | u64 | the command's sender (0: the driver itself) |
 //! | 48 | `request_id` | u64 | the command's request id |
 //! | 56 | `command_kind` | u32 | [`command_kind`] of the command, 0 if none |
-//! | 60 | `reason` | u32 | [`reason`] for rejections, [`state`] for state events, [`fault`] for faults |
-//! | 64 | `count` | u64 | dropped ticks, rejected commands in a flood summary, lost items of an overflow, the laying of an applied launch (0: the profile's), … |
+//! | 60 | `reason` | u32 | [`reason`] for rejections, [`state`] for state events, [`fault`] for faults, [`parked`] for parks |
+//! | 64 | `count` | u64 | dropped ticks, rejected commands in a flood summary, lost items of an overflow, the laying of an applied launch (0: the profile's), the ticks a park or e-stop took, … |
 //! | 72 | `shot` | u32 | shot index within the command's program (0 for single shots) |
 //! | 76 | `shots` | u32 | shots in the command's program (1 for single shots) |
 //! | 80 | `tube` | u32 | round events: the tube (1-40); 0 otherwise |
@@ -137,6 +137,10 @@ pub mod event_kind {
     /// That round's flight to impact, computed off the loop: as
     /// `ROUND_EXIT` plus `range_m`, `deviation_m`, `time_of_flight_s`.
     pub const ROUND_IMPACT: u32 = 11;
+    /// The motion platform reached parked after a park, an e-stop or a
+    /// watchdog park: [`reason`] says which ([`parked`]), `count` the ticks
+    /// from its command to parked, the text the time and the profile's bound.
+    pub const PARKED: u32 = 12;
 }
 
 /// Values of [`EventRecord::reason`] for rejections.
@@ -175,6 +179,18 @@ pub mod state {
     pub const RUNNING: u32 = 1;
     /// The driver is stopping; no more commands are taken.
     pub const STOPPING: u32 = 2;
+}
+
+/// Values of [`EventRecord::reason`] for [`event_kind::PARKED`].
+pub mod parked {
+    /// A park command.
+    pub const PARK: u32 = 1;
+    /// An e-stop.
+    pub const ESTOP: u32 = 2;
+    /// The watchdog (invalid motion input or dropped ticks).
+    pub const WATCHDOG: u32 = 3;
+    /// The gate refused a planned engage step (never seen).
+    pub const ENGAGE_REFUSED: u32 = 4;
 }
 
 /// Values of [`EventRecord::reason`] for [`event_kind::FAULT`].
@@ -360,6 +376,7 @@ impl EventRecord {
             event_kind::OVERFLOW => "overflow",
             event_kind::ROUND_EXIT => "round-exit",
             event_kind::ROUND_IMPACT => "round-impact",
+            event_kind::PARKED => "parked",
             _ => "unknown",
         }
     }

@@ -44,7 +44,8 @@ fn the_bundled_platform_loads_and_is_reachable_at_neutral_and_park() {
         park.iter()
             .all(|x| *x > c.actuators.min_length_m + c.stroke_margin_m)
     );
-    assert!(c.park_time_needed_s(1e-3) <= c.park_time_s);
+    let b = c.validate(1e-3).expect("valid");
+    assert!(b.park_s().max(b.estop_s()) <= c.park_time_s, "{b:?}");
 }
 
 #[test]
@@ -61,17 +62,17 @@ fn an_unreachable_neutral_pose_is_refused() {
 fn inconsistent_limits_are_refused() {
     let e = load_edited("min_m = -0.241", "min_m = 0.3");
     assert!(
-        e.contains("limits.surge") && e.contains("min < 0 < max"),
+        e.contains("`limits.surge.min_m`") && e.contains("got 0.3 m"),
         "{e}"
     );
     let e = load_edited("max_length_m = 0.99336", "max_length_m = 0.5");
     assert!(
-        e.contains("actuators") && e.contains("min_length_m < max_length_m"),
+        e.contains("actuators.max_length_m") && e.contains("longer than min_length_m"),
         "{e}"
     );
     let e = load_edited("park_time_s = 5.0", "park_time_s = 3.0");
     assert!(
-        e.contains("safety.ramp_s") && e.contains("two ramps"),
+        e.contains("`safety.park_time_s`") && e.contains("3 s is shorter than"),
         "{e}"
     );
     let e = load_edits(&[

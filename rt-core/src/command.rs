@@ -198,6 +198,14 @@ pub enum Event {
         /// How many.
         count: u64,
     },
+    /// The motion platform reached parked during `tick`, after a park, an
+    /// e-stop or a watchdog park: what started it and how long it took.
+    Parked {
+        /// The tick it parked in.
+        tick: u64,
+        /// Cause, measured ticks and the profile's bound.
+        report: crate::cueing::ParkReport,
+    },
     /// A round left its tube during `tick` (its flight follows off the loop).
     RoundExit {
         /// The tick whose step it left in.

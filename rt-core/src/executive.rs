@@ -144,9 +144,12 @@ impl<M: Model> Executive<M> {
             && self.current % every == 0
         {
             let mut live = self.stats.live(self.current);
+            let dt = self.dt_ns;
             live.platform = self.cueing.as_deref().map(|c| crate::stats::PlatformLive {
                 state: c.state() as u32,
                 stats: *c.stats(),
+                park_bound_ns: c.bounds().park_ticks * dt,
+                estop_bound_ns: c.bounds().estop_ticks * dt,
             });
             to.push(live);
         }
@@ -429,7 +432,7 @@ impl<M: Model> Executive<M> {
         if self.out.firing_phase != 0 {
             frame_flags |= flags::LAUNCH_ACTIVE;
         }
-        let platform = match self.cueing.as_mut() {
+        let (platform, parked) = match self.cueing.as_mut() {
             Some(c) => {
                 let (p, f) = c.tick(
                     &self.out.truck,
@@ -438,10 +441,13 @@ impl<M: Model> Executive<M> {
                     valid,
                 );
                 frame_flags |= f;
-                p
+                (p, c.take_parked())
             }
-            None => PlatformSetpoint::default(),
+            None => (PlatformSetpoint::default(), None),
         };
+        if let Some(report) = parked {
+            self.emit(Event::Parked { tick, report });
+        }
         let frame = MotionFrame {
             version: MOTION_FRAME_VERSION,
             flags: frame_flags,

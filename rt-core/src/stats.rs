@@ -220,6 +220,10 @@ pub struct PlatformLive {
     pub state: u32,
     /// Counters of the cueing stage.
     pub stats: crate::cueing::CueingStats,
+    /// The profile's bound from a park command to parked, ns.
+    pub park_bound_ns: u64,
+    /// The profile's bound from an e-stop to parked, ns.
+    pub estop_bound_ns: u64,
 }
 
 impl LoopStats {

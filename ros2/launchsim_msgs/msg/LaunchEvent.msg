@@ -11,6 +11,7 @@ uint8 FLOOD=8
 uint8 OVERFLOW=9
 uint8 ROUND_EXIT=10
 uint8 ROUND_IMPACT=11
+uint8 PARKED=12
 
 # Reasons of REJECTED.
 uint32 REASON_NONE=0
@@ -30,6 +31,12 @@ uint32 REASON_STOPPING=11
 uint32 STATE_RUNNING=1
 uint32 STATE_STOPPING=2
 
+# Causes of PARKED (the platform reached parked; count = ticks it took).
+uint32 PARKED_PARK=1
+uint32 PARKED_ESTOP=2
+uint32 PARKED_WATCHDOG=3
+uint32 PARKED_ENGAGE_REFUSED=4
+
 # Stamp: system clock when the driver published the event.
 std_msgs/Header header
 # 1, 2, 3, ... per driver run: a gap means lost events.
@@ -43,11 +50,12 @@ uint64 sender
 uint64 request_id
 # LaunchCommand kind of the command, 0 if none.
 uint8 command_kind
-# REASON_* for REJECTED, STATE_* for STATE, fault kind for FAULT.
+# REASON_* for REJECTED, STATE_* for STATE, fault kind for FAULT, PARKED_* for PARKED.
 uint32 reason
 # Dropped ticks (DROPPED), rejected commands (FLOOD), lost items (OVERFLOW),
 # the laying of an applied launch (APPLIED; 0 = the profile's, n = the
-# laying of the profile program that fired it).
+# laying of the profile program that fired it), ticks from the command to
+# parked (PARKED).
 uint64 count
 # Shot index within the command's program, and the program's length.
 uint32 shot
