@@ -160,8 +160,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if let Some(w) = report.warning() {
         eprintln!("launchsim: {w}");
     }
-    println!("real-time: {}", report.granted.join(", "));
-    println!("{stats}");
-    println!("{}", stats.result_line());
+    out!("real-time: {}", report.granted.join(", "));
+    out!("{stats}");
+    out!("{}", stats.result_line());
     Ok(())
 }

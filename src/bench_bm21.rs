@@ -96,9 +96,9 @@ pub fn run(a: VerticalSweepArgs) -> Result<()> {
     let secs = t0.elapsed().as_secs_f64() / a.repeat.max(1) as f64;
     for (ts, row) in &result {
         let r: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
-        println!("TS {ts:.2} {}", r.join(" "));
+        out!("TS {ts:.2} {}", r.join(" "));
     }
-    println!(
+    out!(
         "RESULT vertical_sweep_s {secs:.6} step {h} cases {}",
         delays.len()
     );

@@ -107,7 +107,7 @@ pub fn flood(a: FloodArgs) -> Result<()> {
         sleep_until_ns(next);
     }
     let secs = (monotonic_ns() - t0) as f64 / 1e9;
-    println!(
+    out!(
         "RESULT flood sent={sent} failed={failed} seconds={secs:.2} rate={:.0}",
         sent as f64 / secs
     );
@@ -115,7 +115,7 @@ pub fn flood(a: FloodArgs) -> Result<()> {
 }
 
 fn print_latency(what: &str, h: &Histogram, gaps: u64) {
-    println!(
+    out!(
         "RESULT {what}_latency_us p50={:.1} p99={:.1} p99.9={:.1} max={:.1} n={} gaps={gaps}",
         h.quantile(0.5) as f64 / 1e3,
         h.quantile(0.99) as f64 / 1e3,
@@ -191,7 +191,7 @@ pub fn iox_bare_pub(a: BarePubArgs) -> Result<()> {
         rt_core::FrameSink::publish(&mut p, &f);
         sent += 1;
     })?;
-    println!("RESULT bare_pub sent={sent} failures={}", p.send_failures);
+    out!("RESULT bare_pub sent={sent} failures={}", p.send_failures);
     Ok(())
 }
 
@@ -208,6 +208,6 @@ pub fn ros_bare_pub(a: BarePubArgs) -> Result<()> {
             failures += 1;
         }
     })?;
-    println!("RESULT ros_bare_pub failures={failures}");
+    out!("RESULT ros_bare_pub failures={failures}");
     Ok(())
 }

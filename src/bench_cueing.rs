@@ -124,14 +124,14 @@ pub fn run(a: CueingBenchArgs) -> Result<()> {
         h.record(monotonic_ns() - t0);
         std::hint::black_box(r);
     }
-    println!(
+    out!(
         "cueing stage, {} ticks of {} with a launch every {} ({} limited ticks)",
         frames.len(),
         profile.model_name(),
         a.fire_every,
         c.stats().limited_ticks
     );
-    println!("{}", line("cueing_mfu_tick_us", &h));
+    out!("{}", line("cueing_mfu_tick_us", &h));
 
     // 2. Stress: white noise far beyond the platform's limits on every axis,
     // so the gate brakes, blends and checks strokes all the time.
@@ -159,11 +159,11 @@ pub fn run(a: CueingBenchArgs) -> Result<()> {
         h.record(monotonic_ns() - t0);
         std::hint::black_box(r);
     }
-    println!(
+    out!(
         "cueing stage, {ticks} ticks of white noise at ±100 m/s² and ±100 rad/s² ({} limited ticks)",
         c.stats().limited_ticks
     );
-    println!("{}", line("cueing_stress_tick_us", &h));
+    out!("{}", line("cueing_stress_tick_us", &h));
 
     // 3. The whole tick with and without the platform, interleaved rounds.
     let mut with = Histogram::new();
@@ -188,12 +188,12 @@ pub fn run(a: CueingBenchArgs) -> Result<()> {
             .merge(&h);
         }
     }
-    println!("whole executive tick, 3 interleaved rounds of {ticks} ticks each:");
-    println!("{}", line("tick_without_platform_us", &without));
-    println!("{}", line("tick_with_platform_us", &with));
+    out!("whole executive tick, 3 interleaved rounds of {ticks} ticks each:");
+    out!("{}", line("tick_without_platform_us", &without));
+    out!("{}", line("tick_with_platform_us", &with));
     let [a50, a99] = with.quantiles([0.5, 0.99]);
     let [b50, b99] = without.quantiles([0.5, 0.99]);
-    println!(
+    out!(
         "RESULT platform_cost_ratio p50={:.2} p99={:.2}",
         a50 as f64 / b50.max(1) as f64,
         a99 as f64 / b99.max(1) as f64

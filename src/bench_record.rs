@@ -88,7 +88,7 @@ pub fn run(a: RecorderBenchArgs) -> Result<()> {
     // Overflows here are the bench's own retries (it waits for room), not losses.
     let need_msgs = 7.0 * 1000.0;
     let mb_per_min = report.bytes as f64 / 1e6 * 60_000.0 / a.frames as f64;
-    println!(
+    out!(
         "RESULT recorder frames={} messages={} seconds={secs:.3} msgs_per_s={:.0} mb_per_s={:.2} x_1khz={:.1} file_mb_per_min_1khz={mb_per_min:.2} cpu_s={:.3}",
         report.frames,
         report.messages,

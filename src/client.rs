@@ -169,12 +169,12 @@ pub fn send_and_wait(rec: &CommandRecord, timeout: &str) -> Result<()> {
                 event_kind::ACCEPTED => {
                     accepted += 1;
                     if scheduled_is_enough && accepted >= e.shots.max(1) {
-                        println!("{}: {}", describe(rec), scheduled_text(e, accepted));
+                        out!("{}: {}", describe(rec), scheduled_text(e, accepted));
                         return Ok(());
                     }
                 }
                 event_kind::APPLIED if !scheduled_is_enough => {
-                    println!("{}: {}", describe(rec), e.text());
+                    out!("{}: {}", describe(rec), e.text());
                     return Ok(());
                 }
                 _ => {}
@@ -225,9 +225,16 @@ pub fn echo(a: EchoArgs) -> Result<()> {
         }
     };
     crate::run::install_stop_signal();
-    println!(
+    out!(
         "{:>9} {:>10} {:>5} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "tick", "t[s]", "flags", "z[m]", "pitch", "az[m/s2]", "phi2", "shots"
+        "tick",
+        "t[s]",
+        "flags",
+        "z[m]",
+        "pitch",
+        "az[m/s2]",
+        "phi2",
+        "shots"
     );
     let mut seen = 0u64;
     let mut first: Option<u64> = None;
@@ -266,7 +273,7 @@ pub fn echo(a: EchoArgs) -> Result<()> {
                             "-"
                         },
                     );
-                    println!(
+                    out!(
                         "{:>9} {:>10.3} {:>5} {:>10.5} {:>10.5} {:>10.3} {:>10.5} {:>10}",
                         f.tick,
                         f.sim_time_ns as f64 / 1e9,
@@ -360,7 +367,7 @@ pub fn events(a: EventsArgs) -> Result<()> {
             }
             last_seq = Some(e.seq);
             n += 1;
-            println!(
+            out!(
                 "#{} {:>10} tick {} {} {}",
                 e.seq,
                 e.kind_name(),

@@ -190,6 +190,13 @@ pub fn run(a: ReportArgs) -> Result<()> {
     );
     let _ = writeln!(
         text,
+        "{}",
+        cfg.validate(dt_ns as f64 * 1e-9)
+            .map(|b| b.describe(cfg.park_time_s))
+            .unwrap_or_default()
+    );
+    let _ = writeln!(
+        text,
         "engage at 0 s, launch at {} (tick {fire_tick}), {} ticks; source: launcher weight {} at point {:?} m from the truck",
         format_ns_as_s(fire_ns),
         ticks,
@@ -434,6 +441,6 @@ pub fn run(a: ReportArgs) -> Result<()> {
         format_ns_as_s(fire_ns)
     );
     write_png(&png, &title, "t [s]", &panels, 3, 520, 300)?;
-    println!("wrote {} and {}", txt.display(), png.display());
+    out!("wrote {} and {}", txt.display(), png.display());
     Ok(())
 }

@@ -1,6 +1,16 @@
 //! `launchsim`: the command line. Wiring only: physics lives in
 //! motion-profiles, the executive in rt-core, outputs in bridges/recordings.
 
+/// Prints a line on stdout. A stdout that went away (`launchsim sim … |
+/// head`) is no reason to panic: the line is dropped (the verbs that do not
+/// drive anything also die quietly of the SIGPIPE, see `main`).
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
 mod bench;
 mod bench_bm21;
 mod bench_bridges;
@@ -50,11 +60,11 @@ enum Verb {
     Abort(client::ClientArgs),
     /// Reset the running driver's model to rest.
     Reset(client::ClientArgs),
-    /// Engage the motion platform (parked → ramp to neutral → active).
+    /// Engage the motion platform (parked → up to neutral → active).
     Engage(client::ClientArgs),
-    /// Park the motion platform (ramp to neutral, then down to park).
+    /// Park the motion platform (a gentle stop, then straight down to park).
     Park(client::ClientArgs),
-    /// Emergency-stop the motion platform (to park at full limits; engage refused until parked).
+    /// Emergency-stop the motion platform (brake at once, then straight down to park; engage refused until parked).
     Estop(client::ClientArgs),
     /// List the bundled motion-platform profiles.
     Platforms,
@@ -91,12 +101,23 @@ fn list<E: std::fmt::Display>(
     for (name, text) in bundled {
         let desc = describe(name, text).unwrap_or_else(|e| format!("(does not load: {e})"));
         let mark = if *name == default { " (default)" } else { "" };
-        println!("{name}{mark}\t{desc}");
+        out!("{name}{mark}\t{desc}");
     }
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if !matches!(cli.command, Verb::Run(_) | Verb::Replay(_)) {
+        // Like any filter: a closed pipe ends the process quietly. The
+        // driver and replay keep Rust's default (SIGPIPE ignored, writes
+        // fail and are dropped) so that they still park the platform and
+        // close their recording.
+        // SAFETY: setting a signal's disposition to the default has no
+        // preconditions; no handler is installed.
+        unsafe {
+            libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        }
+    }
     let result = match cli.command {
         Verb::Run(a) => paced::paced(a),
         Verb::Sim(a) => run::offline(a),

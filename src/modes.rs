@@ -48,12 +48,12 @@ pub fn print(a: ModesArgs) -> Result<()> {
     };
     let lin = motion_profiles::build(&profile, profile.dt_ns(), Linearise)?;
     let modes = rt_core::modal::modes(&lin)?;
-    println!(
+    out!(
         "profile {} (model {}), {what} {angle}°, linearised about static equilibrium",
         profile.source,
         profile.model_name()
     );
-    println!(
+    out!(
         " #  f_n [Hz]   zeta     kind          tau [s]   dominant coordinate (share of modal kinetic energy)"
     );
     for (i, m) in modes.iter().enumerate() {
@@ -67,7 +67,7 @@ pub fn print(a: ModesArgs) -> Result<()> {
         } else {
             f64::INFINITY
         };
-        println!(
+        out!(
             "{:2}  {:8.3}  {:7.4}  {kind:<12}  {tau:8.4}   {} ({:.0} %)",
             i + 1,
             m.natural_frequency_hz,

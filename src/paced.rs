@@ -188,7 +188,7 @@ impl ModelVisitor for PacedJob {
                     }
                 );
                 let b = ros::spawn(cfg, ports)?;
-                println!("publishing on {desc}");
+                out!("publishing on {desc}");
                 Some(b)
             }
         };
@@ -210,7 +210,7 @@ impl ModelVisitor for PacedJob {
                 let path = cfg.path.clone();
                 match recorder::spawn(cfg, ports) {
                     Ok(r) => {
-                        println!("recording to {}", path.display());
+                        out!("recording to {}", path.display());
                         Some(r)
                     }
                     Err(e) => {
@@ -310,7 +310,7 @@ impl ModelVisitor for PacedJob {
             })?;
         let started = ready_rx.recv();
         if iceoryx && matches!(started, Ok(Ok(()))) {
-            println!(
+            out!(
                 "publishing on iceoryx2 {MOTION_SERVICE}, commands on {COMMAND_SERVICE}, events on {EVENT_SERVICE}"
             );
         }
@@ -377,7 +377,7 @@ impl ModelVisitor for PacedJob {
             eprintln!("launchsim: {w}");
         }
         if !report.granted.is_empty() {
-            println!("real-time: {}", report.granted.join(", "));
+            out!("real-time: {}", report.granted.join(", "));
         }
         Ok((
             exec.stats().clone(),
@@ -397,7 +397,7 @@ impl ModelVisitor for PacedJob {
 fn print_bridges(b: &BridgeReport) {
     let c = &b.control;
     if let Some(r) = &b.record {
-        println!(
+        out!(
             "recording: {} ({} frames, {} messages, {:.1} MB, recorder CPU {:.2} s; {} frames not taken, {} write errors{})",
             r.path.display(),
             r.frames,
@@ -411,30 +411,37 @@ fn print_bridges(b: &BridgeReport) {
                 .map_or(String::new(), |e| format!(": {e}"))
         );
     }
-    println!(
+    out!(
         "loop heap: {} system allocations, {} from the RT pool (iceoryx2 sample state)",
         rt_core::rt_alloc::system_allocations_on_rt_threads(),
         rt_core::rt_alloc::pool_allocations()
     );
-    println!("bridges:");
-    println!(
+    out!("bridges:");
+    out!(
         "  commands: {} received, {} rejected at intake ({} by the rate limit); {} events published",
-        c.intake.received, c.intake.rejected, c.intake.rate_limited, c.events
+        c.intake.received,
+        c.intake.rejected,
+        c.intake.rate_limited,
+        c.events
     );
     if c.flights_sent + c.flight_overflows > 0 {
-        println!(
+        out!(
             "  flights: {} rounds flown off the loop, {} not taken by the flight thread, {} unfinished at the end",
-            c.flights_sent, c.flight_overflows, c.flights_unfinished
+            c.flights_sent,
+            c.flight_overflows,
+            c.flights_unfinished
         );
     }
     if b.iceoryx {
-        println!(
+        out!(
             "  iceoryx2: frame send failures {}, notify failures {}, event send failures {}",
-            b.iox_send_failures, b.iox_notify_failures, c.iox_event_failures
+            b.iox_send_failures,
+            b.iox_notify_failures,
+            c.iox_event_failures
         );
     }
     if let Some(r) = &b.ros {
-        println!(
+        out!(
             "  ROS 2: {} frames published of {} taken, {} events, {} service calls ({} succeeded), {} topic commands, {} write failures",
             r.published,
             r.frames,
@@ -453,7 +460,7 @@ fn print_bridges(b: &BridgeReport) {
             .map(|(n, v)| format!("{n} {v}"))
             .collect();
         if !lost.is_empty() {
-            println!("  overflows: {}", lost.join(", "));
+            out!("  overflows: {}", lost.join(", "));
         }
     }
 }
@@ -505,11 +512,11 @@ pub fn paced(a: PacedArgs) -> Result<()> {
     };
     let (stats, collector, bridges) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
     if STOP.load(Ordering::Relaxed) {
-        println!("stopped by signal at tick {}", stats.ticks + stats.dropped);
+        out!("stopped by signal at tick {}", stats.ticks + stats.dropped);
     }
     let r = finish_report(&plan, collector, &stats, Some(&bridges.control.impacts));
     print_bridges(&bridges);
-    println!("{}", stats.result_line());
+    out!("{}", stats.result_line());
     r
 }
 

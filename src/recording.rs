@@ -280,7 +280,7 @@ pub fn resim(a: ResimArgs) -> Result<()> {
     let impacts = compare_impacts(&name, &profile, &rec.events, &exits, complete, flights)?;
     let first = rec.frames[0].tick;
     let last = rec.frames[rec.frames.len() - 1].tick;
-    println!(
+    out!(
         "resim: {} recorded frames (ticks {first} to {last}){} identical to the re-simulation; {} commands, {} dropped ranges replayed{}",
         rec.frames.len(),
         match impacts {
@@ -310,7 +310,7 @@ pub fn recover(a: RecoverArgs) -> Result<()> {
     }
     let (n, damage) =
         reader::copy(&a.file, &out, |_, _| {}).map_err(|e| anyhow!("{}: {e}", a.file.display()))?;
-    println!(
+    out!(
         "recover: {n} messages written to {}{}",
         out.display(),
         damage.map_or(String::new(), |d| format!(
@@ -347,7 +347,7 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
         return Ok(());
     }
     let meta = rec.metadata.get("launchsim");
-    println!("{name}");
+    out!("{name}");
     if let Some(m) = meta {
         for k in [
             "profile",
@@ -358,18 +358,18 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
             "launchsim version",
         ] {
             if let Some(v) = m.get(k) {
-                println!("  {k}: {v}");
+                out!("  {k}: {v}");
             }
         }
     } else {
-        println!("  (no launchsim metadata: not a launchsim recording?)");
+        out!("  (no launchsim metadata: not a launchsim recording?)");
     }
     let (t0, t1) = match (rec.frames.first(), rec.frames.last()) {
         (Some(a), Some(b)) => (a.wall_time_ns, b.wall_time_ns),
         _ => (0, 0),
     };
     let secs = (t1 - t0).max(0) as f64 / 1e9;
-    println!(
+    out!(
         "  duration {secs:.3} s, {} frames{}",
         rec.frames.len(),
         match (&rec.damage, rec.complete) {
@@ -378,10 +378,10 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
             _ => String::new(),
         }
     );
-    println!("topics:");
+    out!("topics:");
     for (t, n) in &rec.counts {
         let rate = if secs > 0.0 { *n as f64 / secs } else { 0.0 };
-        println!("  {t:<32} {n:>8} messages {rate:>9.1} /s");
+        out!("  {t:<32} {n:>8} messages {rate:>9.1} /s");
     }
     let launches: Vec<u64> = rec
         .events
@@ -395,16 +395,16 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
         })
         .map(|e| e.tick)
         .collect();
-    println!("launches: {}", launches.len());
+    out!("launches: {}", launches.len());
     for (i, &t) in launches.iter().enumerate() {
         let end = launches.get(i + 1).copied().unwrap_or(u64::MAX);
         let mut p = rt_core::summary::Peaks::default();
         for f in rec.frames.iter().filter(|f| f.tick >= t && f.tick < end) {
             p.note(f);
         }
-        println!("  launch {} at tick {t}:", i + 1);
+        out!("  launch {} at tick {t}:", i + 1);
         for line in p.to_string().lines().skip(1) {
-            println!("    {line}");
+            out!("    {line}");
         }
     }
     let impacts: Vec<_> = rec
@@ -413,15 +413,20 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
         .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT)
         .collect();
     if !impacts.is_empty() {
-        println!(
+        out!(
             "round impacts: {} (deviation + = right of the aim)",
             impacts.len()
         );
-        println!("  round tube  exit tick  range [m]  deviation [m]  flight [s]");
+        out!("  round tube  exit tick  range [m]  deviation [m]  flight [s]");
         for e in &impacts {
-            println!(
+            out!(
                 "  {:>5} {:>4} {:>10} {:>10.1} {:>14.2} {:>11.2}",
-                e.shot, e.tube, e.tick, e.range_m, e.deviation_m, e.time_of_flight_s
+                e.shot,
+                e.tube,
+                e.tick,
+                e.range_m,
+                e.deviation_m,
+                e.time_of_flight_s
             );
         }
     }
@@ -431,7 +436,7 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
         .filter(|e| e.kind as u32 == event_kind::DROPPED)
         .map(|e| format!("{} from tick {}", e.count, e.tick))
         .collect();
-    println!(
+    out!(
         "dropped ticks: {}",
         if dropped.is_empty() {
             "none".into()
@@ -440,12 +445,12 @@ pub fn inspect(a: InspectArgs) -> Result<()> {
         }
     );
     if let Some(end) = rec.metadata.get("launchsim.end") {
-        println!("loop and recorder (end of run):");
+        out!("loop and recorder (end of run):");
         for (k, v) in end {
-            println!("  {k}: {v}");
+            out!("  {k}: {v}");
         }
     } else {
-        println!("loop and recorder: no end-of-run metadata (the run did not end cleanly)");
+        out!("loop and recorder: no end-of-run metadata (the run did not end cleanly)");
     }
     Ok(())
 }

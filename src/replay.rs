@@ -334,7 +334,7 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
     if let Some((b, _)) = ros_bridge {
         let _ = b.finish();
     }
-    println!(
+    out!(
         "replay: {sent} frames republished at {}× ({} iceoryx2 send failures, {lost} not taken by the ROS thread)",
         a.rate,
         publisher.as_ref().map_or(0, |p| p.send_failures)

@@ -337,15 +337,15 @@ fn print_impacts(plan: &Plan, c: &Collector, flown: Option<&[(u64, RoundImpact)]
     if c.rounds.is_empty() && impacts.is_empty() {
         return;
     }
-    println!(
+    out!(
         "rounds ({} left their tubes, {} flown; deviation + = right of the aim):",
         c.rounds.len(),
         impacts.len()
     );
-    println!("  round tube   exit [s]  elev [°]  trav [°]  range [m]  deviation [m]  flight [s]");
+    out!("  round tube   exit [s]  elev [°]  trav [°]  range [m]  deviation [m]  flight [s]");
     for (tick, i) in impacts {
         let e = &i.exit;
-        println!(
+        out!(
             "  {:>5} {:>4} {:>10.4} {:>9.3} {:>9.3} {:>10.1} {:>14.2} {:>11.2}",
             e.round,
             e.tube,
@@ -365,7 +365,7 @@ pub(crate) fn finish_report(
     stats: &LoopStats,
     flown: Option<&[(u64, RoundImpact)]>,
 ) -> Result<()> {
-    println!(
+    out!(
         "profile {} (model {}), dt {} ns, {} ticks ({})",
         plan.profile.source,
         plan.profile.model_name(),
@@ -373,18 +373,18 @@ pub(crate) fn finish_report(
         plan.ticks,
         format_ns_as_s(plan.ticks * plan.dt_ns)
     );
-    println!("events:");
+    out!("events:");
     if c.notes.is_empty() {
-        println!("  (none)");
+        out!("  (none)");
     }
     for n in &c.notes {
-        println!("  {n}");
+        out!("  {n}");
     }
     print_impacts(plan, &c, flown);
     print!("{}", c.peaks);
-    println!("loop:");
+    out!("loop:");
     for line in stats.to_string().lines() {
-        println!("  {line}");
+        out!("  {line}");
     }
     if let Some(e) = c.csv_error.take() {
         bail!("writing CSV: {e}");

@@ -312,7 +312,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
     }
     print!("{table}");
     if let Some((v, s)) = best {
-        println!(
+        out!(
             "σ of the bounce angle (shots 2..{}) is smallest at {key} = {v} ({:.3}×10⁻³ rad)",
             a.shots,
             s * 1e3
@@ -326,7 +326,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
             .map(|(ts, r)| (*ts, stats(&r[1..], true).1))
             .min_by(|x, y| x.1.total_cmp(&y.1));
         if let Some((ts, sd)) = paper {
-            println!("seed 000 Table 2 over the same delays: smallest at {ts} ({sd:.3}×10⁻³ rad)");
+            out!("seed 000 Table 2 over the same delays: smallest at {ts} ({sd:.3}×10⁻³ rad)");
         }
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("--out {}", a.out.display()))?;
@@ -366,6 +366,6 @@ pub fn run(a: SweepArgs) -> Result<()> {
         520,
         320,
     )?;
-    println!("wrote {} and {}", csv_path.display(), png.display());
+    out!("wrote {} and {}", csv_path.display(), png.display());
     Ok(())
 }

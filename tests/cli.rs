@@ -83,6 +83,38 @@ fn a_negative_mass_is_named_with_its_value() {
 }
 
 #[test]
+fn absurd_model_values_are_refused_by_range_naming_the_key() {
+    // Were accepted, then failed the discretisation ("the transition matrix
+    // is not finite") or published 1e292 m/s² for a tick.
+    let err = sim_fails_with(
+        "huge.toml",
+        &MFU.replace(
+            "front_tyre_stiffness_n_per_m = 647000.0",
+            "front_tyre_stiffness_n_per_m = 1e300",
+        ),
+    );
+    assert!(
+        err.contains("`vehicle.front_tyre_stiffness_n_per_m` = 1e300")
+            && err.contains("must lie in"),
+        "{err}"
+    );
+    let err = sim_fails_with(
+        "tiny.toml",
+        &MFU.replace("body_mass_kg = 3800.0", "body_mass_kg = 1e-30"),
+    );
+    assert!(err.contains("`vehicle.body_mass_kg` = 1e-30"), "{err}");
+    let err = bm21_fails_with(
+        "relax.toml",
+        "relaxation_length_long_m = ",
+        "relaxation_length_long_m = 1e-9 #",
+    );
+    assert!(
+        err.contains("`tyres.relaxation_length_long_m` = 1e-9") && err.contains("[0.05, 5]"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_non_finite_value_is_named() {
     let err = sim_fails_with(
         "nan.toml",
@@ -265,7 +297,10 @@ fn a_bad_platform_profile_is_refused_with_file_key_and_reason() {
         "limits.toml",
         &PLATFORM.replace("velocity_deg_s = 30.0", "velocity_deg_s = -30.0"),
     );
-    assert!(err.contains("`limits.roll.velocity`"), "{err}");
+    assert!(
+        err.contains("`limits.roll.velocity_deg_s`") && err.contains("got -30°/s"),
+        "{err}"
+    );
     let err = platform_fails_with(
         "typo.toml",
         &PLATFORM.replace("[gate]\n", "[gate]\nbandwith = 3\n"),
@@ -273,6 +308,139 @@ fn a_bad_platform_profile_is_refused_with_file_key_and_reason() {
     assert!(err.contains("unknown field `bandwith`"), "{err}");
     let o = launchsim(&["sim", "--platform", "nosuch", "--duration", "10ms"]);
     assert_eq!(o.status.code(), Some(1));
+}
+
+#[test]
+fn platform_refusals_name_the_key_as_the_file_writes_it_in_its_units() {
+    // Each was named by another key, in radians, or blamed on another key.
+    for (from, to, want) in [
+        (
+            "input_limit_deg_s2 = 5000.0",
+            "input_limit_deg_s2 = 1e300",
+            &["`cueing.input_limit_deg_s2`", "°/s²"][..],
+        ),
+        (
+            "[tilt]\nscale = 0.3",
+            "[tilt]\nscale = nan",
+            &["`tilt.scale`", "got NaN"],
+        ),
+        (
+            "max_deg = 15.0",
+            "max_deg = 21.0000001",
+            &["`tilt.max_deg`", "(0, 21]°, got 21.0000001°"],
+        ),
+        (
+            "park_time_s = 5.0",
+            "park_time_s = 3.0",
+            &["`safety.park_time_s`", "3 s is shorter than the"],
+        ),
+        (
+            "max_m = 0.259",
+            "max_m = 1e300",
+            &["`limits.surge.max_m`", "[0.001, 5] m, got 1e300 m"],
+        ),
+        (
+            "base_radius_m = 0.747",
+            "base_radius_m = 1e300",
+            &["`geometry.base_radius_m`"],
+        ),
+        (
+            "name = \"hexapod-6dof\"",
+            "name = \" \"",
+            &["`name`", "1 to 64 characters"],
+        ),
+    ] {
+        let err = platform_fails_with("keys.toml", &PLATFORM.replacen(from, to, 1));
+        for w in want {
+            assert!(err.contains(w), "{to}: {w} in {err}");
+        }
+    }
+}
+
+#[test]
+fn the_estop_that_stopped_against_both_stroke_ends_now_parks() {
+    // ../shared/repro/estop-stuck-at-stroke-ends: the e-stop at 23.5 s was
+    // still in e-stop at 150 s, actuator 1 at the lower and 4 at the upper
+    // end of the usable stroke.
+    let dir =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/estop-stuck-at-stroke-ends");
+    let arg = |f: &str| dir.join(f).to_str().expect("utf8").to_string();
+    let (profile, platform) = (arg("profile.toml"), arg("platform.toml"));
+    let o = launchsim(&[
+        "sim",
+        "--profile",
+        &profile,
+        "--platform",
+        &platform,
+        "--duration",
+        "40s",
+        "--no-flights",
+        "--engage-at",
+        "0us",
+        "--program-at",
+        "salvo@2709962us",
+        "--engage-at",
+        "6067419us",
+        "--estop-at",
+        "7788989us",
+        "--engage-at",
+        "10471960us",
+        "--park-at",
+        "11674513us",
+        "--engage-at",
+        "17099504us",
+        "--program-at",
+        "five@22086135us",
+        "--estop-at",
+        "23499917us",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("parked at the end"), "{out}");
+    let parks: Vec<f64> = out
+        .lines()
+        .filter(|l| l.contains("platform parked: e-stop took"))
+        .map(|l| {
+            l.split("took ")
+                .nth(1)
+                .and_then(|r| r.split('s').next())
+                .and_then(|r| r.parse().ok())
+                .expect("a time")
+        })
+        .collect();
+    assert!(!parks.is_empty(), "{out}");
+    assert!(
+        parks.iter().all(|t| *t <= 5.0),
+        "within park_time_s = 5 s: {parks:?}"
+    );
+}
+
+#[test]
+fn a_closed_stdout_ends_sim_quietly() {
+    use std::io::Read;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_launchsim"))
+        .args(["sim", "--duration", "30s", "--csv", "/dev/stdout"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawns");
+    let mut first = [0u8; 64];
+    child
+        .stdout
+        .take()
+        .expect("stdout")
+        .read_exact(&mut first)
+        .expect("output");
+    // The pipe is closed here (dropped), as `| head` does.
+    let o = child.wait_with_output().expect("ends");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    use std::os::unix::process::ExitStatusExt;
+    assert!(
+        o.status.success() || o.status.signal() == Some(libc::SIGPIPE),
+        "{:?}: {err}",
+        o.status
+    );
 }
 
 #[test]

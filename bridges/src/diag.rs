@@ -160,13 +160,14 @@ impl Diagnostics {
     }
 }
 
-/// The platform's status: ERROR if the gate ever braked from a state it
-/// could not prove, WARN while e-stopped or after invalid motion input or a
-/// watchdog park, OK otherwise.
+/// The platform's status: ERROR if a step ever rested on what could not be
+/// proven (an unproven step, a refused engage step), WARN while e-stopped or
+/// after invalid motion input or a watchdog park, OK otherwise; with the
+/// profile's park and e-stop bounds and the parks so far.
 fn platform_status(p: &rt_core::stats::PlatformLive) -> DiagnosticStatus {
     let state = rt_core::cueing::PlatformState::name_of(p.state);
     let s = &p.stats;
-    let lvl = if s.unproven > 0 {
+    let lvl = if s.unproven > 0 || s.plan_refusals > 0 {
         level::ERROR
     } else if p.state == 4 || s.input_faults > 0 || s.watchdog_parks > 0 {
         level::WARN
@@ -183,7 +184,12 @@ fn platform_status(p: &rt_core::stats::PlatformLive) -> DiagnosticStatus {
             kv("ticks limited by the gate", s.limited_ticks),
             kv("ticks with invalid motion input", s.input_faults),
             kv("watchdog parks", s.watchdog_parks),
-            kv("unproven brakes", s.unproven),
+            kv("unproven steps", s.unproven),
+            kv("refused engage steps", s.plan_refusals),
+            kv("park bound s", format_ns_as_s_plain(p.park_bound_ns)),
+            kv("e-stop bound s", format_ns_as_s_plain(p.estop_bound_ns)),
+            kv("parks and e-stops completed", s.parks),
+            kv("longest park or e-stop ticks", s.longest_park_ticks),
         ],
     }
 }
@@ -214,6 +220,11 @@ pub fn overflow_events(
         }
     }
     out
+}
+
+/// Nanoseconds as seconds, three decimals, without unit.
+fn format_ns_as_s_plain(ns: u64) -> String {
+    format!("{:.3}", ns as f64 * 1e-9)
 }
 
 #[cfg(test)]

@@ -243,12 +243,30 @@ pub fn platform_from_text(
             top_pair_angle_rad,
             neutral_height_m,
         } => {
-            for (k, v) in [
-                ("geometry.base_radius_m", base_radius_m),
-                ("geometry.top_radius_m", top_radius_m),
+            for (k, v, hi, unit) in [
+                ("geometry.base_radius_m", base_radius_m, 10.0, "m"),
+                ("geometry.top_radius_m", top_radius_m, 10.0, "m"),
+                (
+                    "geometry.base_pair_angle_rad",
+                    base_pair_angle_rad,
+                    2.0,
+                    "rad",
+                ),
+                (
+                    "geometry.top_pair_angle_rad",
+                    top_pair_angle_rad,
+                    2.0,
+                    "rad",
+                ),
             ] {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(bad(k, format!("must be > 0, got {v}")));
+                if !(v.is_finite() && v >= 0.0 && v <= hi) || (unit == "m" && v == 0.0) {
+                    return Err(bad(
+                        k,
+                        format!(
+                            "must lie in (0, {hi}] {unit}, got {} {unit}",
+                            rt_core::cueing::validate::show(v)
+                        ),
+                    ));
                 }
             }
             Geometry::symmetric(

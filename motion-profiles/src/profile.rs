@@ -3,6 +3,7 @@
 //! A profile is named either by a bundled name (`mfu`) or by a path. Every
 //! error names the file, the key and what was wrong.
 
+use rt_core::cueing::validate::show;
 use serde::Deserialize;
 use thiserror::Error;
 
@@ -281,7 +282,7 @@ impl Check<'_> {
         ProfileError::Invalid {
             file: self.file.to_string(),
             key: key.to_string(),
-            value: value.to_string(),
+            value: show(value),
             why,
         }
     }
@@ -292,7 +293,11 @@ impl Check<'_> {
             return Err(self.invalid(key, value, "must be a finite number".into()));
         }
         if value < min || value > max {
-            return Err(self.invalid(key, value, format!("must lie in [{min}, {max}]")));
+            return Err(self.invalid(
+                key,
+                value,
+                format!("must lie in [{}, {}]", show(min), show(max)),
+            ));
         }
         Ok(())
     }

@@ -4,10 +4,13 @@
 //! every position, velocity, acceleration, jerk and stroke limit, and after
 //! an e-stop the platform is parked within the configured time.
 
+mod common;
+
+use common::Checker;
 use motion_profiles::{DEFAULT_PLATFORM, load_platform};
 use proptest::prelude::*;
-use rt_core::cueing::{Cueing, PlatformCommand, PlatformConfig, PlatformState};
-use rt_core::frame::{BodyKinematics, PlatformSetpoint};
+use rt_core::cueing::{Cueing, PlatformCommand, PlatformState};
+use rt_core::frame::BodyKinematics;
 
 const DT_NS: u64 = 1_000_000;
 const DT: f64 = 1e-3;
@@ -93,115 +96,14 @@ fn body(m: &Motion, k: u64, rng: &mut u64) -> BodyKinematics {
     b
 }
 
-/// Checks one setpoint against every limit, given the previous ones.
-struct Checker {
-    cfg: PlatformConfig,
-    prev_a: Option<[f64; 6]>,
-    lengths: Vec<[f64; 6]>,
-}
-
-impl Checker {
-    fn check(&mut self, k: u64, sp: &PlatformSetpoint) -> Result<(), TestCaseError> {
-        let h = self.cfg.geometry.neutral_height_m;
-        let p = [
-            sp.position_m[0],
-            sp.position_m[1],
-            sp.position_m[2] - h,
-            sp.rpy_rad[0],
-            sp.rpy_rad[1],
-            sp.rpy_rad[2],
-        ];
-        let v = [
-            sp.velocity_m_per_s[0],
-            sp.velocity_m_per_s[1],
-            sp.velocity_m_per_s[2],
-            sp.rpy_rate_rad_per_s[0],
-            sp.rpy_rate_rad_per_s[1],
-            sp.rpy_rate_rad_per_s[2],
-        ];
-        let a = [
-            sp.acceleration_m_per_s2[0],
-            sp.acceleration_m_per_s2[1],
-            sp.acceleration_m_per_s2[2],
-            sp.rpy_acceleration_rad_per_s2[0],
-            sp.rpy_acceleration_rad_per_s2[1],
-            sp.rpy_acceleration_rad_per_s2[2],
-        ];
-        for i in 0..6 {
-            let l = &self.cfg.dof[i];
-            prop_assert!(p[i].is_finite() && v[i].is_finite() && a[i].is_finite());
-            prop_assert!(
-                p[i] >= l.min && p[i] <= l.max,
-                "tick {k} dof {i} position {} outside [{}, {}]",
-                p[i],
-                l.min,
-                l.max
-            );
-            prop_assert!(
-                v[i].abs() <= l.velocity,
-                "tick {k} dof {i} velocity {}",
-                v[i]
-            );
-            prop_assert!(
-                a[i].abs() <= l.acceleration * (1.0 + 1e-12),
-                "tick {k} dof {i} acceleration {}",
-                a[i]
-            );
-            if let Some(pa) = self.prev_a {
-                let j = (a[i] - pa[i]) / DT;
-                prop_assert!(
-                    j.abs() <= l.jerk * (1.0 + 1e-9),
-                    "tick {k} dof {i} jerk {j}"
-                );
-            }
-        }
-        self.prev_a = Some(a);
-        let act = &self.cfg.actuators;
-        let l = sp.actuator_length_m;
-        prop_assert_eq!(l, self.cfg.geometry.lengths(&p), "lengths are the pose's");
-        for (i, li) in l.iter().enumerate() {
-            prop_assert!(
-                *li >= act.min_length_m && *li <= act.max_length_m,
-                "tick {k} actuator {i} length {li}"
-            );
-        }
-        self.lengths.push(l);
-        let n = self.lengths.len();
-        if n >= 4 {
-            let [h3, h2, h1, h0] = [
-                &self.lengths[n - 4],
-                &self.lengths[n - 3],
-                &self.lengths[n - 2],
-                &self.lengths[n - 1],
-            ];
-            for i in 0..6 {
-                let v = (h0[i] - h1[i]) / DT;
-                let a = (h0[i] - 2.0 * h1[i] + h2[i]) / (DT * DT);
-                let j = (h0[i] - 3.0 * h1[i] + 3.0 * h2[i] - h3[i]) / (DT * DT * DT);
-                prop_assert!(
-                    v.abs() <= act.velocity,
-                    "tick {k} actuator {i} velocity {v}"
-                );
-                prop_assert!(
-                    a.abs() <= act.acceleration,
-                    "tick {k} actuator {i} acceleration {a}"
-                );
-                prop_assert!(j.abs() <= act.jerk, "tick {k} actuator {i} jerk {j}");
-            }
-        }
-        Ok(())
-    }
-}
-
 fn run(segments: &[Segment]) -> Result<(), TestCaseError> {
     let cfg = load_platform(DEFAULT_PLATFORM, DT_NS)
         .expect("bundled")
         .config;
     let mut c = Cueing::new(cfg.clone(), DT_NS).expect("valid");
-    let mut chk = Checker {
-        cfg: cfg.clone(),
-        prev_a: None,
-        lengths: Vec::new(),
+    let mut chk = Checker::new(&cfg, DT);
+    let mut check = |k: u64, sp: &rt_core::frame::PlatformSetpoint| {
+        chk.check(k, sp).map_err(TestCaseError::fail)
     };
     let mut k = 0u64;
     let mut rng = 0x1234_5678_9abc_def1u64;
@@ -217,7 +119,7 @@ fn run(segments: &[Segment]) -> Result<(), TestCaseError> {
         for _ in 0..seg.ticks {
             let b = body(&seg.motion, k, &mut rng);
             let (sp, _) = c.tick(&b, &b, shots, seg.valid);
-            chk.check(k, &sp)?;
+            check(k, &sp)?;
             k += 1;
         }
     }
@@ -233,7 +135,7 @@ fn run(segments: &[Segment]) -> Result<(), TestCaseError> {
     for t in 0..limit + 10 {
         let b = body(&last, k, &mut rng);
         let (sp, _) = c.tick(&b, &b, shots, true);
-        chk.check(k, &sp)?;
+        check(k, &sp)?;
         k += 1;
         if c.state() == PlatformState::Parked && parked_after.is_none() {
             parked_after = Some(t + 1);
@@ -258,7 +160,7 @@ fn run(segments: &[Segment]) -> Result<(), TestCaseError> {
     };
     let b = body(&last, k, &mut rng);
     let (sp, _) = c.tick(&b, &b, shots, true);
-    chk.check(k, &sp)?;
+    check(k, &sp)?;
     k += 1;
     c.command(PlatformCommand::Engage)
         .expect("engage once parked");
@@ -267,7 +169,7 @@ fn run(segments: &[Segment]) -> Result<(), TestCaseError> {
     for _ in 0..ramp + 3000 {
         let b = body(&last, k, &mut rng);
         let (sp, _) = c.tick(&b, &b, shots, true);
-        chk.check(k, &sp)?;
+        check(k, &sp)?;
         k += 1;
         if c.state() == PlatformState::Active {
             active = true;
@@ -280,7 +182,7 @@ fn run(segments: &[Segment]) -> Result<(), TestCaseError> {
     for _ in 0..2 * ramp + 3000 {
         let b = body(&last, k, &mut rng);
         let (sp, _) = c.tick(&b, &b, shots, true);
-        chk.check(k, &sp)?;
+        check(k, &sp)?;
         k += 1;
         if c.state() == PlatformState::Parked {
             parked = true;

@@ -198,6 +198,99 @@ impl Bm21Profile {
         ] {
             c.positive(key, value)?;
         }
+        // Beyond positivity, what no truck has (an integrator fed 1e-9 m of
+        // relaxation length published 1e292 m/s² before it faulted).
+        for (key, value, lo, hi) in [
+            (
+                "vehicle.front_axle_mass_kg",
+                v.front_axle_mass_kg,
+                10.0,
+                1e5,
+            ),
+            ("vehicle.body_mass_kg", v.body_mass_kg, 100.0, 1e6),
+            (
+                "vehicle.front_axle_roll_inertia_kg_m2",
+                v.front_axle_roll_inertia_kg_m2,
+                1.0,
+                1e6,
+            ),
+            (
+                "vehicle.body_roll_inertia_kg_m2",
+                v.body_roll_inertia_kg_m2,
+                10.0,
+                1e7,
+            ),
+            (
+                "vehicle.body_pitch_inertia_kg_m2",
+                v.body_pitch_inertia_kg_m2,
+                10.0,
+                1e7,
+            ),
+            ("vehicle.a_m", v.a_m, 0.05, 20.0),
+            ("vehicle.b_m", v.b_m, 0.05, 20.0),
+            (
+                "vehicle.spring_half_track_m",
+                v.spring_half_track_m,
+                0.1,
+                5.0,
+            ),
+            ("vehicle.tyre_half_track_m", v.tyre_half_track_m, 0.1, 5.0),
+            // assumed: truck tyres relax over 0.3-1.5 m; a decade around.
+            (
+                "tyres.relaxation_length_long_m",
+                self.tyres.relaxation_length_long_m,
+                0.05,
+                5.0,
+            ),
+            (
+                "tyres.relaxation_length_lat_m",
+                self.tyres.relaxation_length_lat_m,
+                0.05,
+                5.0,
+            ),
+            (
+                "launcher.tube_pitch_m",
+                self.launcher.tube_pitch_m,
+                0.01,
+                1.0,
+            ),
+            (
+                "firing.braking_time_s",
+                self.firing.braking_time_s,
+                1e-4,
+                1.0,
+            ),
+            (
+                "firing.exhaust_duration_s",
+                self.firing.exhaust_duration_s,
+                1e-4,
+                1.0,
+            ),
+        ] {
+            c.range(key, value, lo, hi)?;
+        }
+        for (i, k) in v.suspension_stiffness_n_m.iter().enumerate() {
+            c.range(
+                &format!("vehicle.suspension_stiffness_n_m[{i}]"),
+                *k,
+                1.0,
+                1e10,
+            )?;
+        }
+        for (i, k) in v.tyre_stiffness_n_m.iter().enumerate() {
+            c.range(&format!("vehicle.tyre_stiffness_n_m[{i}]"), *k, 1.0, 1e10)?;
+        }
+        for (i, k) in v.suspension_damping_n_s_m.iter().enumerate() {
+            c.range(
+                &format!("vehicle.suspension_damping_n_s_m[{i}]"),
+                *k,
+                0.0,
+                1e9,
+            )?;
+        }
+        for (i, k) in v.tyre_damping_n_s_m.iter().enumerate() {
+            c.range(&format!("vehicle.tyre_damping_n_s_m[{i}]"), *k, 0.0, 1e9)?;
+        }
         c.range(
             "tyres.carcass_damping_ratio",
             self.tyres.carcass_damping_ratio,

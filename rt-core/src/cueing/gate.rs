@@ -106,11 +106,13 @@ pub struct Target {
 const STOP_V: f64 = 1e-4;
 /// …and this |acceleration|; the motion left after that is < 1e-5.
 const STOP_A: f64 = 1e-2;
-/// A stop is complete, and the residue is zeroed, below this |velocity|…
-pub const REST_V: f64 = 1e-9;
-/// …and this |acceleration| (a step of 1e-7 in one tick is a jerk far
-/// below any limit the loader accepts).
-pub const REST_A: f64 = 1e-7;
+/// A stop is complete, and the residue is zeroed, below this |velocity|
+/// (m/s or rad/s: far below what an actuator resolves)…
+pub const REST_V: f64 = 1e-7;
+/// …and this |acceleration| (a step of 1e-5 in one tick is a jerk of at
+/// most 1 m/s³ or rad/s³ even at the fastest tick, 10 µs, and 0.01 at
+/// 1 kHz: far below any jerk limit).
+pub const REST_A: f64 = 1e-5;
 /// Rounding allowance when a candidate is compared with the stroke range
 /// certified for the present state: lets a platform at rest against the
 /// usable stroke's end move back. It cannot accumulate past
@@ -132,7 +134,7 @@ const LONGEST_STOP_TICKS: f64 = 2.0e6;
 const CURVE_JERK: f64 = 0.7;
 /// Soft stop (park): at most this share of the acceleration limit…
 const SOFT_ACCELERATION: f64 = 0.5;
-/// …and of the jerk limit; its gains are a quarter of the brake's.
+/// …and of the jerk limit.
 const SOFT_JERK: f64 = 0.25;
 
 /// The stop law of the brake and the soft stop: the wanted acceleration is
@@ -148,13 +150,19 @@ const SOFT_JERK: f64 = 0.25;
 fn stop_law(v: f64, a: f64, ka: f64, k: f64, jc: f64, a_lim: f64) -> f64 {
     let av = v.abs();
     let lin = k * av;
-    let sq = (2.0 * jc * av).sqrt();
-    let (mag, slope) = if lin <= sq.min(a_lim) {
+    // lin ≤ √(2·jc·|v|) ⇔ k²·|v| ≤ 2·jc: the root only off the linear region
+    // (this runs in every step of every braking check).
+    let (mag, slope) = if k * lin <= 2.0 * jc && lin <= a_lim {
         (lin, k)
-    } else if sq <= a_lim {
-        (sq, jc / sq)
     } else {
-        (a_lim, 0.0)
+        let sq = (2.0 * jc * av).sqrt();
+        if lin <= sq.min(a_lim) {
+            (lin, k)
+        } else if sq <= a_lim {
+            (sq, jc / sq)
+        } else {
+            (a_lim, 0.0)
+        }
     };
     ka * (-mag.copysign(v) - a) - slope * a
 }
@@ -182,8 +190,8 @@ struct Axis {
     // (velocity), poles kb_a and kb_v near rest.
     kb_a: f64,
     kb_v: f64,
-    // Soft stop: the same law with a quarter of the gains, within softer
-    // limits.
+    // Soft stop: the same law with gains of at most 75 and 37.5 1/s (a
+    // quarter of the brake's at 1 kHz), within softer limits.
     ks_a: f64,
     ks_v: f64,
     // Tracking cascade gains.
@@ -212,9 +220,9 @@ struct Axis {
 /// that points the other way).
 #[derive(Clone, Copy, Debug)]
 struct Residue {
-    mu: [f64; 2],
-    /// Eigenvectors (columns) and the inverse of their matrix.
-    e: [[f64; 2]; 2],
+    /// `ln μᵢ`.
+    ln_mu: [f64; 2],
+    /// The inverse of the eigenvectors' matrix (state to eigen-components).
     inv: [[f64; 2]; 2],
     /// `g·eᵢ / (1 − μᵢ)`.
     w: [f64; 2],
@@ -232,8 +240,7 @@ impl Residue {
         let det = f[0][0] * f[1][1] - f[0][1] * f[1][0];
         let disc = 0.25 * tr * tr - det;
         let mut r = Self {
-            mu: [0.0; 2],
-            e: [[0.0; 2]; 2],
+            ln_mu: [0.0; 2],
             inv: [[0.0; 2]; 2],
             w: [0.0; 2],
             ok: false,
@@ -255,8 +262,7 @@ impl Residue {
         for i in 0..2 {
             r.w[i] = (g[0] * e[0][i] + g[1] * e[1][i]) / (1.0 - mu[i]);
         }
-        r.mu = mu;
-        r.e = e;
+        r.ln_mu = [mu[0].ln(), mu[1].ln()];
         r.ok = true;
         r
     }
@@ -275,7 +281,7 @@ impl Residue {
         let d = [al[0] * self.w[0], al[1] * self.w[1]];
         let end = d[0] + d[1];
         let (mut lo, mut hi) = (end.min(0.0), end.max(0.0));
-        let (l0, l1) = (self.mu[0].ln(), self.mu[1].ln());
+        let [l0, l1] = self.ln_mu;
         if d[0] != 0.0 && d[1] != 0.0 {
             let ratio = -(d[1] * l1) / (d[0] * l0);
             if ratio > 0.0 {
@@ -314,8 +320,8 @@ impl Axis {
             dt,
             kb_a,
             kb_v,
-            ks_a: kb_a / 4.0,
-            ks_v: kb_a / 8.0,
+            ks_a: kb_a.min(75.0),
+            ks_v: 0.5 * kb_a.min(75.0),
             kp: bandwidth,
             kv: 4.0 * bandwidth,
             ka,
@@ -380,8 +386,8 @@ impl Axis {
         self.clamp_jerk(s, want)
     }
 
-    /// The soft stop of a park: the brake's law with a quarter of its
-    /// gains, within half the acceleration and a quarter of the jerk limit.
+    /// The soft stop of a park: the brake's law with gentler gains, within
+    /// half the acceleration and a quarter of the jerk limit.
     #[inline]
     fn soft_jerk(&self, s: AxisState) -> f64 {
         let (a_lim, j_lim) = (
@@ -495,8 +501,8 @@ impl Axis {
     /// settling from the corners of the "stopped" box. The brake bound gets
     /// a quarter more than the worst grid state (it is enforced on every
     /// accepted state, so a state between the grid points that needs longer
-    /// is only refused), the soft bound half more (the park switches to the
-    /// brake after it).
+    /// is only refused), the soft bound half more than its worst state of
+    /// ordinary cueing (the park switches to the brake after it).
     fn bounds(&self) -> StopBounds {
         let n: i32 = 4;
         let (mut brake, mut soft, mut finite) = (0u64, 0u64, true);
@@ -512,9 +518,12 @@ impl Axis {
                     Some(None) => continue,
                     None => finite = false,
                 }
-                // The soft stop from the corners and edges only (it is
-                // slower to simulate and bounded by the brake after it).
-                if (iv.abs() == n || iv == 0) && (ia.abs() == n || ia == 0) {
+                // The soft stop from the states of ordinary cueing, up to
+                // half the velocity and half the acceleration limit (it is
+                // for comfort: a state beyond them reaches its deadline
+                // and the brake takes over).
+                if iv.abs() % 2 == 0 && ia.abs() % 2 == 0 && iv.abs() <= n / 2 && ia.abs() <= n / 2
+                {
                     match self.stop_ticks(s, true) {
                         Some(Some(k)) => soft = soft.max(k),
                         Some(None) => {}
@@ -761,6 +770,13 @@ impl Gate {
     /// Current actuator lengths.
     pub fn lengths(&self) -> [f64; 6] {
         self.history[0]
+    }
+
+    /// Per axis, the positions the brake passes through from the present
+    /// state until it has stopped (certified when the state was accepted;
+    /// kept, as a superset, while braking).
+    pub fn braking_span(&self) -> [(f64, f64); 6] {
+        self.span.map(|s| (s.lo, s.hi))
     }
 
     /// The measured stop bounds per axis.

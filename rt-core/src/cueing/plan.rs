@@ -296,6 +296,10 @@ pub struct LinePlan {
     profile: Profile,
     k: u64,
     s: AxisState,
+    /// The furthest path coordinate reached, in [0, 1]: positions follow it,
+    /// so rounding in the integration can never move a DOF back or past
+    /// its end (by 1e-16 of the move).
+    reached: f64,
 }
 
 impl LinePlan {
@@ -307,6 +311,7 @@ impl LinePlan {
             profile,
             k: 0,
             s: AxisState::default(),
+            reached: 0.0,
         }
     }
 
@@ -329,7 +334,7 @@ impl LinePlan {
     /// of the path coordinate; the last tick lands exactly on `to` at rest).
     pub fn peek(&self) -> [AxisState; 6] {
         let (s, k) = self.advanced();
-        self.states(&s, k)
+        self.states(&s, k, s.p.clamp(self.reached, 1.0))
     }
 
     /// Advances one tick and returns the axis states there.
@@ -337,7 +342,8 @@ impl LinePlan {
         let (s, k) = self.advanced();
         self.s = s;
         self.k = k;
-        self.states(&s, k)
+        self.reached = s.p.clamp(self.reached, 1.0);
+        self.states(&s, k, self.reached)
     }
 
     fn advanced(&self) -> (AxisState, u64) {
@@ -357,7 +363,7 @@ impl LinePlan {
         )
     }
 
-    fn states(&self, s: &AxisState, k: u64) -> [AxisState; 6] {
+    fn states(&self, s: &AxisState, k: u64, at: f64) -> [AxisState; 6] {
         let end = k >= self.profile.ticks();
         std::array::from_fn(|i| {
             if end {
@@ -369,7 +375,7 @@ impl LinePlan {
             } else {
                 let d = self.to[i] - self.from[i];
                 AxisState {
-                    p: self.from[i] + s.p * d,
+                    p: self.from[i] + at * d,
                     v: s.v * d,
                     a: s.a * d,
                 }

@@ -36,7 +36,7 @@ use crate::cueing::filter::Lti;
 /// Share of the limits the gentle moves (engage, park's descent) may use:
 /// full velocity (not felt), a tenth of the acceleration and a fiftieth of
 /// the jerk limit (assumed: comfortable for riders; the bundled platform's
-/// 0.175 m engage then peaks at 0.21 m/s², like the 2 s raised cosine it
+/// 0.175 m engage then peaks at 0.20 m/s², like the 2 s raised cosine it
 /// replaced), scaled down further if the actuators need it.
 pub const GENTLE: Share = Share {
     v: 0.95,
@@ -94,6 +94,29 @@ impl PlatformBounds {
     /// Engage, park to neutral, s.
     pub fn engage_s(&self) -> f64 {
         self.engage_ticks as f64 * self.dt_s
+    }
+
+    /// The promises in two lines, for reports.
+    pub fn describe(&self, park_time_s: f64) -> String {
+        let s = |t: u64| show((t as f64 * self.dt_s * 1e3).round() / 1e3);
+        format!(
+            "safety: park ≤ {} s and e-stop ≤ {} s from any state to parked (park_time_s {} s); engage {} s\n\
+             stops: soft stop ≤ {} s, brake to rest ≤ {} s, longest descent {} s gentle / {} s fast; planned moves use v/a/j shares {}/{}/{} (gentle) and {}/{}/{} (fast) of the limits",
+            s(self.park_ticks),
+            s(self.estop_ticks),
+            show(park_time_s),
+            s(self.engage_ticks),
+            s(self.soft_ticks),
+            s(self.brake_ticks),
+            s(self.gentle_descent_ticks),
+            s(self.fast_descent_ticks),
+            show((self.gentle.v * 1e3).round() / 1e3),
+            show((self.gentle.a * 1e3).round() / 1e3),
+            show((self.gentle.j * 1e3).round() / 1e3),
+            show((self.fast.v * 1e3).round() / 1e3),
+            show((self.fast.a * 1e3).round() / 1e3),
+            show((self.fast.j * 1e3).round() / 1e3),
+        )
     }
 }
 
@@ -593,9 +616,12 @@ impl PlatformConfig {
             park_ticks,
             estop_ticks,
         };
-        let need = b.park_s().max(b.estop_s());
-        if self.park_time_s < need {
-            let s = |t: u64| show((t as f64 * dt_s * 1e3).round() / 1e3);
+        // In ticks: parked by tick ⌊park_time_s / dt⌋ (a decimal park time
+        // that is a whole number of ticks counts as one).
+        let allowed = (self.park_time_s / dt_s * (1.0 + 1e-12)).floor() as u64;
+        if park_ticks.max(estop_ticks) > allowed {
+            // Rounded up to the millisecond: a park time of that is enough.
+            let s = |t: u64| show((t as f64 * dt_s * 1e3 * (1.0 - 1e-12)).ceil() / 1e3);
             return Err(err(
                 "safety.park_time_s",
                 format!(
