@@ -257,7 +257,7 @@ impl MfuProfile {
         }
         // Beyond positivity, what no light truck has: masses of 1e-30 kg or
         // stiffnesses of 1e300 N/m make a model no tick can discretise.
-        for (key, value, lo, hi) in [
+        c.ranges(&[
             (
                 "vehicle.front_unsprung_mass_kg",
                 v.front_unsprung_mass_kg,
@@ -374,9 +374,7 @@ impl MfuProfile {
                 0.01,
                 20.0,
             ),
-        ] {
-            c.range(key, value, lo, hi)?;
-        }
+        ])?;
         c.range(
             "geometry.a3_body_cg_to_launcher_stand_m",
             g.a3_body_cg_to_launcher_stand_m,

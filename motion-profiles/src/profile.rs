@@ -302,6 +302,13 @@ impl Check<'_> {
         Ok(())
     }
 
+    /// Each `(key, value, min, max)`: finite and within `[min, max]`.
+    pub fn ranges(&self, checks: &[(&str, f64, f64, f64)]) -> Result<(), ProfileError> {
+        checks
+            .iter()
+            .try_for_each(|(key, value, min, max)| self.range(key, *value, *min, *max))
+    }
+
     /// Finite and strictly positive.
     pub fn positive(&self, key: &str, value: f64) -> Result<(), ProfileError> {
         if !value.is_finite() {

@@ -73,12 +73,11 @@ fn segment() -> impl Strategy<Value = Segment> {
 }
 
 fn body(m: &Motion, k: u64, rng: &mut u64) -> BodyKinematics {
-    let mut b = BodyKinematics::at_rest();
     let v: [f64; 6] = match m {
         Motion::Rest => [0.0; 6],
         Motion::Step(a) => *a,
-        Motion::Huge(x) => [*x, -*x, *x, *x, -*x, *x],
-        Motion::NaN => [f64::NAN, 0.0, f64::INFINITY, 0.0, f64::NAN, 0.0],
+        Motion::Huge(x) => common::huge(*x),
+        Motion::NaN => common::NOT_FINITE,
         Motion::Noise(a, _) => std::array::from_fn(|_| {
             *rng ^= *rng << 13;
             *rng ^= *rng >> 7;
@@ -90,10 +89,7 @@ fn body(m: &Motion, k: u64, rng: &mut u64) -> BodyKinematics {
             a.map(|x| x * s)
         }
     };
-    b.specific_force_m_per_s2 = [v[0], v[1], 9.80665 + v[2]];
-    b.angular_acceleration_rad_per_s2 = [v[3], v[4], v[5]];
-    b.angular_velocity_rad_per_s = [0.01 * v[3], 0.01 * v[4], 0.01 * v[5]];
-    b
+    common::kinematics(&v)
 }
 
 fn run(segments: &[Segment]) -> Result<(), TestCaseError> {

@@ -200,7 +200,7 @@ impl Bm21Profile {
         }
         // Beyond positivity, what no truck has (an integrator fed 1e-9 m of
         // relaxation length published 1e292 m/s² before it faulted).
-        for (key, value, lo, hi) in [
+        c.ranges(&[
             (
                 "vehicle.front_axle_mass_kg",
                 v.front_axle_mass_kg,
@@ -266,9 +266,7 @@ impl Bm21Profile {
                 1e-4,
                 1.0,
             ),
-        ] {
-            c.range(key, value, lo, hi)?;
-        }
+        ])?;
         for (i, k) in v.suspension_stiffness_n_m.iter().enumerate() {
             c.range(
                 &format!("vehicle.suspension_stiffness_n_m[{i}]"),

@@ -8,7 +8,26 @@
 use rt_core::cueing::{
     Cueing, PlatformCommand, PlatformConfig, PlatformRefusal, PlatformState, Pose,
 };
-use rt_core::frame::PlatformSetpoint;
+use rt_core::frame::{BodyKinematics, PlatformSetpoint};
+
+/// Vehicle motion from six numbers: specific force beyond gravity (m/s²)
+/// and angular acceleration (rad/s²), with an angular velocity of 1 % of
+/// the latter (a lever-arm term for the cueing point).
+pub fn kinematics(v: &[f64; 6]) -> BodyKinematics {
+    let mut b = BodyKinematics::at_rest();
+    b.specific_force_m_per_s2 = [v[0], v[1], 9.80665 + v[2]];
+    b.angular_acceleration_rad_per_s2 = [v[3], v[4], v[5]];
+    b.angular_velocity_rad_per_s = [0.01 * v[3], 0.01 * v[4], 0.01 * v[5]];
+    b
+}
+
+/// The six numbers of a huge input of size `x`, signs mixed.
+pub fn huge(x: f64) -> [f64; 6] {
+    [x, -x, x, x, -x, x]
+}
+
+/// Non-finite input on three axes.
+pub const NOT_FINITE: [f64; 6] = [f64::NAN, 0.0, f64::INFINITY, 0.0, f64::NAN, 0.0];
 
 /// A small deterministic generator (xorshift64*), so that a failing case is
 /// its seed.
