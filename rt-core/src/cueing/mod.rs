@@ -99,10 +99,11 @@ pub struct PlatformConfig {
     pub dof: [AxisLimits; 6],
     /// Heave of the park pose relative to neutral, m (< 0).
     pub park_heave_m: f64,
-    /// Longest time from a park or e-stop command to parked, s.
+    /// Longest time from a park or e-stop command to parked, s (the loader
+    /// proves it: `validate`).
     pub park_time_s: f64,
-    /// Engage and park move along smooth (raised-cosine) ramps of this
-    /// duration each; e-stop moves at the gate's full limits instead, s.
+    /// Engage and park's descent last at least this long (gentle
+    /// S-curves); an e-stop's descent is as fast as its share allows, s.
     pub ramp_s: f64,
     /// Invalid or missing motion input for this long parks the platform, s.
     pub watchdog_s: f64,
