@@ -308,7 +308,7 @@ fn case(seed: u64, keys: &[String]) -> Result<Outcome, String> {
     };
     run(&mut c, &mut pr, &mut chk, &mut k, &m, true, shots, &mut rng)?;
     pr.command(&mut c, k, PlatformCommand::Engage)?;
-    let engage = c.bounds().engage_ticks + 2;
+    let engage = c.bounds().engage_ticks() + 2;
     for _ in 0..engage {
         run(&mut c, &mut pr, &mut chk, &mut k, &m, true, shots, &mut rng)?;
     }

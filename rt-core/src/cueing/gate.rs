@@ -877,13 +877,6 @@ impl Gate {
             .map(|margin| DescentCert { from: stop, margin })
     }
 
-    /// Whether every axis is within `tol` of `pose` and at rest.
-    pub fn at_rest_at(&self, pose: &Pose, tol: f64) -> bool {
-        self.state.iter().zip(pose).all(|(s, p)| {
-            (s.p - p).abs() <= tol && s.v.abs() <= 10.0 * tol && s.a.abs() <= 1e3 * tol
-        })
-    }
-
     /// Whether the actuator rates of a step to lengths `l` (finite
     /// differences with the last three ticks) are within their limits.
     fn rates_ok(&self, l: &[f64; 6]) -> bool {

@@ -315,16 +315,6 @@ impl LinePlan {
         }
     }
 
-    /// Where it ends.
-    pub fn to(&self) -> &Pose {
-        &self.to
-    }
-
-    /// Ticks it takes in all.
-    pub fn ticks(&self) -> u64 {
-        self.profile.ticks()
-    }
-
     /// Whether it has arrived.
     pub fn done(&self) -> bool {
         self.k >= self.profile.ticks()

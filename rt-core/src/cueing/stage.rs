@@ -39,11 +39,11 @@
 use super::filter::{Cue, Lti};
 use super::gate::{Drive, Gate, GateReport, Target};
 use super::geometry::{self, Pose};
-use super::plan::{self, LinePlan, Profile};
+use super::plan::{self, LinePlan};
 use super::validate::PlatformBounds;
 use super::{
-    CueingStats, PlatformCommand, PlatformConfig, PlatformError, PlatformRefusal, PlatformState,
-    err, vehicle_motion,
+    AxisLimits, CueingStats, PlatformCommand, PlatformConfig, PlatformError, PlatformRefusal,
+    PlatformState, err, vehicle_motion,
 };
 use crate::frame::{BodyKinematics, PlatformSetpoint, STANDARD_GRAVITY_M_PER_S2, flags};
 
@@ -112,7 +112,8 @@ enum Mode {
 pub struct Cueing {
     cfg: PlatformConfig,
     bounds: PlatformBounds,
-    engage: Profile,
+    /// The gate's limits (`PlatformConfig::gate_limits`).
+    limits: [AxisLimits; 6],
     dt: f64,
     dt_ns: u64,
     mode: Mode,
@@ -161,18 +162,9 @@ impl Cueing {
         let lp = Lti::low_pass_2(cfg.tilt.omega, cfg.tilt.zeta, dt)
             .ok_or_else(|| err("tilt.omega_rad_s", "invalid low-pass"))?;
         let park = cfg.park_pose();
-        let rise: Pose = std::array::from_fn(|i| -park[i]);
-        let engage = plan::line_profile(
-            &rise,
-            &cfg.gate_limits(),
-            bounds.gentle,
-            dt,
-            (cfg.ramp_s / dt).ceil() as u64,
-        )
-        .ok_or_else(|| err("safety.ramp_s", "the engage move cannot be planned"))?;
         Ok(Self {
             bounds,
-            engage,
+            limits: cfg.gate_limits(),
             dt,
             dt_ns,
             mode: Mode::Parked,
@@ -271,7 +263,7 @@ impl Cueing {
                 Mode::Engaging(_) | Mode::Active => Ok(()),
                 Mode::Parked => {
                     self.mode =
-                        Mode::Engaging(LinePlan::new(self.park_pose, [0.0; 6], self.engage));
+                        Mode::Engaging(LinePlan::new(self.park_pose, [0.0; 6], self.bounds.engage));
                     Ok(())
                 }
             },
@@ -329,12 +321,9 @@ impl Cueing {
         let (share, min_ticks) = if self.estop {
             (self.bounds.fast, 0)
         } else {
-            (
-                self.bounds.gentle,
-                (self.cfg.ramp_s / self.dt).ceil() as u64,
-            )
+            (self.bounds.gentle, self.bounds.ramp_ticks)
         };
-        let planned = plan::line_profile(&d, &self.cfg.gate_limits(), share, self.dt, min_ticks);
+        let planned = plan::line_profile(&d, &self.limits, share, self.dt, min_ticks);
         match planned {
             Some(p) if self.gate.certify_descent(&pose, 0.0).is_some() => {
                 self.mode = Mode::Descending(LinePlan::new(pose, self.park_pose, p));

@@ -64,8 +64,11 @@ pub struct PlatformBounds {
     pub fast: Share,
     /// Per axis, the measured stop bounds.
     pub axes: [StopBounds; 6],
-    /// Engage: park to neutral, ticks.
-    pub engage_ticks: u64,
+    /// `safety.ramp_s` in ticks (rounded up): the least duration of the
+    /// gentle moves.
+    pub ramp_ticks: u64,
+    /// The engage move (park to neutral).
+    pub engage: plan::Profile,
     /// Brake from any accepted state to rest, ticks.
     pub brake_ticks: u64,
     /// A park's soft stop, ticks (its deadline).
@@ -91,9 +94,14 @@ impl PlatformBounds {
         self.estop_ticks as f64 * self.dt_s
     }
 
+    /// Engage, park to neutral, ticks.
+    pub fn engage_ticks(&self) -> u64 {
+        self.engage.ticks()
+    }
+
     /// Engage, park to neutral, s.
     pub fn engage_s(&self) -> f64 {
-        self.engage_ticks as f64 * self.dt_s
+        self.engage_ticks() as f64 * self.dt_s
     }
 
     /// The promises in two lines, for reports.
@@ -105,7 +113,7 @@ impl PlatformBounds {
             s(self.park_ticks),
             s(self.estop_ticks),
             show(park_time_s),
-            s(self.engage_ticks),
+            s(self.engage_ticks()),
             s(self.soft_ticks),
             s(self.brake_ticks),
             s(self.gentle_descent_ticks),
@@ -596,9 +604,8 @@ impl PlatformConfig {
         let fast_descent = descent(fast, 0, "e-stop's descent")?;
         let gentle_descent = descent(gentle, ramp, "park's descent")?;
         let rise: Pose = std::array::from_fn(|i| -park[i]);
-        let engage_ticks = plan::line_profile(&rise, &dof, gentle, dt_s, ramp)
-            .ok_or_else(|| too_long("engage"))?
-            .ticks();
+        let engage = plan::line_profile(&rise, &dof, gentle, dt_s, ramp)
+            .ok_or_else(|| too_long("engage"))?;
         let brake_ticks = axes.iter().map(|b| b.brake + b.settle).max().unwrap_or(0) + 1;
         let soft_ticks = axes.iter().map(|b| b.soft).max().unwrap_or(0);
         let park_ticks = soft_ticks + 1 + brake_ticks + gentle_descent + 2;
@@ -608,7 +615,8 @@ impl PlatformConfig {
             gentle,
             fast,
             axes,
-            engage_ticks,
+            ramp_ticks: ramp,
+            engage,
             brake_ticks,
             soft_ticks,
             fast_descent_ticks: fast_descent,
