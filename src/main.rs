@@ -1,5 +1,9 @@
-//! `launchsim`: the command line. Wiring only: physics lives in
-//! motion-profiles, the executive in rt-core, outputs in bridges/recordings.
+//! `launchsim`: the command line. Wiring only — one small file per verb
+//! (its options, a call into a library crate, the printing): physics lives
+//! in motion-profiles, the executive and the cueing stage in rt-core, the
+//! wire in bridges, recordings in recordings, the runners in driver, the
+//! studies, reports and plots in studies, the measurements in
+//! launchsim-bench.
 
 /// Prints a line on stdout. A stdout that went away (`launchsim sim … |
 /// head`) is no reason to panic: the line is dropped (the verbs that do not
@@ -11,19 +15,20 @@ macro_rules! out {
     }};
 }
 
-mod bench;
-mod bench_bm21;
-mod bench_bridges;
-mod bench_cueing;
-mod bench_record;
+mod args;
 mod client;
 mod cueing_report;
+mod echo;
+mod events;
+mod fire;
+mod inspect;
 mod modes;
-mod paced;
-mod plot;
-mod recording;
+mod progress;
+mod recover;
 mod replay;
+mod resim;
 mod run;
+mod sim;
 mod sweep;
 
 use std::process::ExitCode;
@@ -47,15 +52,15 @@ enum Verb {
     /// Run paced in real time and print a summary (peaks, loop statistics).
     Run(run::PacedArgs),
     /// Run the same executive offline, as fast as the CPU allows.
-    Sim(run::SimArgs),
+    Sim(sim::SimArgs),
     /// Print the linearised model's natural frequencies, damping and dominant coordinates.
     Modes(modes::ModesArgs),
     /// List the bundled profiles.
     Profiles,
     /// Benchmarks of the running executive.
-    Bench(bench::BenchArgs),
+    Bench(launchsim_bench::BenchArgs),
     /// Fire a launch (or a program) on the running driver; exit 0 when acknowledged.
-    Fire(client::FireArgs),
+    Fire(fire::FireArgs),
     /// Abort: cancel pending fires and programs on the running driver.
     Abort(client::ClientArgs),
     /// Reset the running driver's model to rest.
@@ -68,20 +73,20 @@ enum Verb {
     Estop(client::ClientArgs),
     /// List the bundled motion-platform profiles.
     Platforms,
-    /// Salvo study over a profile parameter: bounce angle at muzzle exit and rocket range per shot (BM-21).
+    /// Parameter study of the profile's model: its declared cases (BM-21: salvo bounce and ranges; MFU: one launch's peaks and settling) over a key's values; table, CSV, plots.
     Sweep(sweep::SweepArgs),
     /// Offline launch through the cueing stage: vehicle vs platform motion per DOF, limit usage, margins, PNG plot.
     CueingReport(cueing_report::ReportArgs),
     /// Print live motion frames from the running driver (iceoryx2).
-    Echo(client::EchoArgs),
+    Echo(echo::EchoArgs),
     /// Print the running driver's events (iceoryx2), checking their sequence numbers.
-    Events(client::EventsArgs),
+    Events(events::EventsArgs),
     /// Re-simulate a recording offline and compare every frame bit for bit.
-    Resim(recording::ResimArgs),
+    Resim(resim::ResimArgs),
     /// Rewrite a recording without footer (a crashed run) as a valid, indexed file.
-    Recover(recording::RecoverArgs),
+    Recover(recover::RecoverArgs),
     /// Summarise a recording: topics, launches with their peaks, loop statistics, drops.
-    Inspect(recording::InspectArgs),
+    Inspect(inspect::InspectArgs),
     /// Republish a recording on iceoryx2 and ROS 2, paced as recorded (or at --rate).
     Replay(replay::ReplayArgs),
     /// Pause a running replay.
@@ -119,8 +124,8 @@ fn main() -> ExitCode {
         }
     }
     let result = match cli.command {
-        Verb::Run(a) => paced::paced(a),
-        Verb::Sim(a) => run::offline(a),
+        Verb::Run(a) => run::run(a),
+        Verb::Sim(a) => sim::run(a),
         Verb::Modes(a) => modes::print(a),
         Verb::Profiles => {
             list(
@@ -135,8 +140,8 @@ fn main() -> ExitCode {
             );
             Ok(())
         }
-        Verb::Bench(a) => bench::run(a),
-        Verb::Fire(a) => client::fire(a),
+        Verb::Bench(a) => launchsim_bench::run(a),
+        Verb::Fire(a) => fire::run(a),
         Verb::Abort(a) => client::simple(bridges::wire::command_kind::ABORT, a),
         Verb::Reset(a) => client::simple(bridges::wire::command_kind::RESET, a),
         Verb::Engage(a) => client::simple(bridges::wire::command_kind::ENGAGE, a),
@@ -152,12 +157,12 @@ fn main() -> ExitCode {
         }
         Verb::CueingReport(a) => cueing_report::run(a),
         Verb::Sweep(a) => sweep::run(a),
-        Verb::Echo(a) => client::echo(a),
-        Verb::Events(a) => client::events(a),
-        Verb::Resim(a) => recording::resim(a),
-        Verb::Recover(a) => recording::recover(a),
-        Verb::Inspect(a) => recording::inspect(a),
-        Verb::Replay(a) => replay::replay(a),
+        Verb::Echo(a) => echo::run(a),
+        Verb::Events(a) => events::run(a),
+        Verb::Resim(a) => resim::run(a),
+        Verb::Recover(a) => recover::run(a),
+        Verb::Inspect(a) => inspect::run(a),
+        Verb::Replay(a) => replay::run(a),
         Verb::Pause(a) => client::simple(bridges::wire::command_kind::PAUSE, a),
         Verb::Resume(a) => client::simple(bridges::wire::command_kind::RESUME, a),
         Verb::Step(a) => client::simple(bridges::wire::command_kind::STEP, a),

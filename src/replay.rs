@@ -1,29 +1,13 @@
-//! `launchsim replay FILE`: republishes a recording's frames on iceoryx2 and
-//! ROS 2 as they were recorded (same bytes, same header stamps), paced on
-//! CLOCK_MONOTONIC with absolute deadlines at the recorded tick rate times
-//! `--rate`, between `--start` and `--end`, once or `--loop`. Ctrl-C stops.
-//! `launchsim pause | resume | step` (iceoryx2 commands) and the ROS 2
-//! Trigger services `~/pause`, `~/resume`, `~/step` hold, continue and
-//! single-step it; each is acknowledged (on `launchsim/events`, in the
-//! service reply). `--topics` selects what is republished (the frame
-//! stream, the per-tick body topics and the platform setpoints); the
-//! recorded events go out with the frames of their ticks. The setpoints are
-//! replayed as recorded (they passed the safety gate when they were made).
+//! `launchsim replay FILE`: republish a recording on iceoryx2 and ROS 2,
+//! paced as recorded (driver::replay holds the how).
 
 use std::path::PathBuf;
-use std::sync::atomic::Ordering;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::Result;
 use clap::Args;
 
-use bridges::iox::{self, ControlPorts, MotionPublisher};
-use bridges::ros::{self, RosConfig, RosPorts};
-use bridges::wire::{CommandRecord, EventRecord, command_kind, event_kind, reason};
-use recordings::reader;
-use rt_core::command::Handoff;
-use rt_core::executive::FrameSink;
-use rt_core::pacing::{monotonic_ns, sleep_until_ns};
-use rt_core::time::{format_ns_as_s, parse_duration_ns};
+use bridges::ros::{self, RosConfig};
+use driver::replay::ReplayOptions;
 
 /// `launchsim replay`.
 #[derive(Args, Clone, Debug)]
@@ -66,90 +50,15 @@ pub struct ReplayArgs {
     pub topics: Option<Vec<String>>,
 }
 
-/// Runs the replay.
-pub fn replay(a: ReplayArgs) -> Result<()> {
+pub fn run(a: ReplayArgs) -> Result<()> {
     if !(a.rate.is_finite() && (0.01..=100.0).contains(&a.rate)) {
-        bail!("--rate {}: must lie in [0.01, 100]", a.rate);
+        anyhow::bail!("--rate {}: must lie in [0.01, 100]", a.rate);
     }
-    let rec = reader::read_file(&a.file)?;
-    let name = a.file.display().to_string();
-    let dt_ns: u64 = rec
-        .metadata
-        .get("launchsim")
-        .and_then(|m| m.get("dt_ns"))
-        .ok_or_else(|| anyhow!("{name}: not a launchsim recording (no dt_ns metadata)"))?
-        .parse()
-        .with_context(|| format!("{name}: metadata dt_ns"))?;
-    let bound = |s: &Option<String>, what: &str| -> Result<Option<u64>> {
-        s.as_ref()
-            .map(|t| parse_duration_ns(t).with_context(|| format!("{what} {t}")))
-            .transpose()
-    };
-    let (start, end) = (bound(&a.start, "--start")?, bound(&a.end, "--end")?);
-    let frames: Vec<_> = rec
-        .frames
-        .iter()
-        .filter(|f| {
-            start.is_none_or(|s| f.sim_time_ns >= s) && end.is_none_or(|e| f.sim_time_ns <= e)
-        })
-        .copied()
-        .collect();
-    if frames.is_empty() {
-        bail!("{name}: no frames between --start and --end");
-    }
-    let period = ((dt_ns as f64) / a.rate).round().max(1.0) as u64;
-    // --topics: recorded names; the iceoryx2 stream is `<ns>/motion_frame`,
-    // the ROS ones `<ns>/<body>/<kind>` and `<ns>/platform/<setpoint>`.
-    let frame_topic = rec
-        .counts
-        .keys()
-        .find(|t| t.ends_with("/motion_frame"))
-        .cloned();
-    let ros_names = [
-        "truck/imu",
-        "launcher/imu",
-        "truck/accel",
-        "launcher/accel",
-        "truck/twist",
-        "launcher/twist",
-        "platform/pose_setpoint",
-        "platform/twist_setpoint",
-        "platform/accel_setpoint",
-        "platform/actuator_commands",
-    ];
-    let (want_iox, ros_topics) = match &a.topics {
-        None => (true, None),
-        Some(list) => {
-            for t in list {
-                if !rec.counts.contains_key(t) {
-                    bail!(
-                        "--topics {t}: not in {name} (it has: {})",
-                        rec.counts.keys().cloned().collect::<Vec<_>>().join(", ")
-                    );
-                }
-                let known = frame_topic.as_deref() == Some(t.as_str())
-                    || ros_names.iter().any(|n| t.ends_with(&format!("/{n}")));
-                if !known {
-                    bail!(
-                        "--topics {t}: replay republishes the frame and the per-tick ROS topics only"
-                    );
-                }
-            }
-            let ros: Vec<String> = ros_names
-                .iter()
-                .filter(|n| list.iter().any(|t| t.ends_with(&format!("/{n}"))))
-                .map(|n| n.to_string())
-                .collect();
-            (
-                frame_topic.as_ref().is_some_and(|f| list.contains(f)),
-                Some(ros),
-            )
-        }
-    };
-    let ros_bridge = if a.no_ros {
+    let rec = recordings::reader::read_file(&a.file)?;
+    let ros = if a.no_ros {
         None
     } else {
-        let cfg = RosConfig {
+        Some(RosConfig {
             node_name: a.ros_node_name.clone(),
             namespace: a.ros_namespace.clone(),
             domain_id: match a.ros_domain_id {
@@ -160,186 +69,26 @@ pub fn replay(a: ReplayArgs) -> Result<()> {
             localhost_only: ros::localhost_only_from_env(),
             frame_prefix: a.frame_prefix.clone(),
             services: ros::Services::Replay,
-            topics: ros_topics,
-        };
-        let ports = RosPorts {
-            frames: Handoff::new(8192),
-            events: Handoff::new(256),
-            diagnostics: Handoff::new(4),
-            commands: Handoff::new(256),
-        };
-        let handles = (
-            ports.frames.clone(),
-            ports.events.clone(),
-            ports.commands.clone(),
-        );
-        Some((ros::spawn(cfg, ports)?, handles))
+            topics: None,
+        })
     };
-    let node = if a.no_iceoryx {
-        None
-    } else {
-        Some(iox::node("launchsim-replay")?)
+    let options = ReplayOptions {
+        rate: a.rate,
+        repeat: a.repeat,
+        start: a.start,
+        end: a.end,
+        iceoryx: !a.no_iceoryx,
+        ros,
+        topics: a.topics,
     };
-    let mut publisher = match &node {
-        Some(n) => Some(MotionPublisher::create(n, period)?),
-        None => None,
-    };
-    let control = match &node {
-        Some(n) => Some(ControlPorts::create(n)?),
-        None => None,
-    };
-    let seq = std::cell::Cell::new(0u64);
-    let ros_events = ros_bridge.as_ref().map(|(_, (_, e, _))| e.clone());
-    let ros_commands = ros_bridge.as_ref().map(|(_, (_, _, c))| c.clone());
-    let answer = |c: &CommandRecord, ok: bool, tick: u64, text: &str| {
-        seq.set(seq.get() + 1);
-        {
-            let mut e = EventRecord {
-                kind: if ok {
-                    event_kind::APPLIED
-                } else {
-                    event_kind::REJECTED
-                },
-                seq: seq.get(),
-                tick,
-                sim_time_ns: tick.saturating_mul(dt_ns),
-                wall_time_ns: rt_core::pacing::realtime_ns(),
-                sender: c.sender,
-                request_id: c.request_id,
-                command_kind: c.kind,
-                reason: if ok { reason::NONE } else { reason::MALFORMED },
-                shots: 1,
-                ..EventRecord::default()
-            };
-            e.set_text(text);
-            if let Some(p) = &control {
-                let _ = p.publish_event(&e);
-                p.notify_events();
-            }
-            // The ROS thread answers its Trigger calls from these.
-            if let Some(h) = &ros_events {
-                h.push(e);
-            }
-        }
-    };
-    crate::run::install_stop_signal();
-    let stop = crate::run::stop_flag();
-    let span = frames[frames.len() - 1].sim_time_ns - frames[0].sim_time_ns;
-    let (mut sent, mut lost) = (0u64, 0u64);
-    let mut next_progress = 0;
-    // Recorded events go out again when the frame of their tick does
-    // (renumbered with the replay's own acknowledgements).
-    let events: Vec<EventRecord> = rec
-        .events
-        .iter()
-        .filter(|e| e.kind as u32 != event_kind::STATE)
-        .map(ros::record_of_event)
-        .collect();
-    let republish = |e: &EventRecord| {
-        seq.set(seq.get() + 1);
-        let mut e = *e;
-        e.seq = seq.get();
-        e.wall_time_ns = rt_core::pacing::realtime_ns();
-        if let Some(p) = &control {
-            let _ = p.publish_event(&e);
-            p.notify_events();
-        }
-        if let Some(h) = &ros_events {
-            h.push(e);
-        }
-    };
-    let mut paused = false;
-    'outer: loop {
-        let mut next_event = events.partition_point(|e| e.tick < frames[0].tick);
-        let mut t0 = monotonic_ns() + period;
-        for (i, f) in frames.iter().enumerate() {
-            // Commands: pause holds before this frame; step publishes one
-            // frame and holds again; resume re-anchors the clock here.
-            let mut step = false;
-            loop {
-                if stop.load(Ordering::Relaxed) {
-                    break 'outer;
-                }
-                while let Some(c) = control
-                    .as_ref()
-                    .and_then(|p| p.next_command().ok().flatten())
-                    .or_else(|| ros_commands.as_ref().and_then(|h| h.pop()))
-                {
-                    match c.kind {
-                        command_kind::PAUSE => {
-                            paused = true;
-                            answer(&c, true, f.tick, &format!("paused before tick {}", f.tick));
-                        }
-                        command_kind::RESUME => {
-                            paused = false;
-                            answer(&c, true, f.tick, &format!("resumed at tick {}", f.tick));
-                        }
-                        command_kind::STEP if paused => {
-                            step = true;
-                            answer(&c, true, f.tick, &format!("stepped to tick {}", f.tick));
-                        }
-                        command_kind::STEP => {
-                            answer(&c, false, f.tick, "step needs a paused replay")
-                        }
-                        _ => answer(
-                            &c,
-                            false,
-                            f.tick,
-                            "a replay takes pause, resume and step only",
-                        ),
-                    }
-                }
-                if !paused || step {
-                    break;
-                }
-                match &control {
-                    Some(p) => p.wait_for_commands(std::time::Duration::from_millis(10)),
-                    None => std::thread::sleep(std::time::Duration::from_millis(10)),
-                }
-                // Resuming goes on from here, not from where the clock was.
-                t0 = monotonic_ns() + period - i as u64 * period;
-            }
-            if !paused {
-                sleep_until_ns(t0 + i as u64 * period);
-            }
-            if want_iox && let Some(p) = publisher.as_mut() {
-                p.publish(f);
-            }
-            while let Some(e) = events.get(next_event).filter(|e| e.tick <= f.tick) {
-                republish(e);
-                next_event += 1;
-            }
-            if let Some((_, (h, _, _))) = &ros_bridge
-                && !h.push(*f)
-            {
-                lost += 1;
-            }
-            sent += 1;
-            let now = monotonic_ns();
-            if now >= next_progress {
-                eprint!(
-                    "\rreplay: {} of {} ({:.0} %)   ",
-                    format_ns_as_s(f.sim_time_ns - frames[0].sim_time_ns),
-                    format_ns_as_s(span),
-                    100.0 * (i + 1) as f64 / frames.len() as f64
-                );
-                next_progress = now + 500_000_000;
-            }
-        }
-        if !a.repeat {
-            break;
-        }
-    }
-    eprintln!();
-    if let Some((b, _)) = ros_bridge {
-        let _ = b.finish();
-    }
-    out!(
-        "replay: {sent} frames republished at {}× ({} iceoryx2 send failures, {lost} not taken by the ROS thread)",
-        a.rate,
-        publisher.as_ref().map_or(0, |p| p.send_failures)
+    let bar = crate::progress::time_bar("replay");
+    let line = driver::replay::replay(
+        &a.file.display().to_string(),
+        &rec,
+        options,
+        &crate::progress::callback(&bar),
     );
-    drop(publisher);
-    drop(node);
+    bar.finish_and_clear();
+    out!("{}", line?);
     Ok(())
 }

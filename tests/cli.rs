@@ -741,7 +741,48 @@ fn the_sweep_runs_cases_in_parallel_and_names_the_best_delay() {
         assert_eq!(o.status.code(), Some(1), "{param}: {err}");
         assert!(err.contains(want), "{param}: {err}");
     }
-    let o = launchsim(&["sweep", "--profile", "mfu", "--param", "sim.dt_ns=1000000"]);
+}
+
+#[test]
+fn the_mfu_sweeps_its_launch_study_over_the_attack_angle() {
+    let dir = std::env::temp_dir().join(format!("launchsim-sweep-mfu-{}", std::process::id()));
+    let o = launchsim(&[
+        "sweep",
+        "--profile",
+        "mfu",
+        "--param",
+        "attack_angle_deg=30:60:5",
+        "--out",
+        dir.to_str().expect("utf8"),
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("7/7 cases of one launch from rest"), "{err}");
+    // The calibrated drop at 30° (seed 002 §4: 0.065 rad), the paper's row beneath.
+    let rows: Vec<&str> = out.lines().collect();
+    assert!(rows[0].starts_with("geometry.attack_angle_deg |"), "{out}");
+    assert!(
+        rows[1].contains("30.0000 |") && rows[1].contains("-0.06500"),
+        "{out}"
+    );
+    assert!(rows[2].trim_start().starts_with("paper |"), "{out}");
+    assert!(out.contains("60.0000 |"), "{out}");
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 8, "{csv}");
+    for f in ["sweep.png", "sweep.svg"] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    // The salvo's option is refused with the reason.
+    let o = launchsim(&[
+        "sweep",
+        "--profile",
+        "mfu",
+        "--param",
+        "attack_angle_deg=30",
+        "--shots",
+        "2",
+    ]);
     let (_, err) = text(&o);
-    assert!(err.contains("only the bm21 model"), "{err}");
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("one launch"), "{err}");
 }

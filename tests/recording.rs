@@ -211,6 +211,56 @@ fn count(mode: &str, file: &std::path::Path) -> (u64, u64) {
 }
 
 #[test]
+fn inspect_plots_a_recordings_launches_and_impacts() {
+    let dir = temp_dir("inspect-plot");
+    let file = record_quietly(
+        &dir.join("rec"),
+        &[
+            "--profile",
+            "bm21",
+            "--duration",
+            "3s",
+            "--program-at",
+            "five@0.5s",
+        ],
+    );
+    let plots = dir.join("plots");
+    let o = launchsim()
+        .arg("inspect")
+        .arg(&file)
+        .arg("--plot")
+        .arg(&plots)
+        .output()
+        .expect("inspect --plot");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.contains("round impacts:"), "{out}");
+    for f in ["launches.png", "launches.svg", "impacts.png", "impacts.svg"] {
+        assert!(plots.join(f).is_file(), "{f}: {out}");
+    }
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(plots.join("launches.png")).expect("png"),
+    ));
+    let info = decoder.read_info().expect("header");
+    // Six panels in two columns of 560 × 340 px under a 36 px title.
+    assert_eq!(
+        (info.info().width, info.info().height),
+        (1120, 3 * 340 + 36)
+    );
+    let svg = std::fs::read_to_string(plots.join("launches.svg")).expect("svg");
+    assert!(
+        svg.contains("launch 1 at 0.500 s") && svg.contains("launcher: pitch rate"),
+        "the legend names each launch"
+    );
+    let svg = std::fs::read_to_string(plots.join("impacts.svg")).expect("svg");
+    assert!(svg.contains("aim line") && svg.contains("rounds"));
+}
+
+#[test]
 fn resim_passes_on_a_recording_and_fails_on_a_tampered_one_at_its_tick() {
     let dir = temp_dir("resim");
     let rec_dir = dir.join("rec");

@@ -4,6 +4,7 @@
 //! except [`iox::MotionPublisher`] and [`fanout::LoopSink`], which do not
 //! allocate or block.
 
+pub mod client;
 pub mod control;
 pub mod diag;
 pub mod drain;

@@ -2,6 +2,7 @@
 //! bundled TOML profiles, with their loading and validation.
 
 pub mod bm21;
+pub mod check;
 pub mod mfu;
 pub mod platform;
 pub mod profile;

@@ -73,7 +73,7 @@ use rt_core::frame::BodyKinematics;
 use rt_core::model::{LinearisedModel, Model, ModelOutput, ModelRefusal};
 use rt_core::time::dt_s;
 
-use crate::profile::{Check, ProfileError, SimSettings};
+use crate::check::{Check, ProfileError, SimSettings};
 use crate::pulse::LaunchPulse;
 
 /// Number of generalised coordinates.

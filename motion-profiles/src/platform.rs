@@ -11,7 +11,7 @@
 use rt_core::cueing::{ActuatorLimits, AxisLimits, Geometry, HighPass, PlatformConfig, Tilt};
 use serde::Deserialize;
 
-use crate::profile::{ProfileError, parse_as};
+use crate::check::{ProfileError, parse_as};
 
 /// The bundled platform profiles: (name, TOML text).
 pub const BUNDLED_PLATFORMS: &[(&str, &str)] = &[(

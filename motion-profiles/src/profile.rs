@@ -3,66 +3,11 @@
 //! A profile is named either by a bundled name (`mfu`) or by a path. Every
 //! error names the file, the key and what was wrong.
 
-use rt_core::cueing::validate::show;
 use serde::Deserialize;
-use thiserror::Error;
 
+pub use crate::check::{MAX_DT_NS, MIN_DT_NS, ProfileError, SimSettings};
+use crate::check::{parse_as, parse_error};
 use crate::mfu::MfuProfile;
-
-/// A profile could not be loaded.
-#[derive(Debug, Error)]
-pub enum ProfileError {
-    /// The file could not be read.
-    #[error("{file}: cannot read: {source}")]
-    Io {
-        /// File.
-        file: String,
-        /// OS error.
-        source: std::io::Error,
-    },
-    /// TOML syntax, an unknown or missing key, a wrong type.
-    #[error("{file}:{line}:{column}: {message}")]
-    Parse {
-        /// File.
-        file: String,
-        /// 1-based line of the offending key or table.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What was wrong, naming the key.
-        message: String,
-    },
-    /// A value is out of range or not finite.
-    #[error("{file}: `{key}` = {value}: {why}")]
-    Invalid {
-        /// File.
-        file: String,
-        /// Dotted key path (`vehicle.body_mass_kg`).
-        key: String,
-        /// The value as given.
-        value: String,
-        /// What is allowed.
-        why: String,
-    },
-    /// A platform profile's numbers do not make a usable platform.
-    #[error("{file}: `{key}`: {message}")]
-    Platform {
-        /// File.
-        file: String,
-        /// Dotted key.
-        key: String,
-        /// What is wrong, with the values.
-        message: String,
-    },
-    /// The `model` key names no known model.
-    #[error("{file}: `model` = \"{model}\": unknown model (known: mfu, bm21)")]
-    UnknownModel {
-        /// File.
-        file: String,
-        /// The name given.
-        model: String,
-    },
-}
 
 /// The bundled profiles: (name, TOML text). `mfu` is the default.
 pub const BUNDLED: &[(&str, &str)] = &[
@@ -72,14 +17,6 @@ pub const BUNDLED: &[(&str, &str)] = &[
 
 /// The name of the default profile.
 pub const DEFAULT_PROFILE: &str = "mfu";
-
-/// `[sim]`: executive settings.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct SimSettings {
-    /// Tick length, ns (integer: sim time is tick · dt_ns).
-    pub dt_ns: u64,
-}
 
 /// The model a profile describes, with its parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -135,45 +72,114 @@ struct Head {
     model: String,
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-    (line, column)
+/// A value a parameter sweep sets: a number, or the name of a choice
+/// (`launch.shape = "haversine"`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamValue {
+    /// A number (integer keys take whole numbers).
+    Number(f64),
+    /// A string value.
+    Text(String),
 }
 
-fn parse_error(file: &str, text: &str, e: toml::de::Error) -> ProfileError {
-    let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
-    let mut message = e.message().trim().to_string();
-    if let Some(span) = e.span() {
-        // Name the table the error is in, when toml did not.
-        let start = span.start.min(text.len());
-        let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
-        let upto = &text[..line_end];
-        if let Some(table) = upto.lines().rev().find(|l| l.trim_start().starts_with('[')) {
-            message = format!("in {}: {message}", table.trim());
+impl std::fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Number(v) => write!(f, "{v}"),
+            Self::Text(t) => write!(f, "{t}"),
         }
     }
-    ProfileError::Parse {
-        file: file.to_string(),
-        line,
-        column,
-        message,
+}
+
+/// Walks the dotted `key` (`salvo.delay_s`, `vehicle.tyre_damping_n_s_m.2`) in `doc`.
+fn lookup<'a>(doc: &'a mut toml::Table, key: &str) -> Option<&'a mut toml::Value> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut cur: &mut toml::Value = doc.get_mut(parts[0])?;
+    for part in &parts[1..] {
+        cur = match cur {
+            toml::Value::Table(t) => t.get_mut(*part),
+            toml::Value::Array(a) => part.parse::<usize>().ok().and_then(|i| a.get_mut(i)),
+            _ => None,
+        }?;
+    }
+    Some(cur)
+}
+
+/// Every dotted path of a table's leaves whose last part is `leaf`.
+fn paths_ending(prefix: &str, t: &toml::Table, leaf: &str, found: &mut Vec<String>) {
+    for (k, v) in t {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v {
+            toml::Value::Table(sub) => paths_ending(&path, sub, leaf, found),
+            _ if k == leaf => found.push(path),
+            _ => {}
+        }
     }
 }
 
-/// Deserialises `text` into `T`, mapping errors to [`ProfileError::Parse`].
-pub(crate) fn parse_as<T: for<'de> Deserialize<'de>>(
+/// The full dotted key a sweep means by `key`: `key` itself if the profile
+/// has it, else the one key of the profile whose last part is `key`
+/// (`attack_angle_deg` → `geometry.attack_angle_deg`); an unknown or an
+/// ambiguous short key is refused, naming the candidates. Also tells
+/// whether the key holds a string (a choice) rather than a number;
+/// `values` is shown in errors.
+pub fn resolve_key(
     file: &str,
     text: &str,
-) -> Result<T, ProfileError> {
-    toml::from_str::<T>(text).map_err(|e| parse_error(file, text, e))
+    key: &str,
+    values: &str,
+) -> Result<(String, bool), ProfileError> {
+    let mut doc: toml::Table = toml::from_str(text).map_err(|e| parse_error(file, text, e))?;
+    let bad = |why: String| ProfileError::Invalid {
+        file: file.to_string(),
+        key: key.to_string(),
+        value: values.to_string(),
+        why,
+    };
+    let full = if lookup(&mut doc, key).is_some() {
+        key.to_string()
+    } else {
+        let mut found = Vec::new();
+        if !key.contains('.') {
+            paths_ending("", &doc, key, &mut found);
+        }
+        match found.len() {
+            1 => found.remove(0),
+            0 => return Err(bad("no such key in the profile".into())),
+            _ => {
+                return Err(bad(format!(
+                    "ambiguous: the profile has {}",
+                    found.join(", ")
+                )));
+            }
+        }
+    };
+    match lookup(&mut doc, &full) {
+        Some(toml::Value::Integer(_) | toml::Value::Float(_)) => Ok((full, false)),
+        Some(toml::Value::String(_)) => Ok((full, true)),
+        _ => Err(bad("not a number or a name in the profile".into())),
+    }
 }
 
 /// The profile text `text` with the value at dotted `key` (e.g.
 /// `salvo.delay_s`, `vehicle.tyre_damping_n_s_m.2`) replaced by `value`
 /// (for parameter sweeps). The key must exist and hold a number.
 pub fn with_value(file: &str, text: &str, key: &str, value: f64) -> Result<String, ProfileError> {
+    with_param(file, text, key, &ParamValue::Number(value))
+}
+
+/// [`with_value`] for a number or a string: the key must exist and hold
+/// a value of the same kind.
+pub fn with_param(
+    file: &str,
+    text: &str,
+    key: &str,
+    value: &ParamValue,
+) -> Result<String, ProfileError> {
     let mut doc: toml::Table = toml::from_str(text).map_err(|e| parse_error(file, text, e))?;
     let bad = |why: &str| ProfileError::Invalid {
         file: file.to_string(),
@@ -181,24 +187,19 @@ pub fn with_value(file: &str, text: &str, key: &str, value: f64) -> Result<Strin
         value: value.to_string(),
         why: why.to_string(),
     };
-    let parts: Vec<&str> = key.split('.').collect();
-    let mut cur: &mut toml::Value = doc
-        .get_mut(parts[0])
-        .ok_or_else(|| bad("no such key in the profile"))?;
-    for part in &parts[1..] {
-        cur = match cur {
-            toml::Value::Table(t) => t.get_mut(*part),
-            toml::Value::Array(a) => part.parse::<usize>().ok().and_then(|i| a.get_mut(i)),
-            _ => None,
+    let cur = lookup(&mut doc, key).ok_or_else(|| bad("no such key in the profile"))?;
+    match (&*cur, value) {
+        (toml::Value::Integer(_), ParamValue::Number(v)) if v.fract() == 0.0 && v.abs() < 9e15 => {
+            *cur = toml::Value::Integer(*v as i64)
         }
-        .ok_or_else(|| bad("no such key in the profile"))?;
-    }
-    match cur {
-        toml::Value::Integer(_) if value.fract() == 0.0 && value.abs() < 9e15 => {
-            *cur = toml::Value::Integer(value as i64)
+        (toml::Value::Integer(_), ParamValue::Number(_)) => {
+            return Err(bad("an integer in the profile"));
         }
-        toml::Value::Integer(_) => return Err(bad("an integer in the profile")),
-        toml::Value::Float(_) => *cur = toml::Value::Float(value),
+        (toml::Value::Float(_), ParamValue::Number(v)) => *cur = toml::Value::Float(*v),
+        (toml::Value::String(_), ParamValue::Text(t)) => *cur = toml::Value::String(t.clone()),
+        (toml::Value::String(_), ParamValue::Number(_)) => {
+            return Err(bad("a name in the profile, not a number"));
+        }
         _ => return Err(bad("not a number in the profile")),
     }
     toml::to_string(&doc).map_err(|e| bad(&e.to_string()))
@@ -272,80 +273,47 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
     })
 }
 
-/// Range checks shared by all profiles.
-pub(crate) struct Check<'a> {
-    pub file: &'a str,
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-impl Check<'_> {
-    fn invalid(&self, key: &str, value: f64, why: String) -> ProfileError {
-        ProfileError::Invalid {
-            file: self.file.to_string(),
-            key: key.to_string(),
-            value: show(value),
-            why,
-        }
+    const TEXT: &str = "[a]\nmass_kg = 1.0\nname = \"x\"\n[b]\nmass_kg = 2\nlength_m = 3.0\n";
+
+    #[test]
+    fn a_short_key_resolves_to_the_one_key_ending_so() {
+        assert_eq!(
+            resolve_key("f", TEXT, "length_m", "1").expect("resolved"),
+            ("b.length_m".to_string(), false)
+        );
+        assert_eq!(
+            resolve_key("f", TEXT, "a.name", "y").expect("resolved"),
+            ("a.name".to_string(), true)
+        );
+        let e = resolve_key("f", TEXT, "mass_kg", "1,2").expect_err("ambiguous");
+        assert!(
+            e.to_string()
+                .contains("ambiguous: the profile has a.mass_kg, b.mass_kg"),
+            "{e}"
+        );
+        let e = resolve_key("f", TEXT, "nope", "1").expect_err("unknown");
+        assert!(e.to_string().contains("`nope` = 1: no such key"), "{e}");
+        let e = resolve_key("f", TEXT, "a", "1").expect_err("a table");
+        assert!(e.to_string().contains("not a number or a name"), "{e}");
     }
 
-    /// Finite and within `[min, max]`.
-    pub fn range(&self, key: &str, value: f64, min: f64, max: f64) -> Result<(), ProfileError> {
-        if !value.is_finite() {
-            return Err(self.invalid(key, value, "must be a finite number".into()));
+    #[test]
+    fn a_parameter_takes_a_value_of_its_own_kind() {
+        let t = with_param("f", TEXT, "a.name", &ParamValue::Text("y".into())).expect("text");
+        assert!(t.contains("name = \"y\""), "{t}");
+        let t = with_value("f", TEXT, "b.mass_kg", 4.0).expect("integer");
+        assert!(t.contains("mass_kg = 4\n"), "{t}");
+        for (key, v, want) in [
+            ("b.mass_kg", ParamValue::Number(4.5), "an integer"),
+            ("a.name", ParamValue::Number(1.0), "a name in the profile"),
+            ("a.mass_kg", ParamValue::Text("z".into()), "not a number"),
+        ] {
+            let e = with_param("f", TEXT, key, &v).expect_err(key);
+            assert!(e.to_string().contains(want), "{key}: {e}");
         }
-        if value < min || value > max {
-            return Err(self.invalid(
-                key,
-                value,
-                format!("must lie in [{}, {}]", show(min), show(max)),
-            ));
-        }
-        Ok(())
-    }
-
-    /// Each `(key, value, min, max)`: finite and within `[min, max]`.
-    pub fn ranges(&self, checks: &[(&str, f64, f64, f64)]) -> Result<(), ProfileError> {
-        checks
-            .iter()
-            .try_for_each(|(key, value, min, max)| self.range(key, *value, *min, *max))
-    }
-
-    /// Finite and strictly positive.
-    pub fn positive(&self, key: &str, value: f64) -> Result<(), ProfileError> {
-        if !value.is_finite() {
-            return Err(self.invalid(key, value, "must be a finite number".into()));
-        }
-        if value <= 0.0 {
-            return Err(self.invalid(key, value, "must be greater than 0".into()));
-        }
-        Ok(())
-    }
-
-    /// Finite and ≥ 0.
-    pub fn non_negative(&self, key: &str, value: f64) -> Result<(), ProfileError> {
-        if !value.is_finite() {
-            return Err(self.invalid(key, value, "must be a finite number".into()));
-        }
-        if value < 0.0 {
-            return Err(self.invalid(key, value, "must not be negative".into()));
-        }
-        Ok(())
-    }
-
-    /// The tick length.
-    pub fn dt_ns(&self, key: &str, dt_ns: u64) -> Result<(), ProfileError> {
-        if !(MIN_DT_NS..=MAX_DT_NS).contains(&dt_ns) {
-            return Err(ProfileError::Invalid {
-                file: self.file.to_string(),
-                key: key.to_string(),
-                value: dt_ns.to_string(),
-                why: format!("must lie in [{MIN_DT_NS}, {MAX_DT_NS}] ns"),
-            });
-        }
-        Ok(())
     }
 }
-
-/// Shortest tick accepted, ns (10 µs: 100 kHz).
-pub const MIN_DT_NS: u64 = 10_000;
-/// Longest tick accepted, ns (50 ms: 20 Hz).
-pub const MAX_DT_NS: u64 = 50_000_000;

@@ -27,7 +27,7 @@
 
 use serde::Deserialize;
 
-use crate::profile::{ProfileError, parse_as};
+use crate::check::{ProfileError, parse_as};
 use rt_core::time::parse_duration_ns;
 
 /// Most shots in one program (the BM-21 carries 40 rounds, seed README).

@@ -9,7 +9,7 @@ use super::horizontal::HorizontalParams;
 use super::model::{Bm21Params, TUBES};
 use super::tyre::TyreParams;
 use super::vertical::VerticalParams;
-use crate::profile::{Check, ProfileError, SimSettings};
+use crate::check::{Check, ProfileError, SimSettings};
 use rt_core::frame::STANDARD_GRAVITY_M_PER_S2;
 
 /// `[vehicle]`: seed 000 Table 1.

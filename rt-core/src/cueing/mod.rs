@@ -40,6 +40,7 @@ pub mod filter;
 pub mod gate;
 pub mod geometry;
 pub mod plan;
+pub mod show;
 mod stage;
 pub mod validate;
 
@@ -312,8 +313,8 @@ impl PlatformConfig {
                 format!("{key}.omega_rad_s"),
                 format!(
                     "the high-pass ({} rad/s, zeta {}) cannot be discretised at this tick",
-                    validate::show(hp.omega),
-                    validate::show(hp.zeta)
+                    show::show(hp.omega),
+                    show::show(hp.zeta)
                 ),
             )
         })

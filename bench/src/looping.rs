@@ -3,7 +3,7 @@
 //! be compared side by side (bench/loop-vs-cyclictest.sh).
 
 use anyhow::{Context, Result, bail};
-use clap::{Args, Subcommand};
+use clap::Args;
 
 use motion_profiles::ModelVisitor;
 use rt_core::command::{Command, CommandKind, Event, Handoff, When, command_queue};
@@ -12,35 +12,7 @@ use rt_core::pacing::{self, OverrunPolicy};
 use rt_core::time::{NS_PER_S, parse_duration_ns};
 use rt_core::{LoopStats, Model};
 
-use crate::run::RtArgs;
-
-/// `launchsim bench`.
-#[derive(Args, Clone, Debug)]
-pub struct BenchArgs {
-    #[command(subcommand)]
-    pub what: BenchWhat,
-}
-
-/// Which benchmark.
-#[derive(Subcommand, Clone, Debug)]
-pub enum BenchWhat {
-    /// Wake-up latency and tick compute time of the paced loop.
-    Loop(LoopArgs),
-    /// Flood a running driver with malformed and out-of-range commands (iceoryx2).
-    Flood(crate::bench_bridges::FloodArgs),
-    /// Tick-to-subscriber latency of the motion stream, in this (other) process.
-    IoxLatency(crate::bench_bridges::LatencyArgs),
-    /// The bare iceoryx2 pair's publisher (compare with a driver).
-    IoxBarePub(crate::bench_bridges::BarePubArgs),
-    /// The bare ros2-client pair's Imu publisher (compare with a driver).
-    RosBarePub(crate::bench_bridges::BarePubArgs),
-    /// The MCAP recorder's sustained rate.
-    Recorder(crate::bench_record::RecorderBenchArgs),
-    /// Cost of the cueing stage and safety gate per tick.
-    Cueing(crate::bench_cueing::CueingBenchArgs),
-    /// The Table 2 sweep on the BM-21's vertical model, one thread (bench/vertical-vs-scipy.sh).
-    VerticalSweep(crate::bench_bm21::VerticalSweepArgs),
-}
+use driver::RtArgs;
 
 /// `launchsim bench loop`.
 #[derive(Args, Clone, Debug)]
@@ -60,6 +32,7 @@ pub struct LoopArgs {
     /// Motion platform (engaged at the start): bundled name, path, or `none`.
     #[arg(long, default_value = motion_profiles::DEFAULT_PLATFORM)]
     pub platform: String,
+    /// Real-time options of the loop thread.
     #[command(flatten)]
     pub rt: RtArgs,
 }
@@ -99,7 +72,7 @@ impl ModelVisitor for Job {
             })
             .context("engage")?;
         }
-        crate::run::install_stop_signal();
+        driver::signal::install_stop_signal();
         let rt = self.rt;
         let h = std::thread::Builder::new()
             .name("launchsim-loop".into())
@@ -110,7 +83,7 @@ impl ModelVisitor for Job {
                     &mut NullSink,
                     OverrunPolicy::CatchUp { max_late: 10 },
                     &rt,
-                    crate::run::stop_flag(),
+                    driver::signal::stop_flag(),
                 );
                 (exec.stats().clone(), r)
             })?;
@@ -119,17 +92,8 @@ impl ModelVisitor for Job {
     }
 }
 
-pub fn run(a: BenchArgs) -> Result<()> {
-    let a = match a.what {
-        BenchWhat::Loop(a) => a,
-        BenchWhat::Flood(a) => return crate::bench_bridges::flood(a),
-        BenchWhat::IoxLatency(a) => return crate::bench_bridges::iox_latency(a),
-        BenchWhat::IoxBarePub(a) => return crate::bench_bridges::iox_bare_pub(a),
-        BenchWhat::RosBarePub(a) => return crate::bench_bridges::ros_bare_pub(a),
-        BenchWhat::Recorder(a) => return crate::bench_record::run(a),
-        BenchWhat::Cueing(a) => return crate::bench_cueing::run(a),
-        BenchWhat::VerticalSweep(a) => return crate::bench_bm21::run(a),
-    };
+/// `launchsim bench loop`.
+pub fn run(a: LoopArgs) -> Result<()> {
     if a.rate_hz == 0 || NS_PER_S % a.rate_hz != 0 {
         bail!(
             "--rate-hz {}: 1 s must divide into whole-ns ticks",
@@ -145,7 +109,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     let fire_every_ticks = parse_duration_ns(&a.fire_every).context("--fire-every")? / dt_ns;
     let cueing = match a.platform.as_str() {
         "none" => None,
-        p => Some(crate::run::cueing(
+        p => Some(driver::cueing(
             &motion_profiles::load_platform(p, dt_ns)?,
             dt_ns,
         )?),

@@ -27,6 +27,7 @@ pub struct VerticalSweepArgs {
     pub repeat: usize,
 }
 
+/// `launchsim bench vertical-sweep`.
 pub fn run(a: VerticalSweepArgs) -> Result<()> {
     let profile = motion_profiles::load(&a.profile)?;
     let ModelProfile::Bm21(bp) = &profile.model else {

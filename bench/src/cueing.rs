@@ -106,6 +106,7 @@ fn line(name: &str, h: &Histogram) -> String {
     )
 }
 
+/// `launchsim bench cueing`.
 pub fn run(a: CueingBenchArgs) -> Result<()> {
     let profile = motion_profiles::load(&a.profile)?;
     let dt_ns = profile.dt_ns();
@@ -115,7 +116,7 @@ pub fn run(a: CueingBenchArgs) -> Result<()> {
 
     // 1. The cueing stage alone on the vehicle motion of MFU launches.
     let frames = motion_profiles::build(&profile, dt_ns, Frames { ticks, fire_every })??;
-    let mut c = crate::run::cueing(&platform, dt_ns)?;
+    let mut c = driver::cueing(&platform, dt_ns)?;
     let _ = c.command(PlatformCommand::Engage);
     let mut h = Histogram::new();
     for f in &frames {
@@ -135,7 +136,7 @@ pub fn run(a: CueingBenchArgs) -> Result<()> {
 
     // 2. Stress: white noise far beyond the platform's limits on every axis,
     // so the gate brakes, blends and checks strokes all the time.
-    let mut c = crate::run::cueing(&platform, dt_ns)?;
+    let mut c = driver::cueing(&platform, dt_ns)?;
     let _ = c.command(PlatformCommand::Engage);
     let mut rng = 0x9E37_79B9_7F4A_7C15u64;
     let mut next = || {
@@ -171,7 +172,7 @@ pub fn run(a: CueingBenchArgs) -> Result<()> {
     for _ in 0..3 {
         for with_platform in [false, true] {
             let cueing = match with_platform {
-                true => Some(crate::run::cueing(&platform, dt_ns)?),
+                true => Some(driver::cueing(&platform, dt_ns)?),
                 false => None,
             };
             let job = Ticks {

@@ -1,15 +1,11 @@
 //! `launchsim run`: the paced executive with its bridges — the loop thread
 //! (iceoryx2 publisher and frame handoffs), the control thread (commands in,
-//! events out), the ROS 2 thread and the collector — started, joined and
-//! reported in that order.
+//! events out), the ROS 2 thread, the recorder, the flight thread and the
+//! collector — started, joined and reported in that order.
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::Ordering;
 use std::time::Duration;
-
-use anyhow::{Result, bail};
-use clap::Args;
 
 use bridges::control::{self, ControlPortsSpec, ControlReport, OverflowCounter};
 use bridges::drain;
@@ -24,69 +20,52 @@ use rt_core::pacing::{self, OverrunPolicy};
 use rt_core::rt_setup::RtConfig;
 use rt_core::time::NS_PER_S;
 use rt_core::{LiveStats, LoopStats, Model, MotionFrame};
+use std::fmt::Write as _;
 
 use recordings::recorder::{self, RecordReport, RecorderConfig, RecorderPorts};
 
-use crate::run::{
-    Collector, Overrun, PacedArgs, Plan, STOP, finish_report, install_stop_signal, plan,
-    schedule_commands,
-};
+use crate::collector::{Collector, finish_report};
+use crate::error::{Error, Result, invalid};
+use crate::plan::{Plan, cueing, schedule_commands};
+use crate::signal::{install_stop_signal, stop_flag, stopped};
 
-/// Transports of `launchsim run`.
-#[derive(Args, Clone, Debug)]
-pub struct BridgeArgs {
-    /// Do not record the run to MCAP.
-    #[arg(long)]
-    pub no_record: bool,
-    /// Directory of the recordings (default: $XDG_DATA_HOME/launchsim/recordings).
-    #[arg(long, value_name = "DIR")]
-    pub record_dir: Option<PathBuf>,
-    /// Do not publish on ROS 2 (no DDS participant is created).
-    #[arg(long)]
-    pub no_ros: bool,
-    /// Do not publish on iceoryx2 nor take commands from it.
-    #[arg(long)]
-    pub no_iceoryx: bool,
-    /// ROS 2 node name.
-    #[arg(long, default_value = "launchsim")]
-    pub ros_node_name: String,
-    /// ROS 2 namespace (`/` or `/a/b`).
-    #[arg(long, default_value = "/")]
-    pub ros_namespace: String,
-    /// ROS 2 domain id (default: ROS_DOMAIN_ID, else 0).
-    #[arg(long)]
-    pub ros_domain_id: Option<u16>,
-    /// Publish every n-th tick on the per-tick ROS 2 topics.
-    #[arg(long, default_value_t = 1)]
-    pub ros_decimation: u32,
-    /// Prefix of the ROS 2 frame ids (`vehicle`, `truck_body`, `launcher`).
-    #[arg(long, default_value = "launchsim_")]
+/// `writeln!` into a `String` (which cannot fail).
+macro_rules! line {
+    ($out:expr, $($t:tt)*) => {{
+        let _ = writeln!($out, $($t)*);
+    }};
+}
+
+/// How a paced run publishes and records.
+#[derive(Clone, Debug)]
+pub struct PacedOptions {
+    /// What to do when ticks fall behind.
+    pub overrun: OverrunPolicy,
+    /// The loop thread's real-time setup.
+    pub rt: RtConfig,
+    /// Publish on iceoryx2 and take commands from it.
+    pub iceoryx: bool,
+    /// The ROS 2 node, if any.
+    pub ros: Option<RosConfig>,
+    /// Record to MCAP, if given.
+    pub record: Option<RecordOptions>,
+    /// Write every frame to this CSV file.
+    pub csv: Option<PathBuf>,
+}
+
+/// Where and how a paced run records.
+#[derive(Clone, Debug)]
+pub struct RecordOptions {
+    /// Directory of the recordings.
+    pub dir: PathBuf,
+    /// The ROS 2 node name the topics are named after (also without ROS 2).
+    pub node_name: String,
+    /// Prefix of the frame ids.
     pub frame_prefix: String,
 }
 
-impl BridgeArgs {
-    fn ros_config(&self) -> Result<Option<RosConfig>> {
-        if self.no_ros {
-            return Ok(None);
-        }
-        let domain_id = match self.ros_domain_id {
-            Some(d) => d,
-            None => ros::domain_id_from_env()?,
-        };
-        Ok(Some(RosConfig {
-            node_name: self.ros_node_name.clone(),
-            namespace: self.ros_namespace.clone(),
-            domain_id,
-            decimation: self.ros_decimation,
-            localhost_only: ros::localhost_only_from_env(),
-            frame_prefix: self.frame_prefix.clone(),
-            services: ros::Services::Driver,
-            topics: None,
-        }))
-    }
-}
-
-struct PacedJob {
+struct PacedJob<'a> {
+    say: &'a dyn Fn(&str),
     plan_ticks: u64,
     commands: Vec<(u64, rt_core::CommandKind)>,
     cueing: rt_core::cueing::Cueing,
@@ -117,7 +96,7 @@ fn handoff_counter<T: Send + 'static>(name: &'static str, h: &Arc<Handoff<T>>) -
 
 type LoopResult<M> = Option<(Executive<M>, rt_core::rt_setup::RtReport, (u64, u64))>;
 
-impl ModelVisitor for PacedJob {
+impl ModelVisitor for PacedJob<'_> {
     type Output = Result<(LoopStats, Collector, BridgeReport)>;
 
     fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
@@ -188,7 +167,7 @@ impl ModelVisitor for PacedJob {
                     }
                 );
                 let b = ros::spawn(cfg, ports)?;
-                out!("publishing on {desc}");
+                (self.say)(&format!("publishing on {desc}"));
                 Some(b)
             }
         };
@@ -210,7 +189,7 @@ impl ModelVisitor for PacedJob {
                 let path = cfg.path.clone();
                 match recorder::spawn(cfg, ports) {
                     Ok(r) => {
-                        out!("recording to {}", path.display());
+                        (self.say)(&format!("recording to {}", path.display()));
                         Some(r)
                     }
                     Err(e) => {
@@ -226,7 +205,8 @@ impl ModelVisitor for PacedJob {
         let flights = match self.flight {
             None => None,
             Some(fly) => {
-                let (worker, ports) = bridges::flights::spawn(fly)?;
+                let (worker, ports) = bridges::flights::spawn(fly)
+                    .map_err(Error::io("starting the flight thread"))?;
                 counters.push(handoff_counter(
                     "rounds not taken by the flight thread",
                     &ports.exits,
@@ -258,7 +238,9 @@ impl ModelVisitor for PacedJob {
             collector_events,
             self.collector,
             Duration::from_millis(10),
-        ) {
+        )
+        .map_err(Error::io("starting the drain thread"))
+        {
             Ok(d) => d,
             Err(e) => {
                 let _ = control.finish();
@@ -268,7 +250,7 @@ impl ModelVisitor for PacedJob {
                 if let Some(b) = ros_bridge {
                     let _ = b.finish();
                 }
-                return Err(e.into());
+                return Err(e);
             }
         };
         install_stop_signal();
@@ -299,7 +281,7 @@ impl ModelVisitor for PacedJob {
                     iox: publisher,
                     handoffs,
                 };
-                let report = pacing::run_paced(&mut exec, &mut sink, policy, &rt, &STOP);
+                let report = pacing::run_paced(&mut exec, &mut sink, policy, &rt, stop_flag());
                 let fails = sink
                     .iox
                     .as_ref()
@@ -307,17 +289,16 @@ impl ModelVisitor for PacedJob {
                 drop(sink);
                 drop(node);
                 Some((exec, report, fails))
-            })?;
+            })
+            .map_err(Error::io("starting the loop thread"))?;
         let started = ready_rx.recv();
         if iceoryx && matches!(started, Ok(Ok(()))) {
-            out!(
+            (self.say)(&format!(
                 "publishing on iceoryx2 {MOTION_SERVICE}, commands on {COMMAND_SERVICE}, events on {EVENT_SERVICE}"
-            );
+            ));
         }
         let joined = loop_thread.join();
-        let control_report = control
-            .finish()
-            .map_err(|_| anyhow::anyhow!("control thread panicked"))?;
+        let control_report = control.finish().map_err(|_| Error::Panicked("control"))?;
         // A panicked flight thread must not keep the recorder from closing
         // its file: the run fails only once everything is finished.
         let flight_panicked = flights.is_some_and(|w| w.finish().is_err());
@@ -338,46 +319,35 @@ impl ModelVisitor for PacedJob {
                     end.insert("wake-up latency".into(), st.wake_latency_ns.summary());
                     end.insert("tick compute".into(), st.compute_ns.summary());
                 }
-                end.insert(
-                    "stopped by signal".into(),
-                    STOP.load(Ordering::Relaxed).to_string(),
-                );
-                Some(
-                    r.finish(end)
-                        .map_err(|_| anyhow::anyhow!("recorder thread panicked"))?,
-                )
+                end.insert("stopped by signal".into(), stopped().to_string());
+                Some(r.finish(end).map_err(|_| Error::Panicked("recorder"))?)
             }
             None => None,
         };
         let ros_stats = match ros_bridge {
-            Some(b) => Some(
-                b.finish()
-                    .map_err(|_| anyhow::anyhow!("ROS thread panicked"))?,
-            ),
+            Some(b) => Some(b.finish().map_err(|_| Error::Panicked("ROS"))?),
             None => None,
         };
-        let collector = drain
-            .finish()
-            .map_err(|_| anyhow::anyhow!("drain thread panicked"))?;
+        let collector = drain.finish().map_err(|_| Error::Panicked("drain"))?;
         if flight_panicked {
-            bail!(
+            invalid!(
                 "the flight thread panicked: {} rounds not flown (an OVERFLOW event in the recording says so)",
                 control_report.flights_unfinished
             );
         }
         match started {
             Ok(Ok(())) => {}
-            Ok(Err(e)) => bail!("{e}"),
-            Err(_) => bail!("the loop thread ended while starting"),
+            Ok(Err(e)) => invalid!("{e}"),
+            Err(_) => invalid!("the loop thread ended while starting"),
         }
         let (exec, report, (iox_send_failures, iox_notify_failures)) = joined
-            .map_err(|_| anyhow::anyhow!("loop thread panicked"))?
-            .ok_or_else(|| anyhow::anyhow!("the loop thread did not run"))?;
+            .map_err(|_| Error::Panicked("loop"))?
+            .ok_or_else(|| Error::Invalid("the loop thread did not run".into()))?;
         if let Some(w) = report.warning() {
             eprintln!("launchsim: {w}");
         }
         if !report.granted.is_empty() {
-            out!("real-time: {}", report.granted.join(", "));
+            (self.say)(&format!("real-time: {}", report.granted.join(", ")));
         }
         Ok((
             exec.stats().clone(),
@@ -394,10 +364,11 @@ impl ModelVisitor for PacedJob {
     }
 }
 
-fn print_bridges(b: &BridgeReport) {
+fn write_bridges(out: &mut String, b: &BridgeReport) {
     let c = &b.control;
     if let Some(r) = &b.record {
-        out!(
+        line!(
+            out,
             "recording: {} ({} frames, {} messages, {:.1} MB, recorder CPU {:.2} s; {} frames not taken, {} write errors{})",
             r.path.display(),
             r.frames,
@@ -411,13 +382,15 @@ fn print_bridges(b: &BridgeReport) {
                 .map_or(String::new(), |e| format!(": {e}"))
         );
     }
-    out!(
+    line!(
+        out,
         "loop heap: {} system allocations, {} from the RT pool (iceoryx2 sample state)",
         rt_core::rt_alloc::system_allocations_on_rt_threads(),
         rt_core::rt_alloc::pool_allocations()
     );
-    out!("bridges:");
-    out!(
+    line!(out, "bridges:");
+    line!(
+        out,
         "  commands: {} received, {} rejected at intake ({} by the rate limit); {} events published",
         c.intake.received,
         c.intake.rejected,
@@ -425,7 +398,8 @@ fn print_bridges(b: &BridgeReport) {
         c.events
     );
     if c.flights_sent + c.flight_overflows > 0 {
-        out!(
+        line!(
+            out,
             "  flights: {} rounds flown off the loop, {} not taken by the flight thread, {} unfinished at the end",
             c.flights_sent,
             c.flight_overflows,
@@ -433,7 +407,8 @@ fn print_bridges(b: &BridgeReport) {
         );
     }
     if b.iceoryx {
-        out!(
+        line!(
+            out,
             "  iceoryx2: frame send failures {}, notify failures {}, event send failures {}",
             b.iox_send_failures,
             b.iox_notify_failures,
@@ -441,7 +416,8 @@ fn print_bridges(b: &BridgeReport) {
         );
     }
     if let Some(r) = &b.ros {
-        out!(
+        line!(
+            out,
             "  ROS 2: {} frames published of {} taken, {} events, {} service calls ({} succeeded), {} topic commands, {} write failures",
             r.published,
             r.frames,
@@ -460,15 +436,16 @@ fn print_bridges(b: &BridgeReport) {
             .map(|(n, v)| format!("{n} {v}"))
             .collect();
         if !lost.is_empty() {
-            out!("  overflows: {}", lost.join(", "));
+            line!(out, "  overflows: {}", lost.join(", "));
         }
     }
 }
 
-pub fn paced(a: PacedArgs) -> Result<()> {
-    let plan = plan(&a.common)?;
-    let ros = a.bridges.ros_config()?;
-    if ros.is_some() {
+/// Runs `plan` paced in real time with its bridges; `say` receives the
+/// lines worth telling while it starts (where it publishes and records).
+/// Gives the report (see [`finish_report`]).
+pub fn paced(plan: &Plan, o: PacedOptions, say: &dyn Fn(&str)) -> Result<(String, Option<Error>)> {
+    if o.ros.is_some() {
         bridges::ros::check_distro(std::env::var("ROS_DISTRO").ok().as_deref())?;
     }
     let mut intake = IntakeConfig::new(
@@ -487,37 +464,38 @@ pub fn paced(a: PacedArgs) -> Result<()> {
             elevation_rad: p.laying_deg.map(|(e, _)| e.to_radians()),
         })
         .collect();
-    let record = if a.bridges.no_record {
-        None
-    } else {
-        Some(record_config(&a, &plan, ros.as_ref()))
-    };
+    let record = o
+        .record
+        .as_ref()
+        .map(|r| record_config(&o, r, plan, o.ros.as_ref()));
     let job = PacedJob {
+        say,
         record,
         plan_ticks: plan.ticks,
         commands: plan.commands.clone(),
-        cueing: crate::run::cueing(&plan.platform, plan.dt_ns)?,
-        policy: match a.overrun {
-            Overrun::CatchUp => OverrunPolicy::CatchUp {
-                max_late: a.max_late,
-            },
-            Overrun::Skip => OverrunPolicy::Skip,
-        },
-        rt: a.rt.config(),
-        collector: Collector::new(a.common.csv.as_ref(), plan.dt_ns)?,
-        iceoryx: !a.bridges.no_iceoryx,
-        ros,
+        cueing: cueing(&plan.platform, plan.dt_ns)?,
+        policy: o.overrun,
+        rt: o.rt.clone(),
+        collector: Collector::new(o.csv.as_deref(), plan.dt_ns)?,
+        iceoryx: o.iceoryx,
+        ros: o.ros.clone(),
         intake,
         flight: motion_profiles::flight_of(&plan.profile).filter(|_| plan.flights),
     };
     let (stats, collector, bridges) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
-    if STOP.load(Ordering::Relaxed) {
-        out!("stopped by signal at tick {}", stats.ticks + stats.dropped);
+    let mut out = String::new();
+    if stopped() {
+        line!(
+            out,
+            "stopped by signal at tick {}",
+            stats.ticks + stats.dropped
+        );
     }
-    let r = finish_report(&plan, collector, &stats, Some(&bridges.control.impacts));
-    print_bridges(&bridges);
-    out!("{}", stats.result_line());
-    r
+    let (text, error) = finish_report(plan, collector, &stats, Some(&bridges.control.impacts));
+    out.push_str(&text);
+    write_bridges(&mut out, &bridges);
+    line!(out, "{}", stats.result_line());
+    Ok((out, error))
 }
 
 fn host_name() -> String {
@@ -533,13 +511,14 @@ fn host_name() -> String {
 }
 
 /// Everything needed to re-run the session, as the recording's metadata.
-fn record_config(a: &PacedArgs, plan: &Plan, ros: Option<&RosConfig>) -> RecorderConfig {
+fn record_config(
+    a: &PacedOptions,
+    r: &RecordOptions,
+    plan: &Plan,
+    ros: Option<&RosConfig>,
+) -> RecorderConfig {
     let now_s = rt_core::pacing::realtime_ns().div_euclid(1_000_000_000);
-    let dir = a
-        .bridges
-        .record_dir
-        .clone()
-        .unwrap_or_else(recorder::default_dir);
+    let dir = r.dir.clone();
     let name = plan
         .profile
         .source
@@ -553,7 +532,7 @@ fn record_config(a: &PacedArgs, plan: &Plan, ros: Option<&RosConfig>) -> Recorde
     let namespace = match ros {
         Some(r) if r.namespace != "/" => format!("{}/{}", r.namespace, r.node_name),
         Some(r) => format!("/{}", r.node_name),
-        None => format!("/{}", a.bridges.ros_node_name),
+        None => format!("/{}", r.node_name),
     };
     let mut m = std::collections::BTreeMap::new();
     m.insert("launchsim version".into(), env!("CARGO_PKG_VERSION").into());
@@ -586,14 +565,14 @@ fn record_config(a: &PacedArgs, plan: &Plan, ros: Option<&RosConfig>) -> Recorde
     m.insert(
         "overrun policy".into(),
         match a.overrun {
-            Overrun::CatchUp => format!("catch-up, max {} late", a.max_late),
-            Overrun::Skip => "skip".into(),
+            OverrunPolicy::CatchUp { max_late } => format!("catch-up, max {max_late} late"),
+            OverrunPolicy::Skip => "skip".into(),
         },
     );
-    m.insert("real-time requested".into(), format!("{:?}", a.rt.config()));
+    m.insert("real-time requested".into(), format!("{:?}", a.rt));
     m.insert("host".into(), host_name());
     m.insert("start (unix s)".into(), now_s.to_string());
-    m.insert("iceoryx2".into(), (!a.bridges.no_iceoryx).to_string());
+    m.insert("iceoryx2".into(), a.iceoryx.to_string());
     m.insert(
         "ROS 2".into(),
         ros.map_or("off".into(), |r| {
@@ -606,7 +585,7 @@ fn record_config(a: &PacedArgs, plan: &Plan, ros: Option<&RosConfig>) -> Recorde
     RecorderConfig {
         path: recorder::file_name(&dir, now_s, &name),
         namespace,
-        frame_prefix: a.bridges.frame_prefix.clone(),
+        frame_prefix: r.frame_prefix.clone(),
         metadata: m,
         profile_text: plan.profile.text.clone(),
         platform_text: Some(plan.platform.text.clone()),

@@ -20,7 +20,7 @@ use rt_core::pacing::{monotonic_ns, realtime_ns, sleep_until_ns};
 use rt_core::stats::Histogram;
 use rt_core::time::parse_duration_ns;
 
-use crate::run::RtArgs;
+use driver::RtArgs;
 
 /// `launchsim bench flood`.
 #[derive(Args, Clone, Debug)]
@@ -50,6 +50,7 @@ pub struct BarePubArgs {
     /// Rate.
     #[arg(long, default_value_t = 1000)]
     pub rate_hz: u64,
+    /// Real-time options of the loop thread.
     #[command(flatten)]
     pub rt: RtArgs,
 }

@@ -1,0 +1,227 @@
+//! What a run reports: the collector on the drain thread (peaks, events,
+//! CSV), and the report it makes at the end.
+
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use bridges::drain::Consumer;
+use recordings::csv::CsvWriter;
+use rt_core::command::Event;
+use rt_core::executive::RunLog;
+use rt_core::model::RoundImpact;
+use rt_core::summary::Peaks;
+use rt_core::time::format_ns_as_s;
+use rt_core::{LoopStats, MotionFrame};
+
+use crate::error::{Error, Result};
+use crate::plan::Plan;
+
+/// `writeln!` into a `String` (which cannot fail).
+macro_rules! line {
+    ($out:expr, $($t:tt)*) => {{
+        let _ = writeln!($out, $($t)*);
+    }};
+}
+
+/// Collects what the drain thread sees.
+pub struct Collector {
+    /// Peaks of the run's motion.
+    pub peaks: Peaks,
+    /// The commands as they took effect and the dropped ranges.
+    pub log: RunLog,
+    csv: Option<CsvWriter<BufWriter<File>>>,
+    csv_error: Option<std::io::Error>,
+    /// One line per event worth reporting.
+    pub notes: Vec<String>,
+    dt_ns: u64,
+    /// Rounds that left their tube, with their tick.
+    pub rounds: Vec<(u64, rt_core::model::RoundExit)>,
+}
+
+impl Collector {
+    /// A collector for ticks of `dt_ns`, writing every frame to `csv` if given.
+    pub fn new(csv: Option<&Path>, dt_ns: u64) -> Result<Self> {
+        let csv = match csv {
+            None => None,
+            Some(p) => Some(
+                File::create(p)
+                    .and_then(|f| CsvWriter::new(BufWriter::new(f)))
+                    .map_err(Error::io(format!("--csv {}", p.display())))?,
+            ),
+        };
+        Ok(Self {
+            peaks: Peaks::default(),
+            log: RunLog::default(),
+            csv,
+            csv_error: None,
+            notes: Vec::new(),
+            dt_ns,
+            rounds: Vec::new(),
+        })
+    }
+}
+
+impl Consumer for Collector {
+    fn frame(&mut self, f: &MotionFrame) {
+        self.peaks.note(f);
+        if let (Some(w), None) = (self.csv.as_mut(), self.csv_error.as_ref())
+            && let Err(e) = w.write(f)
+        {
+            self.csv_error = Some(e);
+        }
+    }
+
+    fn event(&mut self, e: &Event) {
+        self.log.note(e);
+        let t = |tick: u64| format_ns_as_s(tick * self.dt_ns);
+        match *e {
+            // Scheduling is acknowledged to the sender; the report lists what happened.
+            Event::Accepted { .. } => {}
+            Event::Applied(s) => {
+                self.notes
+                    .push(format!("{} {} (tick {})", t(s.tick), s.kind, s.tick))
+            }
+            Event::Rejected {
+                tick,
+                command,
+                reason,
+            } => self.notes.push(format!(
+                "{} rejected {} #{}: {reason}",
+                t(tick),
+                command.kind,
+                command.id
+            )),
+            Event::Cancelled { tick, command } => self.notes.push(format!(
+                "{} cancelled {} #{}",
+                t(tick),
+                command.kind,
+                command.id
+            )),
+            Event::Fault { tick, kind } => self
+                .notes
+                .push(format!("{} FAULT {kind:?}: model reset to rest", t(tick))),
+            Event::Dropped { first, count } => self.notes.push(format!(
+                "{} dropped {count} tick(s) from tick {first}",
+                t(first)
+            )),
+            Event::RoundExit { tick, exit } => {
+                self.notes.push(format!(
+                    "{} round {} left tube {} (tick {tick})",
+                    t(tick),
+                    exit.round,
+                    exit.tube
+                ));
+                self.rounds.push((tick, exit));
+            }
+            Event::Parked { tick, report } => self.notes.push(format!(
+                "{} platform parked: {} took {} (bound {})",
+                t(tick),
+                report.cause.name(),
+                format_ns_as_s(report.ticks * self.dt_ns),
+                format_ns_as_s(report.bound_ticks * self.dt_ns)
+            )),
+        }
+    }
+}
+
+/// The impacts of a run's rounds: those the flight thread flew
+/// (`flown`), or — offline, where there is none — the collector's rounds
+/// flown now with the profile's flight model.
+fn write_impacts(
+    out: &mut String,
+    plan: &Plan,
+    c: &Collector,
+    flown: Option<&[(u64, RoundImpact)]>,
+) {
+    let computed: Vec<(u64, RoundImpact)>;
+    let fly = motion_profiles::flight_of(&plan.profile).filter(|_| plan.flights);
+    let impacts = match (flown, fly) {
+        (Some(f), _) => f,
+        (None, Some(fly)) => {
+            computed = c.rounds.iter().map(|(t, e)| (*t, fly(e))).collect();
+            &computed
+        }
+        (None, None) => return,
+    };
+    if c.rounds.is_empty() && impacts.is_empty() {
+        return;
+    }
+    line!(
+        out,
+        "rounds ({} left their tubes, {} flown; deviation + = right of the aim):",
+        c.rounds.len(),
+        impacts.len()
+    );
+    line!(
+        out,
+        "  round tube   exit [s]  elev [°]  trav [°]  range [m]  deviation [m]  flight [s]"
+    );
+    for (tick, i) in impacts {
+        let e = &i.exit;
+        line!(
+            out,
+            "  {:>5} {:>4} {:>10.4} {:>9.3} {:>9.3} {:>10.1} {:>14.2} {:>11.2}",
+            e.round,
+            e.tube,
+            (tick * plan.dt_ns + e.offset_ns) as f64 * 1e-9,
+            e.elevation_rad.to_degrees(),
+            e.traverse_rad.to_degrees(),
+            i.range_m,
+            i.deviation_m,
+            i.time_of_flight_s
+        );
+    }
+}
+
+/// The run's report (profile, events, impacts, peaks, loop statistics),
+/// after closing the CSV file, and the error writing the CSV met, if any
+/// (the report is printed either way).
+pub fn finish_report(
+    plan: &Plan,
+    mut c: Collector,
+    stats: &LoopStats,
+    flown: Option<&[(u64, RoundImpact)]>,
+) -> (String, Option<Error>) {
+    let mut out = String::new();
+    line!(
+        out,
+        "profile {} (model {}), dt {} ns, {} ticks ({})",
+        plan.profile.source,
+        plan.profile.model_name(),
+        plan.dt_ns,
+        plan.ticks,
+        format_ns_as_s(plan.ticks * plan.dt_ns)
+    );
+    line!(out, "events:");
+    if c.notes.is_empty() {
+        line!(out, "  (none)");
+    }
+    for n in &c.notes {
+        line!(out, "  {n}");
+    }
+    write_impacts(&mut out, plan, &c, flown);
+    let _ = write!(out, "{}", c.peaks);
+    line!(out, "loop:");
+    for line in stats.to_string().lines() {
+        line!(out, "  {line}");
+    }
+    if let Some(e) = c.csv_error.take() {
+        return (
+            out,
+            Some(Error::Io {
+                what: "writing CSV".into(),
+                source: e,
+            }),
+        );
+    }
+    let flushed = c.csv.take().map(|w| w.finish());
+    (
+        out,
+        flushed.and_then(|r| r.err()).map(|source| Error::Io {
+            what: "flushing CSV".into(),
+            source,
+        }),
+    )
+}

@@ -1,0 +1,203 @@
+//! What a run is: the request (as the command line gives it), resolved into
+//! a [`Plan`] (profile, platform, tick, length, the commands in tick order),
+//! and the real-time options of a loop thread.
+
+use motion_profiles::Profile;
+use rt_core::command::{Command, CommandKind, When};
+use rt_core::cueing::Cueing;
+use rt_core::rt_setup::RtConfig;
+use rt_core::time::{NS_PER_S, format_ns_as_s, parse_duration_ns, tick_at_or_after};
+
+use crate::error::{Error, Result, invalid};
+
+/// A run as asked for, in the command line's terms (times as `5s`,
+/// `1500ms`; programs as `NAME@TIME`).
+#[derive(Clone, Debug, Default)]
+pub struct RunRequest {
+    /// Bundled profile name or path to a profile TOML.
+    pub profile: String,
+    /// How long to run.
+    pub duration: String,
+    /// Launch times.
+    pub fire_at: Vec<String>,
+    /// Programs, `NAME@TIME`.
+    pub program_at: Vec<String>,
+    /// Do not fly the rounds to impact.
+    pub no_flights: bool,
+    /// Tick rate overriding the profile's `dt_ns`.
+    pub rate_hz: Option<u64>,
+    /// Motion platform: bundled name or path.
+    pub platform: String,
+    /// Engage times.
+    pub engage_at: Vec<String>,
+    /// Park times.
+    pub park_at: Vec<String>,
+    /// E-stop times.
+    pub estop_at: Vec<String>,
+}
+
+/// Real-time options of the loop thread (shared by `launchsim run` and the benches).
+#[derive(clap::Args, Clone, Debug)]
+pub struct RtArgs {
+    /// SCHED_FIFO priority of the loop thread (1-99).
+    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(i32).range(1..=99))]
+    pub rt_priority: i32,
+    /// Pin the loop thread to this CPU (default: the last CPU).
+    #[arg(long)]
+    pub cpu: Option<usize>,
+    /// Ask for no real-time measures at all (no SCHED_FIFO, mlockall, affinity).
+    #[arg(long)]
+    pub no_rt: bool,
+}
+
+impl RtArgs {
+    /// The loop thread's real-time setup these options ask for.
+    pub fn config(&self) -> RtConfig {
+        if self.no_rt {
+            return RtConfig::none();
+        }
+        let last_cpu = std::thread::available_parallelism().map_or(0, |n| n.get() - 1);
+        RtConfig {
+            fifo_priority: Some(self.rt_priority),
+            cpu: Some(self.cpu.unwrap_or(last_cpu)),
+            ..RtConfig::default()
+        }
+    }
+}
+
+/// A run, resolved from its request.
+#[derive(Clone)]
+pub struct Plan {
+    /// The model's profile.
+    pub profile: Profile,
+    /// The motion platform's profile.
+    pub platform: motion_profiles::PlatformProfile,
+    /// Tick length, ns.
+    pub dt_ns: u64,
+    /// Ticks to run.
+    pub ticks: u64,
+    /// Commands from the command line (`--fire-at`, `--engage-at`, …), in
+    /// tick order; ids 1, 2, … in this order.
+    pub commands: Vec<(u64, CommandKind)>,
+    /// Fly the rounds (not `--no-flights`).
+    pub flights: bool,
+}
+
+/// Resolves a request: loads the profile and platform, checks every time.
+pub fn plan(a: &RunRequest) -> Result<Plan> {
+    let profile = motion_profiles::load(&a.profile)?;
+    let dt_ns = match a.rate_hz {
+        None => profile.dt_ns(),
+        Some(0) => invalid!("--rate-hz 0: the rate must be positive"),
+        Some(r) if NS_PER_S % r != 0 => {
+            invalid!(
+                "--rate-hz {r}: 1 s is not a whole number of ns ticks at this rate (dt must be an integer)"
+            )
+        }
+        Some(r) => NS_PER_S / r,
+    };
+    let (lo, hi) = (
+        motion_profiles::profile::MIN_DT_NS,
+        motion_profiles::profile::MAX_DT_NS,
+    );
+    if !(lo..=hi).contains(&dt_ns) {
+        invalid!("tick of {dt_ns} ns is outside [{lo}, {hi}] ns");
+    }
+    let duration_ns =
+        parse_duration_ns(&a.duration).map_err(|e| Error::Invalid(format!("--duration: {e}")))?;
+    let ticks = tick_at_or_after(duration_ns, dt_ns);
+    if ticks == 0 {
+        invalid!(
+            "--duration {}: must be at least one tick ({dt_ns} ns)",
+            a.duration
+        );
+    }
+    let mut commands = Vec::new();
+    for (flag, times, kind) in [
+        ("--fire-at", &a.fire_at, CommandKind::Fire),
+        ("--engage-at", &a.engage_at, CommandKind::Engage),
+        ("--park-at", &a.park_at, CommandKind::Park),
+        ("--estop-at", &a.estop_at, CommandKind::EStop),
+    ] {
+        for f in times {
+            let t = parse_duration_ns(f).map_err(|e| Error::Invalid(format!("{flag} {f}: {e}")))?;
+            if t >= duration_ns {
+                invalid!(
+                    "{flag} {f} is at or beyond the end of the run (--duration {})",
+                    a.duration
+                );
+            }
+            commands.push((tick_at_or_after(t, dt_ns), kind));
+        }
+    }
+    for spec in &a.program_at {
+        let (name, at) = spec
+            .rsplit_once('@')
+            .ok_or_else(|| Error::Invalid(format!("--program-at {spec}: expected NAME@TIME")))?;
+        let Some(p) = profile.programs.iter().find(|p| p.name == name) else {
+            let known: Vec<&str> = profile.programs.iter().map(|p| p.name.as_str()).collect();
+            invalid!(
+                "--program-at {spec}: the profile has no program '{name}' (it has: {})",
+                if known.is_empty() {
+                    "none".to_string()
+                } else {
+                    known.join(", ")
+                }
+            );
+        };
+        let t0 = parse_duration_ns(at)
+            .map_err(|e| Error::Invalid(format!("--program-at {spec}: {e}")))?;
+        let kind = match p.laying {
+            0 => CommandKind::Fire,
+            l => CommandKind::FireLaid(l),
+        };
+        for o in &p.offsets_ns {
+            let t = t0.saturating_add(*o);
+            if t >= duration_ns {
+                invalid!(
+                    "--program-at {spec}: its shot at {} is at or beyond the end of the run (--duration {})",
+                    format_ns_as_s(t),
+                    a.duration
+                );
+            }
+            commands.push((tick_at_or_after(t, dt_ns), kind));
+        }
+    }
+    commands.sort_by_key(|c| c.0);
+    let platform = motion_profiles::load_platform(&a.platform, dt_ns)?;
+    Ok(Plan {
+        profile,
+        platform,
+        dt_ns,
+        ticks,
+        commands,
+        flights: !a.no_flights,
+    })
+}
+
+/// Queues the command-line commands, with ids 1, 2, … in plan order.
+pub fn schedule_commands(
+    tx: &rt_core::CommandSender,
+    commands: &[(u64, CommandKind)],
+) -> Result<()> {
+    for (i, &(t, kind)) in commands.iter().enumerate() {
+        tx.send(Command {
+            kind,
+            when: When::AtTick(t),
+            id: i as u64 + 1,
+        })
+        .map_err(|_| {
+            Error::Invalid(format!(
+                "scheduling command-line command {} ({kind} at tick {t}): more than the queue holds",
+                i + 1
+            ))
+        })?;
+    }
+    Ok(())
+}
+
+/// The cueing stage of a plan's platform for ticks of `dt_ns`.
+pub fn cueing(platform: &motion_profiles::PlatformProfile, dt_ns: u64) -> Result<Cueing> {
+    Cueing::new(platform.config.clone(), dt_ns)
+        .map_err(|e| Error::Invalid(format!("{}: `{}`: {}", platform.source, e.key, e.message)))
+}

@@ -1,0 +1,268 @@
+//! `launchsim resim`: a recording re-simulated offline from its attached
+//! profiles and its commands as they took effect, compared bit for bit.
+
+use bridges::wire::event_kind;
+use motion_profiles::ModelVisitor;
+use recordings::reader::Recording;
+use rt_core::command::{CommandKind, Event, Handoff, StampedCommand};
+use rt_core::executive::{Executive, RunLog};
+use rt_core::model::RoundExit;
+use rt_core::{Model, MotionFrame};
+
+use crate::error::{Error, Result, invalid};
+use crate::plan::cueing;
+use crate::progress::Progress;
+
+/// The run log of a recording: the commands as they took effect, in order,
+/// and the dropped tick ranges, from its event stream.
+pub fn run_log(events: &[bridges::ros::msgs::LaunchEvent]) -> RunLog {
+    let mut log = RunLog::default();
+    for e in events {
+        match e.kind as u32 {
+            event_kind::APPLIED => log.commands.push(StampedCommand {
+                tick: e.tick,
+                kind: match bridges::wire::command_kind_of(e.command_kind as u32) {
+                    // A launch at one of the profile programs' layings.
+                    Some(CommandKind::Fire) if e.count > 0 => {
+                        CommandKind::FireLaid(e.count.min(u8::MAX as u64) as u8)
+                    }
+                    k => k.unwrap_or(CommandKind::Fire),
+                },
+                id: log.commands.len() as u64 + 1,
+            }),
+            event_kind::DROPPED => log.drops.push((e.tick, e.count)),
+            _ => {}
+        }
+    }
+    log
+}
+
+struct Resim<'a> {
+    progress: Progress<'a>,
+    last_tick: u64,
+    log: RunLog,
+    cueing: rt_core::cueing::Cueing,
+}
+
+/// A re-simulation's frames and the rounds that left their tubes.
+type Resimulated = (Vec<MotionFrame>, Vec<(u64, RoundExit)>);
+
+impl ModelVisitor for Resim<'_> {
+    type Output = Result<Resimulated>;
+    fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
+        let events = Handoff::new(1 << 16);
+        let mut exec = Executive::new(model, self.last_tick, None, events.clone())
+            .with_platform(self.cueing)?;
+        // Frames and events, taken as they come (the event handoff is bounded).
+        struct Sink<'a> {
+            frames: Vec<MotionFrame>,
+            exits: Vec<(u64, RoundExit)>,
+            events: &'a Handoff<Event>,
+            progress: Progress<'a>,
+            ticks: u64,
+        }
+        impl Sink<'_> {
+            fn take_events(&mut self) {
+                while let Some(e) = self.events.pop() {
+                    if let Event::RoundExit { tick, exit } = e {
+                        self.exits.push((tick, exit));
+                    }
+                }
+            }
+        }
+        impl rt_core::FrameSink for Sink<'_> {
+            fn publish(&mut self, f: &MotionFrame) -> bool {
+                self.take_events();
+                self.frames.push(*f);
+                if self.frames.len() % 4096 == 0 {
+                    (self.progress)(f.tick + 1, self.ticks);
+                }
+                true
+            }
+        }
+        let mut sink = Sink {
+            frames: Vec::new(),
+            exits: Vec::new(),
+            events: &events,
+            progress: self.progress,
+            ticks: self.last_tick + 1,
+        };
+        exec.replay_log(&self.log, 0, &mut sink);
+        sink.take_events();
+        (self.progress)(self.last_tick + 1, self.last_tick + 1);
+        Ok((sink.frames, sink.exits))
+    }
+}
+
+/// Compares the recorded `ROUND_IMPACT` events with the re-simulated
+/// rounds flown again; gives how many were compared.
+fn compare_impacts(
+    name: &str,
+    profile: &motion_profiles::Profile,
+    events: &[bridges::ros::msgs::LaunchEvent],
+    exits: &[(u64, RoundExit)],
+    complete: bool,
+    flights: bool,
+) -> Result<usize> {
+    let recorded: Vec<_> = events
+        .iter()
+        .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT)
+        .collect();
+    // A complete recording of a run that flew its rounds holds every
+    // impact, less the items its OVERFLOW events say were lost (an exit or
+    // an impact among them), and never one twice.
+    let lost: u64 = events
+        .iter()
+        .filter(|e| e.kind as u32 == event_kind::OVERFLOW)
+        .map(|e| e.count)
+        .sum();
+    if complete && flights && (recorded.len() as u64).saturating_add(lost) < exits.len() as u64 {
+        return Err(Error::Differs(format!(
+            "resim: {} rounds left their tubes in the re-simulation but the recording has {} impacts and counts {lost} items lost",
+            exits.len(),
+            recorded.len()
+        )));
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    if let Some(e) = recorded.iter().find(|e| !seen.insert((e.tick, e.shot))) {
+        return Err(Error::Differs(format!(
+            "resim: round {} (exit tick {}) has two impacts in the recording",
+            e.shot, e.tick
+        )));
+    }
+    if recorded.is_empty() {
+        return Ok(0);
+    }
+    let fly = motion_profiles::flight_of(profile).ok_or_else(|| {
+        Error::Invalid(format!(
+            "{name}: round impacts recorded, but the profile's model has no flight model"
+        ))
+    })?;
+    let differ = Error::Differs;
+    for e in &recorded {
+        let Some((_, exit)) = exits
+            .iter()
+            .find(|(t, x)| *t == e.tick && x.round == e.shot)
+        else {
+            return Err(differ(format!(
+                "resim: round {} (exit tick {}) is recorded but did not leave its tube in the re-simulation",
+                e.shot, e.tick
+            )));
+        };
+        let i = fly(exit);
+        let pairs = [
+            ("tube", e.tube as f64, exit.tube as f64),
+            ("elevation_rad", e.elevation_rad, exit.elevation_rad),
+            ("traverse_rad", e.traverse_rad, exit.traverse_rad),
+            ("range_m", e.range_m, i.range_m),
+            ("deviation_m", e.deviation_m, i.deviation_m),
+            ("time_of_flight_s", e.time_of_flight_s, i.time_of_flight_s),
+        ];
+        if let Some((k, a, b)) = pairs.iter().find(|(_, a, b)| a.to_bits() != b.to_bits()) {
+            return Err(differ(format!(
+                "resim: round {} (exit tick {}) differs: {k} {a} recorded vs {b} re-simulated",
+                e.shot, e.tick
+            )));
+        }
+    }
+    Ok(recorded.len())
+}
+
+/// Re-simulates the recording `rec` (read from `name`) offline from its
+/// attached profiles and its commands as they took effect, and compares
+/// every recorded frame, and every recorded impact flown again, bit for
+/// bit. Gives the summary line; [`Error::Differs`] names the first
+/// difference. `progress` hears (ticks re-simulated, ticks in all).
+pub fn resim(name: &str, rec: &Recording, progress: Progress<'_>) -> Result<String> {
+    let meta = rec.metadata.get("launchsim").ok_or_else(|| {
+        Error::Invalid(format!(
+            "{name}: not a launchsim recording (no `launchsim` metadata)"
+        ))
+    })?;
+    let num = |k: &str| -> Result<u64> {
+        let v = meta
+            .get(k)
+            .ok_or_else(|| Error::Invalid(format!("{name}: metadata `{k}` missing")))?;
+        v.parse()
+            .map_err(|e| Error::Invalid(format!("{name}: metadata `{k}`: {e}")))
+    };
+    let (dt_ns, ticks) = (num("dt_ns")?, num("ticks")?);
+    if ticks == 0 {
+        invalid!("{name}: metadata `ticks` is 0");
+    }
+    let attachment = |file: &str| {
+        rec.attachments
+            .iter()
+            .find(|(n, _)| n == file)
+            .map(|(_, d)| String::from_utf8_lossy(d).into_owned())
+            .ok_or_else(|| Error::Invalid(format!("{name}: the attachment {file} is missing")))
+    };
+    let text = attachment("profile.toml")?;
+    let profile = motion_profiles::profile::from_text(&format!("{name}: profile.toml"), &text)?;
+    let platform_text = attachment("platform.toml")?;
+    let platform = motion_profiles::platform::platform_from_text(
+        &format!("{name}: platform.toml"),
+        &platform_text,
+        dt_ns,
+    )?;
+    if rec.frames.is_empty() {
+        match &rec.damage {
+            Some(d) => invalid!("{name}: no frames before the file is damaged: {d}"),
+            None => invalid!("{name}: no frames recorded"),
+        }
+    }
+    let log = run_log(&rec.events);
+    let job = Resim {
+        progress,
+        last_tick: ticks - 1,
+        log: log.clone(),
+        cueing: cueing(&platform, dt_ns)?,
+    };
+    let (want, exits) = motion_profiles::build(&profile, dt_ns, job)??;
+    let mut w = want.iter().peekable();
+    for (i, got) in rec.frames.iter().enumerate() {
+        while w.next_if(|f| f.tick < got.tick).is_some() {}
+        let Some(exp) = w.next() else {
+            return Err(Error::Differs(format!(
+                "resim: recorded frame {i} has tick {} beyond the re-simulation's last",
+                got.tick
+            )));
+        };
+        if let Some(d) = got.first_difference(exp) {
+            return Err(Error::Differs(format!(
+                "resim: tick {} (frame {i}) differs: {d} (recorded vs re-simulated)",
+                got.tick
+            )));
+        }
+    }
+    let complete = rec.complete && rec.damage.is_none();
+    // Only the rounds that left while the recorded run ran (it may have been
+    // stopped before its planned end): before its STOPPING event's tick,
+    // else (no such event: it crashed) up to its last frame.
+    let end = rec
+        .events
+        .iter()
+        .find(|e| e.kind as u32 == event_kind::STATE && e.reason == bridges::wire::state::STOPPING)
+        .map_or(rec.frames[rec.frames.len() - 1].tick + 1, |e| e.tick);
+    let exits: Vec<(u64, RoundExit)> = exits.into_iter().filter(|(t, _)| *t < end).collect();
+    // Runs with --no-flights say so in their metadata.
+    let flights = meta.get("flights").is_none_or(|v| v != "off");
+    let impacts = compare_impacts(name, &profile, &rec.events, &exits, complete, flights)?;
+    let first = rec.frames[0].tick;
+    let last = rec.frames[rec.frames.len() - 1].tick;
+    Ok(format!(
+        "resim: {} recorded frames (ticks {first} to {last}){} identical to the re-simulation; {} commands, {} dropped ranges replayed{}",
+        rec.frames.len(),
+        match impacts {
+            0 => String::new(),
+            n => format!(" and {n} round impacts"),
+        },
+        log.commands.len(),
+        log.drops.len(),
+        match (&rec.damage, rec.complete) {
+            (Some(d), _) => format!("; the recording ends early: {d}"),
+            (None, false) => "; the recording has no footer (not closed)".into(),
+            _ => String::new(),
+        }
+    ))
+}

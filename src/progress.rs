@@ -1,0 +1,39 @@
+//! Progress bars on stderr (`indicatif`), drawn only when stderr is a
+//! terminal: piped or redirected, a long job prints nothing but its result.
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// A bar for `what` counting `unit`s; hidden unless stderr is a terminal
+/// (indicatif's stderr target checks).
+pub fn bar(what: &str, unit: &str) -> ProgressBar {
+    let b = ProgressBar::new(0);
+    let style = ProgressStyle::with_template(&format!(
+        "{what} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{elapsed_precise}}, ETA {{eta}}"
+    ))
+    .unwrap_or_else(|_| ProgressStyle::default_bar())
+    .progress_chars("#>-");
+    b.set_style(style);
+    b
+}
+
+/// A bar over sim time in ns, shown in seconds.
+pub fn time_bar(what: &str) -> ProgressBar {
+    let b = ProgressBar::new(0);
+    let style = ProgressStyle::with_template(&format!(
+        "{what} [{{bar:30}}] {{percent}} % of the recording, {{elapsed_precise}}, ETA {{eta}}"
+    ))
+    .unwrap_or_else(|_| ProgressStyle::default_bar())
+    .progress_chars("#>-");
+    b.set_style(style);
+    b
+}
+
+/// The callback that moves `b` to (done, total).
+pub fn callback(b: &ProgressBar) -> impl Fn(u64, u64) + Sync + '_ {
+    move |done, total| {
+        if b.length() != Some(total) {
+            b.set_length(total);
+        }
+        b.set_position(done);
+    }
+}

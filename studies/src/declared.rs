@@ -1,0 +1,13 @@
+//! Which study each model declares: the one place that knows every model.
+
+use motion_profiles::{ModelProfile, Profile};
+
+use crate::study::{Result, Study, StudyOptions};
+
+/// The study the profile's model declares.
+pub fn declared(profile: &Profile, o: &StudyOptions) -> Result<Box<dyn Study>> {
+    Ok(match &profile.model {
+        ModelProfile::Mfu(_) => Box::new(crate::mfu::LaunchStudy::new(o)?),
+        ModelProfile::Bm21(p) => Box::new(crate::bm21::SalvoStudy::new(p, o)?),
+    })
+}

@@ -1,0 +1,240 @@
+//! The studies end to end, their figures tested by rendering: the PNG's
+//! size, not blank, and the number of series in every panel; the SVG's
+//! titles and legends.
+
+use std::path::{Path, PathBuf};
+
+use motion_profiles::profile::ParamValue;
+use studies::plot::PALETTE;
+use studies::sweep;
+use studies::{StudyOptions, declared};
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("studies-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// (width, height, RGB pixels).
+fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
+    let file = std::io::BufReader::new(std::fs::File::open(path).expect("png"));
+    let mut r = png::Decoder::new(file).read_info().expect("header");
+    let mut buf = vec![0; r.output_buffer_size().expect("size")];
+    let info = r.next_frame(&mut buf).expect("frame");
+    buf.truncate(info.buffer_size());
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    (info.width, info.height, buf)
+}
+
+fn coloured(px: &[u8], c: (u8, u8, u8)) -> usize {
+    px.chunks(3).filter(|p| *p == [c.0, c.1, c.2]).count()
+}
+
+fn no_progress(_: u64, _: u64) {}
+
+#[test]
+fn the_mfu_declares_a_launch_study_that_sweeps_the_attack_angle() {
+    let profile = motion_profiles::load("mfu").expect("mfu");
+    let param = sweep::parse("attack_angle_deg=30:60:15", &profile).expect("param");
+    assert_eq!(param.key, "geometry.attack_angle_deg");
+    assert_eq!(
+        param.values,
+        [30.0, 45.0, 60.0].map(ParamValue::Number).to_vec()
+    );
+    let study = declared(&profile, &StudyOptions::default()).expect("study");
+    assert_eq!(study.quantities().len(), 8);
+    let cases = sweep::run(&profile, study.as_ref(), &param, 2, &no_progress).expect("run");
+    // At 30° against seed 002: the drop is the calibrated −0.065 rad (§4,
+    // Fig. 5); dφ2 within 10 % of Fig. 7's −1.8 rad/s, ddq1 within 10 %
+    // of Fig. 8's −5.7 m/s².
+    let at30 = &cases[0];
+    let paper = at30.paper.as_ref().expect("the paper covers 30°");
+    assert!(
+        (at30.scores[0] - paper[0]).abs() < 1e-6,
+        "{:?}",
+        at30.scores
+    );
+    for i in [1, 5] {
+        assert!(
+            ((at30.scores[i] - paper[i]) / paper[i]).abs() < 0.1,
+            "{}: {} vs the paper's {}",
+            study.quantities()[i].key,
+            at30.scores[i],
+            paper[i]
+        );
+    }
+    assert!(cases[1].paper.is_none() && cases[2].paper.is_none());
+    // The steeper the launcher, the smaller its drop (Figs. 2-4 and §4:
+    // "for other values of the attack angle … lower").
+    assert!(cases[0].scores[0] < cases[1].scores[0] && cases[1].scores[0] < cases[2].scores[0]);
+    assert!(cases.iter().all(|c| c.scores[3] > 0.0 && c.scores[3] < 2.5));
+
+    let dir = temp("mfu-sweep");
+    let o = sweep::write(
+        &dir,
+        study.as_ref(),
+        &param,
+        "attack_angle_deg=30:60:15",
+        &cases,
+    )
+    .expect("written");
+    let csv = std::fs::read_to_string(&o.csv).expect("csv");
+    assert_eq!(csv.lines().count(), 4);
+    assert!(
+        csv.starts_with("geometry.attack_angle_deg,launcher_drop_rad,"),
+        "{csv}"
+    );
+    // Eight panels, two columns; ours in each, the paper's where it has a value.
+    assert_eq!(o.figure.series, vec![2, 2, 2, 2, 2, 2, 1, 1]);
+    let (w, h, px) = decode(&o.figure.png);
+    assert_eq!((w, h), o.figure.size);
+    assert_eq!((w, h), (1120, 4 * 380 + 36));
+    assert!(coloured(&px, PALETTE[0]) > 2000, "the lines are drawn");
+    let svg = std::fs::read_to_string(&o.figure.svg).expect("svg");
+    for want in [
+        "launcher drop, min φ2",
+        "geometry.attack_angle_deg",
+        "paper",
+        "launchsim",
+    ] {
+        assert!(svg.contains(want), "{want}");
+    }
+}
+
+#[test]
+fn the_mfu_study_sweeps_the_pulse_shape_by_name() {
+    let profile = motion_profiles::load("mfu").expect("mfu");
+    let param = sweep::parse("launch.shape=rectangular,haversine", &profile).expect("param");
+    assert_eq!(
+        param.values,
+        vec![
+            ParamValue::Text("rectangular".into()),
+            ParamValue::Text("haversine".into())
+        ]
+    );
+    let study = declared(&profile, &StudyOptions::default()).expect("study");
+    let cases = sweep::run(&profile, study.as_ref(), &param, 1, &no_progress).expect("run");
+    // The rectangle's jumps: angular accelerations far beyond the haversine's
+    // (profiles/mfu.toml's shape table).
+    assert!(cases[0].scores[2].abs() > 5.0 * cases[1].scores[2].abs());
+    let o = sweep::write(
+        &temp("shape"),
+        study.as_ref(),
+        &param,
+        "launch.shape",
+        &cases,
+    )
+    .expect("written");
+    let svg = std::fs::read_to_string(&o.figure.svg).expect("svg");
+    assert!(svg.contains("rectangular") && svg.contains("haversine"));
+    // A name the profile does not know is refused by the profile's own check.
+    let param = sweep::parse("launch.shape=square", &profile).expect("param");
+    let e = sweep::run(&profile, study.as_ref(), &param, 1, &no_progress).expect_err("refused");
+    assert!(e.to_string().contains("square"), "{e}");
+}
+
+#[test]
+fn the_bm21_salvo_study_draws_its_spread_beside_the_papers_and_the_impacts() {
+    let profile = motion_profiles::load("bm21").expect("bm21");
+    let param = sweep::parse("salvo.delay_s=0.46,0.50", &profile).expect("param");
+    let study = declared(
+        &profile,
+        &StudyOptions {
+            shots: Some(5),
+            flights: true,
+        },
+    )
+    .expect("study");
+    let cases = sweep::run(&profile, study.as_ref(), &param, 2, &no_progress).expect("run");
+    let table = study.table(&param.key, &cases);
+    assert!(
+        table.contains("paper | +0.206 -2.201 -2.574 -1.971 -1.426 | -2.043, 0.481"),
+        "{table}"
+    );
+    let o = sweep::write(
+        &temp("bm21"),
+        study.as_ref(),
+        &param,
+        "salvo.delay_s=0.46,0.50",
+        &cases,
+    )
+    .expect("written");
+    // σ with Table 2's, MSD with Table I's, the impacts: one series per
+    // case, the undisturbed launcher's round, the aim line.
+    assert_eq!(o.figure.series, vec![2, 2, 4]);
+    let (w, h, px) = decode(&o.figure.png);
+    assert_eq!((w, h), (1120, 2 * 380 + 36));
+    assert!(coloured(&px, PALETTE[1]) > 500 && coloured(&px, PALETTE[0]) > 500);
+    let svg = std::fs::read_to_string(&o.figure.svg).expect("svg");
+    for want in [
+        "seed 000 Table 2",
+        "seed 001 Table I",
+        "aim line",
+        "undisturbed launcher",
+    ] {
+        assert!(svg.contains(want), "{want}");
+    }
+}
+
+#[test]
+fn sweep_parameters_are_checked_against_the_profile() {
+    let mfu = motion_profiles::load("mfu").expect("mfu");
+    for (spec, want) in [
+        ("nope_deg=1,2", "no such key"),
+        ("attack_angle_deg", "expected KEY="),
+        ("attack_angle_deg=60:30:5", "START ≤ STOP"),
+        ("attack_angle_deg=3,x", "\"x\" is not a number"),
+        ("attack_angle_deg=0:1e9:1", "at most 10 000"),
+    ] {
+        let e = sweep::parse(spec, &mfu).expect_err(spec);
+        assert!(e.to_string().contains(want), "{spec}: {e}");
+    }
+    // --shots is the salvo's: the MFU's cases are one launch each.
+    let e = declared(
+        &mfu,
+        &StudyOptions {
+            shots: Some(3),
+            flights: true,
+        },
+    )
+    .err()
+    .expect("refused");
+    assert!(e.to_string().contains("one launch"), "{e}");
+}
+
+#[test]
+fn the_cueing_report_draws_every_dof_with_its_limits() {
+    let dir = temp("cueing");
+    let r = studies::cueing_report::run(&studies::cueing_report::ReportRequest {
+        profile: "mfu".into(),
+        platform: motion_profiles::DEFAULT_PLATFORM.into(),
+        out: dir.clone(),
+        fire_at: None,
+        duration: None,
+    })
+    .expect("report");
+    // Six felt-motion panels (vehicle, vehicle × scale, platform), six
+    // setpoints with their two limits, the six actuators with their stroke.
+    let mut want = vec![3; 12];
+    want.push(8);
+    assert_eq!(r.figure.series, want);
+    let (w, h, px) = decode(&r.figure.png);
+    assert_eq!((w, h), (3 * 520, 5 * 320 + 36));
+    assert!(coloured(&px, PALETTE[1]) > 2000);
+    let svg = std::fs::read_to_string(&r.figure.svg).expect("svg");
+    for want in [
+        "heave: specific force",
+        "min limit",
+        "max limit",
+        "actuator 6",
+        "longest",
+        "t [s]",
+    ] {
+        assert!(svg.contains(want), "{want}");
+    }
+    assert_eq!(
+        std::fs::read_to_string(&r.txt).expect("txt"),
+        r.text,
+        "the text file holds the summary"
+    );
+}
