@@ -1,0 +1,206 @@
+//! Event records: the `REJECTED` record of a refused command, the
+//! executive's events addressed back to their commands' senders
+//! ([`Intake::translate`]), and the records of rounds leaving and landing.
+
+use rt_core::command::{Command, CommandKind, Event, FaultKind, RejectReason, When};
+use rt_core::time::format_ns_as_s;
+
+use super::Intake;
+use crate::wire::{CommandRecord, EventRecord, command_kind, event_kind, fault, parked, reason};
+
+pub(super) fn rejected(rec: &CommandRecord, tick: u64, code: u32, text: &str) -> EventRecord {
+    let mut e = EventRecord {
+        kind: event_kind::REJECTED,
+        tick,
+        sender: rec.sender,
+        request_id: rec.request_id,
+        command_kind: rec.kind,
+        reason: code,
+        shots: 1,
+        ..EventRecord::default()
+    };
+    e.set_text(text);
+    e
+}
+
+impl Intake {
+    /// The event record of an executive event, addressed to the command's
+    /// sender. Final events (applied, rejected, cancelled) forget the command.
+    pub fn translate(&mut self, e: &Event) -> EventRecord {
+        let mut r = EventRecord::default();
+        let mut address = |r: &mut EventRecord, c: &Command, last: bool| {
+            let o = if last {
+                let o = self.inflight.remove(&c.id);
+                if o.is_none() && c.id < self.cfg.first_id {
+                    self.own_pending = self.own_pending.saturating_sub(1);
+                }
+                o
+            } else {
+                self.inflight.get(&c.id).copied()
+            };
+            match o {
+                Some(o) => {
+                    r.sender = o.sender;
+                    r.request_id = o.request_id;
+                    r.command_kind = o.kind;
+                    r.shot = o.shot;
+                    r.shots = o.shots;
+                }
+                None => {
+                    // The driver's own commands (--fire-at): sender 0, its id.
+                    r.request_id = c.id;
+                    r.command_kind = crate::wire::command_kind_code(c.kind);
+                    r.shots = 1;
+                }
+            }
+        };
+        let dt = self.cfg.dt_ns;
+        let at = |t: u64| format_ns_as_s(t * dt);
+        match *e {
+            Event::Accepted { tick, command } => {
+                r.kind = event_kind::ACCEPTED;
+                r.tick = tick;
+                address(&mut r, &command, false);
+                r.set_text(&format!(
+                    "{} scheduled for {} (tick {tick})",
+                    command.kind,
+                    at(tick)
+                ));
+            }
+            Event::Applied(s) => {
+                r.kind = event_kind::APPLIED;
+                r.tick = s.tick;
+                let c = Command {
+                    kind: s.kind,
+                    when: When::AtTick(s.tick),
+                    id: s.id,
+                };
+                address(&mut r, &c, true);
+                if let CommandKind::FireLaid(l) = s.kind {
+                    // The laying of the launch, for the run log (resim).
+                    r.count = l as u64;
+                }
+                let what = match s.kind {
+                    CommandKind::Fire | CommandKind::FireLaid(_) => "launch",
+                    CommandKind::Abort => "abort",
+                    CommandKind::Reset => "reset",
+                    CommandKind::Engage => "platform engage",
+                    CommandKind::Park => "platform park",
+                    CommandKind::EStop => "platform e-stop",
+                };
+                r.set_text(&format!("{what} at {} (tick {})", at(s.tick), s.tick));
+            }
+            Event::Rejected {
+                tick,
+                command,
+                reason: why,
+            } => {
+                r.kind = event_kind::REJECTED;
+                r.tick = tick;
+                r.reason = match why {
+                    RejectReason::InThePast { .. } => reason::IN_THE_PAST,
+                    RejectReason::BeyondEnd { .. } => reason::BEYOND_END,
+                    RejectReason::PendingFull { .. } => reason::PENDING_FULL,
+                    RejectReason::Model(_) => reason::MODEL_REFUSED,
+                    RejectReason::Platform(_) => reason::PLATFORM_REFUSED,
+                };
+                address(&mut r, &command, true);
+                r.set_text(&why.to_string());
+            }
+            Event::Cancelled { tick, command } => {
+                r.kind = event_kind::CANCELLED;
+                r.tick = tick;
+                address(&mut r, &command, true);
+                r.set_text(&format!(
+                    "{} cancelled at {} by abort or reset",
+                    command.kind,
+                    at(tick)
+                ));
+            }
+            Event::Fault { tick, kind } => {
+                r.kind = event_kind::FAULT;
+                r.tick = tick;
+                r.reason = match kind {
+                    FaultKind::NonFiniteOutput => fault::NON_FINITE_OUTPUT,
+                    FaultKind::NonFiniteState => fault::NON_FINITE_STATE,
+                };
+                r.set_text(&format!("{kind:?} at {}: model reset to rest", at(tick)));
+            }
+            Event::Dropped { first, count } => {
+                r.kind = event_kind::DROPPED;
+                r.tick = first;
+                r.count = count;
+                r.set_text(&format!("{count} tick(s) dropped from {}", at(first)));
+            }
+            Event::RoundExit { tick, exit } => r = round_exit_record(tick, dt, &exit),
+            Event::Parked { tick, report } => {
+                use rt_core::cueing::StopCause;
+                r.kind = event_kind::PARKED;
+                r.tick = tick;
+                r.count = report.ticks;
+                (r.reason, r.command_kind) = match report.cause {
+                    StopCause::Park => (parked::PARK, command_kind::PARK),
+                    StopCause::EStop => (parked::ESTOP, command_kind::ESTOP),
+                    StopCause::Watchdog => (parked::WATCHDOG, 0),
+                    StopCause::PlanRefused => (parked::ENGAGE_REFUSED, 0),
+                };
+                r.set_text(&format!(
+                    "platform parked at {}: {} took {} (bound {})",
+                    at(tick),
+                    report.cause.name(),
+                    format_ns_as_s(report.ticks * dt),
+                    format_ns_as_s(report.bound_ticks * dt)
+                ));
+            }
+        }
+        r.sim_time_ns = r.tick * dt;
+        r
+    }
+}
+
+fn round_fields(tick: u64, dt_ns: u64, e: &rt_core::model::RoundExit) -> EventRecord {
+    EventRecord {
+        tick,
+        shot: e.round,
+        shots: 1,
+        tube: e.tube,
+        elevation_rad: e.elevation_rad,
+        traverse_rad: e.traverse_rad,
+        sim_time_ns: tick * dt_ns,
+        ..EventRecord::default()
+    }
+}
+
+/// The `ROUND_EXIT` event of a round that left its tube in `tick`.
+pub fn round_exit_record(tick: u64, dt_ns: u64, e: &rt_core::model::RoundExit) -> EventRecord {
+    let mut r = round_fields(tick, dt_ns, e);
+    r.kind = event_kind::ROUND_EXIT;
+    r.set_text(&format!(
+        "round {} left tube {} at {}: elevation {:.3}°, traverse {:.3}°",
+        e.round,
+        e.tube,
+        format_ns_as_s(tick * dt_ns + e.offset_ns),
+        e.elevation_rad.to_degrees(),
+        e.traverse_rad.to_degrees()
+    ));
+    r
+}
+
+/// The `ROUND_IMPACT` event of a flown round (`tick`: its exit's).
+pub fn round_impact_record(tick: u64, dt_ns: u64, i: &rt_core::model::RoundImpact) -> EventRecord {
+    let mut r = round_fields(tick, dt_ns, &i.exit);
+    r.kind = event_kind::ROUND_IMPACT;
+    r.range_m = i.range_m;
+    r.deviation_m = i.deviation_m;
+    r.time_of_flight_s = i.time_of_flight_s;
+    let side = if i.deviation_m < 0.0 { "left" } else { "right" };
+    r.set_text(&format!(
+        "round {} (tube {}): range {:.1} m, {:.1} m {side}, {:.1} s flight",
+        i.exit.round,
+        i.exit.tube,
+        i.range_m,
+        i.deviation_m.abs(),
+        i.time_of_flight_s
+    ));
+    r
+}
