@@ -1,0 +1,372 @@
+//! The safety gate: the last stage before a setpoint leaves the loop. No
+//! input and no command reaches the output except through it.
+//!
+//! Each degree of freedom is a triple integrator driven by a jerk that is
+//! constant over a tick and integrated exactly, so position, velocity,
+//! acceleration and jerk of the output are one consistent trajectory.
+//! Safety is an invariant, not a clamp. A state is *accepted* only when
+//!
+//! 1. the fixed braking policy started from it stays inside every position
+//!    and velocity limit and stops within the axis's brake bound
+//!    ([`StopBounds::brake`], measured at construction from the worst states
+//!    the limits allow), per axis;
+//! 2. all six strokes stay inside the usable stroke over the whole box of
+//!    poses the brakes pass through (Jacobian at the box centre plus a
+//!    curvature bound), and the actuator rates of the step are within their
+//!    limits;
+//! 3. the straight line from where the brakes stop to the park pose keeps
+//!    all six strokes inside the usable stroke (the *descent certificate*,
+//!    below).
+//!
+//! Every tick the gate tries the wanted jerk (tracking, or the soft stop of
+//! a park) and, failing that, blends of it with the braking jerk; it accepts
+//! the first candidate whose next state is accepted. The braking jerk
+//! always leads from an accepted state to an accepted one (the brake's
+//! trajectory from the next state is the tail of the one already checked,
+//! and it stops at the same pose), so by induction every state the gate is
+//! in can be braked to rest within the bound and then moved down to park
+//! along a certified line: this is what lets park and e-stop promise their
+//! time bound from any state ([`super::Cueing`]). Acceleration is bounded by
+//! construction of the jerk interval, jerk by its clamp.
+//!
+//! A failing candidate first holds the axes that push an actuator at its
+//! end, then is scaled back towards the brake; the brake is the last resort.
+//!
+//! Descent certificate: the lengths `l(s)` along `q(s) = S + s·(P − S)` from
+//! the brakes' stop pose `S` to park `P` are bounded on an interval
+//! `[a, b]` of `s` by the chord, `max(l(a), l(b)) + M(b − a)²/8`, with
+//! `M ≤ A1²/l_min + w·(Σ|Δθ|)²` for the interval's displacement (the leg
+//! vector's first and second derivatives, `plan` module doc); the interval
+//! is bisected until every piece is inside or a budget of 48 length
+//! evaluations is spent (then the candidate is refused). The brakes' residual
+//! motion after "stopped" (a box of half-widths `r`) and a later stop pose
+//! `S'` are covered by the Lipschitz bound `|Δl| ≤ |Δx| + w·Σ|Δθ|`: a
+//! certificate from `S` with margin `m` covers every `S'` with
+//! `lip(S' − S) + lip(r) ≤ m`, so it is recomputed only when the stop pose
+//! has moved that far.
+
+mod actuators;
+mod axis;
+mod bounds;
+mod descent;
+mod residue;
+mod step;
+mod stop_law;
+
+pub use bounds::{LONGEST_STOP_S, StopBounds};
+
+use super::geometry::{Geometry, Pose};
+use axis::Axis;
+use descent::DescentCert;
+
+/// Limits of one degree of freedom (m or rad, per s, s², s³).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AxisLimits {
+    /// Lowest position relative to neutral.
+    pub min: f64,
+    /// Highest position relative to neutral.
+    pub max: f64,
+    /// |velocity| limit.
+    pub velocity: f64,
+    /// |acceleration| limit.
+    pub acceleration: f64,
+    /// |jerk| limit.
+    pub jerk: f64,
+}
+
+/// Actuator limits, the same for all six.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuatorLimits {
+    /// Shortest length, joint centre to joint centre, m.
+    pub min_length_m: f64,
+    /// Longest length, m.
+    pub max_length_m: f64,
+    /// |velocity| limit, m/s.
+    pub velocity: f64,
+    /// |acceleration| limit, m/s².
+    pub acceleration: f64,
+    /// |jerk| limit, m/s³.
+    pub jerk: f64,
+}
+
+/// State of one axis.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AxisState {
+    /// Position relative to neutral.
+    pub p: f64,
+    /// Velocity.
+    pub v: f64,
+    /// Acceleration.
+    pub a: f64,
+}
+
+/// What the cueing stage asks of one axis: position, velocity,
+/// acceleration and jerk (feed-forward).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Target {
+    /// Position.
+    pub p: f64,
+    /// Velocity.
+    pub v: f64,
+    /// Acceleration.
+    pub a: f64,
+    /// Jerk.
+    pub j: f64,
+}
+
+/// A stop is complete, and the residue is zeroed, below this |velocity|
+/// (m/s or rad/s: far below what an actuator resolves)…
+pub const REST_V: f64 = 1e-7;
+/// …and this |acceleration| (a step of 1e-5 in one tick is a jerk of at
+/// most 1 m/s³ or rad/s³ even at the fastest tick, 10 µs, and 0.01 at
+/// 1 kHz: far below any jerk limit).
+pub const REST_A: f64 = 1e-5;
+
+/// The positions one axis passes through from a state until the brake has
+/// stopped it, and where it stops.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Span {
+    lo: f64,
+    hi: f64,
+    /// Where the brake counts as stopped.
+    stop: f64,
+    /// Its motion after that is within ± r of `stop`.
+    r: f64,
+}
+
+impl Span {
+    fn at(p: f64) -> Self {
+        Self {
+            lo: p,
+            hi: p,
+            stop: p,
+            r: 0.0,
+        }
+    }
+}
+
+/// What the gate is asked to do in one tick.
+#[derive(Clone, Copy, Debug)]
+pub enum Drive<'a> {
+    /// Follow these targets as closely as the limits and checks allow.
+    Track(&'a [Target; 6]),
+    /// The soft stop of a park, as closely as the checks allow.
+    SoftStop,
+    /// The brake (the present state is accepted: it is certified).
+    Brake,
+    /// Move to these states (a planned move from accepted states, engage),
+    /// checked like any candidate; if they fail, brake instead.
+    Plan(&'a [AxisState; 6]),
+    /// Move to these states unchecked: a descent along a certified line,
+    /// from which nothing will brake.
+    Descend(&'a [AxisState; 6]),
+}
+
+/// What limited the gate in one tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct GateReport {
+    /// Bit i: degree of freedom i did not get the tracking jerk (a limit
+    /// cut it, or the braking check scaled it back).
+    pub limited_dofs: u32,
+    /// Bit i: the braking check (not just a jerk or acceleration clamp)
+    /// scaled degree of freedom i back.
+    pub braked_dofs: u32,
+    /// The combined-pose (stroke), actuator-rate or descent check scaled
+    /// the step back.
+    pub actuator_limited: bool,
+    /// A step whose safety rests on the load-time check that the DOF limits
+    /// cannot ask an actuator for more than its own limits (the brake, a
+    /// descent) broke an actuator rate limit between that check's samples
+    /// (never seen; counted by the caller and flagged in the frame).
+    pub unproven: bool,
+    /// A planned state ([`Drive::Plan`]) was not accepted; the gate braked.
+    pub plan_refused: bool,
+}
+
+/// The six-axis gate.
+#[derive(Clone, Debug)]
+pub struct Gate {
+    axes: [Axis; 6],
+    bounds: [StopBounds; 6],
+    state: [AxisState; 6],
+    geometry: Geometry,
+    act: ActuatorLimits,
+    stroke_margin_m: f64,
+    /// Largest distance of a top joint from the platform origin, m.
+    top_radius_m: f64,
+    /// Lengths at the last three ticks, newest first.
+    history: [[f64; 6]; 3],
+    /// Per actuator, the stroke range certified for the present state's
+    /// braking trajectory.
+    cert: [(f64, f64); 6],
+    /// Per axis, the positions the brake passes through from the present
+    /// state (checked when the state was accepted).
+    span: [Span; 6],
+    /// The line down to park from where the present state's brake stops.
+    descent: DescentCert,
+    park: Pose,
+    park_lengths: [f64; 6],
+    dt: f64,
+}
+
+impl Gate {
+    /// A gate at rest at `pose`, whose descents go to `park`. Measures the
+    /// stop bounds of every axis (at most [`LONGEST_STOP_S`] each).
+    #[allow(clippy::too_many_arguments)] // construction only
+    pub fn new(
+        limits: [AxisLimits; 6],
+        actuators: ActuatorLimits,
+        geometry: Geometry,
+        stroke_margin_m: f64,
+        bandwidth_rad_s: f64,
+        dt: f64,
+        pose: &Pose,
+        park: &Pose,
+    ) -> Self {
+        let top_radius_m = geometry
+            .top_m
+            .iter()
+            .map(|t| (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt())
+            .fold(0.0, f64::max);
+        let mut axes = limits.map(|l| Axis::new(l, dt, bandwidth_rad_s));
+        let bounds = axes.map(|a| a.bounds());
+        for (a, b) in axes.iter_mut().zip(&bounds) {
+            if b.finite {
+                a.brake_max = b.brake as usize;
+            }
+        }
+        let park_lengths = geometry.lengths(park);
+        let mut g = Self {
+            axes,
+            bounds,
+            state: [AxisState::default(); 6],
+            geometry,
+            act: actuators,
+            stroke_margin_m,
+            top_radius_m,
+            history: [[0.0; 6]; 3],
+            cert: [(0.0, 0.0); 6],
+            span: [Span::default(); 6],
+            descent: DescentCert {
+                from: *park,
+                margin: 0.0,
+            },
+            park: *park,
+            park_lengths,
+            dt,
+        };
+        g.rest_at(pose);
+        g
+    }
+
+    /// Puts the gate at rest at `pose` (construction, the end of a descent
+    /// and tests: a running gate never jumps). Its descent certificate is
+    /// computed afresh (a pose from which no certified line leads to park
+    /// gets margin −1: every step from it is refused but the brake).
+    pub fn rest_at(&mut self, pose: &Pose) {
+        for (s, p) in self.state.iter_mut().zip(pose) {
+            *s = AxisState {
+                p: *p,
+                v: 0.0,
+                a: 0.0,
+            };
+        }
+        let l = self.geometry.lengths(pose);
+        self.history = [l; 3];
+        self.cert = l.map(|x| (x, x));
+        self.span = pose.map(Span::at);
+        self.descent = DescentCert {
+            from: *pose,
+            margin: self.certify_descent(pose, 0.0).unwrap_or(-1.0),
+        };
+    }
+
+    /// Zeroes the residue of a completed stop (|v| ≤ [`REST_V`],
+    /// |a| ≤ [`REST_A`] on every axis): the platform is at rest where it is.
+    /// Returns false, changing nothing, if it is not that close to rest.
+    pub fn settle(&mut self) -> bool {
+        if !self.at_rest() {
+            return false;
+        }
+        for (s, sp) in self.state.iter_mut().zip(self.span.iter_mut()) {
+            s.v = 0.0;
+            s.a = 0.0;
+            *sp = Span::at(s.p);
+        }
+        true
+    }
+
+    /// Whether every axis is within [`REST_V`] and [`REST_A`] of rest.
+    pub fn at_rest(&self) -> bool {
+        self.state
+            .iter()
+            .all(|s| s.v.abs() <= REST_V && s.a.abs() <= REST_A)
+    }
+
+    /// Whether every axis counts as stopped (the end of a soft stop).
+    pub fn stopped(&self) -> bool {
+        self.axes.iter().zip(&self.state).all(|(a, s)| a.stopped(s))
+    }
+
+    /// Current axis states.
+    pub fn state(&self) -> &[AxisState; 6] {
+        &self.state
+    }
+
+    /// Current pose.
+    pub fn pose(&self) -> Pose {
+        self.state.map(|s| s.p)
+    }
+
+    /// Current actuator lengths.
+    pub fn lengths(&self) -> [f64; 6] {
+        self.history[0]
+    }
+
+    /// Per axis, the positions the brake passes through from the present
+    /// state until it has stopped (certified when the state was accepted;
+    /// kept, as a superset, while braking).
+    pub fn braking_span(&self) -> [(f64, f64); 6] {
+        self.span.map(|s| (s.lo, s.hi))
+    }
+
+    /// The measured stop bounds per axis.
+    pub fn stop_bounds(&self) -> &[StopBounds; 6] {
+        &self.bounds
+    }
+
+    /// How far beyond the usable stroke (into the stroke margin) rounding
+    /// in the certificate may ever reach: a quarter of the margin, at most
+    /// 1 mm. Lengths therefore never pass the actuators' true ends.
+    pub fn stroke_slack(&self) -> f64 {
+        (0.25 * self.stroke_margin_m).min(1e-3)
+    }
+
+    /// The geometry.
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+
+    /// Largest distance of a top joint from the platform origin, m.
+    pub fn top_radius_m(&self) -> f64 {
+        self.top_radius_m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Fixtures shared by the tests of the gate's parts.
+
+    use super::AxisLimits;
+
+    /// The heave limits of the axis tests.
+    pub(super) fn heave() -> AxisLimits {
+        AxisLimits {
+            min: -0.18,
+            max: 0.18,
+            velocity: 0.3,
+            acceleration: 4.9,
+            jerk: 250.0,
+        }
+    }
+}
