@@ -3,8 +3,7 @@
 use anyhow::{Result, bail};
 use clap::Args;
 
-use motion_profiles::{ModelProfile, ModelVisitor};
-use rt_core::Model;
+use motion_profiles::ModelProfile;
 
 /// `launchsim modes`.
 #[derive(Args, Clone, Debug)]
@@ -15,15 +14,6 @@ pub struct ModesArgs {
     /// Override the launcher's attack angle α0, degrees (MFU).
     #[arg(long)]
     pub attack_angle_deg: Option<f64>,
-}
-
-struct Linearise;
-
-impl ModelVisitor for Linearise {
-    type Output = rt_core::LinearisedModel;
-    fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
-        model.linearised()
-    }
 }
 
 pub fn print(a: ModesArgs) -> Result<()> {
@@ -46,7 +36,7 @@ pub fn print(a: ModesArgs) -> Result<()> {
         ModelProfile::Mfu(_) => "attack angle",
         ModelProfile::Bm21(_) => "launcher elevation",
     };
-    let lin = motion_profiles::build(&profile, profile.dt_ns(), Linearise)?;
+    let lin = motion_profiles::linearised(&profile)?;
     let modes = rt_core::modal::modes(&lin)?;
     out!(
         "profile {} (model {}), {what} {angle}°, linearised about static equilibrium",

@@ -5,8 +5,8 @@
 use rt_core::stats::LiveStats;
 
 use crate::intake::IntakeStats;
-use crate::ros::RosStats;
 use crate::ros::msgs::{DiagnosticArray, DiagnosticStatus, Header, KeyValue, Time};
+use crate::ros::stats::RosStats;
 
 /// `diagnostic_msgs/DiagnosticStatus` levels.
 pub mod level {

@@ -43,6 +43,21 @@ pub fn build<V: ModelVisitor>(
     }
 }
 
+struct Linearise;
+
+impl ModelVisitor for Linearise {
+    type Output = rt_core::LinearisedModel;
+    fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
+        model.linearised()
+    }
+}
+
+/// The profile's model linearised about its static equilibrium (M, C, K
+/// and the coordinates' names), for `launchsim modes`.
+pub fn linearised(profile: &Profile) -> Result<rt_core::LinearisedModel, BuildError> {
+    build(profile, profile.dt_ns(), Linearise)
+}
+
 /// A flight model: where the round of an exit lands.
 pub type RoundFlight =
     std::sync::Arc<dyn Fn(&rt_core::model::RoundExit) -> rt_core::model::RoundImpact + Send + Sync>;

@@ -339,7 +339,7 @@ fn draw_panel<DB: DrawingBackend>(
     mesh.x_desc(&p.x_label)
         .y_desc(&p.y_label)
         .x_label_formatter(&x_fmt)
-        .light_line_style(RGBColor(238, 238, 238));
+        .light_line_style(WHITE);
     if let Some(n) = &p.x_names {
         mesh.x_labels(n.len() * 2 + 1);
     }

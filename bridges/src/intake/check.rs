@@ -6,7 +6,7 @@ use rt_core::command::{Command, CommandKind, When};
 use rt_core::executive::PENDING_CAPACITY;
 use rt_core::time::format_ns_as_s;
 
-use super::{Intake, Origin};
+use super::state::{Intake, Origin};
 use crate::wire::{
     COMMAND_RECORD_VERSION, CommandRecord, MAX_PROGRAM_SHOTS, command_flags, command_kind, reason,
     timing,

@@ -7,7 +7,7 @@ use std::sync::atomic::Ordering;
 
 use rt_core::time::{NS_PER_S, format_ns_as_s};
 
-use super::Intake;
+use super::state::{Bucket, Intake};
 use crate::wire::{EventRecord, event_kind, reason};
 
 /// Rate-limited rejections that get an event each per one-second window.
@@ -17,12 +17,6 @@ pub const MAX_SENDER_BUCKETS: usize = 64;
 
 /// Bucket key of senders beyond [`MAX_SENDER_BUCKETS`].
 const SHARED_BUCKET: u64 = u64::MAX;
-
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Bucket {
-    tokens: f64,
-    last_ns: u64,
-}
 
 impl Intake {
     pub(super) fn take_token(&mut self, sender: u64, now_ns: u64) -> bool {

@@ -5,7 +5,7 @@
 use rt_core::command::{Command, CommandKind, Event, FaultKind, RejectReason, When};
 use rt_core::time::format_ns_as_s;
 
-use super::Intake;
+use super::state::Intake;
 use crate::wire::{CommandRecord, EventRecord, command_kind, event_kind, fault, parked, reason};
 
 pub(super) fn rejected(rec: &CommandRecord, tick: u64, code: u32, text: &str) -> EventRecord {

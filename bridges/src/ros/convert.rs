@@ -306,4 +306,16 @@ mod platform_tests {
             assert!((a[i] - fd).abs() < 1e-4, "ω̇[{i}] {} vs {fd}", a[i]);
         }
     }
+
+    #[test]
+    fn rotation_about_y_turns_x_towards_minus_z() {
+        let th: f64 = 0.3;
+        let q = [0.0, (th / 2.0).sin(), 0.0, (th / 2.0).cos()];
+        let v = rotate(q, [1.0, 0.0, 0.0]);
+        assert!(
+            (v[0] - th.cos()).abs() < 1e-15 && (v[2] + th.sin()).abs() < 1e-15,
+            "{v:?}"
+        );
+        assert_eq!(rotate(q, [0.0, 2.0, 0.0]), [0.0, 2.0, 0.0]);
+    }
 }

@@ -49,6 +49,8 @@ pub use convert::{
 
 mod config;
 mod node;
+mod ports;
+pub(crate) mod stats;
 mod thread;
 
 pub use config::{
@@ -56,16 +58,11 @@ pub use config::{
     localhost_only_from_env,
 };
 pub(crate) use node::{dds, node_in, sensor_qos};
+pub use ports::RosPorts;
+pub use stats::RosStats;
 pub use thread::{RosBridge, spawn};
 
-use std::sync::Arc;
 use std::time::Duration;
-
-use rt_core::command::Handoff;
-use rt_core::frame::MotionFrame;
-
-use crate::diag::Diagnostics;
-use crate::wire::{CommandRecord, EventRecord};
 
 /// Sender id of commands from `~/command` in events.
 pub const ROS_TOPIC_SENDER: u64 = 0x524f_5332_0000_0001;
@@ -73,72 +70,3 @@ pub const ROS_TOPIC_SENDER: u64 = 0x524f_5332_0000_0001;
 pub const ROS_SERVICE_SENDER: u64 = 0x524f_5332_0000_0002;
 /// How long a Trigger call waits for the loop's acknowledgement.
 pub const SERVICE_TIMEOUT: Duration = Duration::from_secs(2);
-
-/// What flows into and out of the ROS thread.
-pub struct RosPorts {
-    /// Frames from the loop (its own handoff).
-    pub frames: Arc<Handoff<MotionFrame>>,
-    /// Events from the control thread.
-    pub events: Arc<Handoff<EventRecord>>,
-    /// Diagnostics snapshots from the control thread (about 1 Hz).
-    pub diagnostics: Arc<Handoff<Diagnostics>>,
-    /// Commands to the control thread.
-    pub commands: Arc<Handoff<CommandRecord>>,
-}
-
-/// Counters of the ROS thread.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct RosStats {
-    /// Frames taken from the handoff.
-    pub frames: u64,
-    /// Frames published (after decimation).
-    pub published: u64,
-    /// DDS writes that failed.
-    pub write_failures: u64,
-    /// Events published.
-    pub events: u64,
-    /// Commands received on `~/command`.
-    pub topic_commands: u64,
-    /// Trigger calls received.
-    pub service_calls: u64,
-    /// Trigger calls answered with success.
-    pub service_successes: u64,
-    /// Commands not passed on because the command handoff was full.
-    pub command_overflows: u64,
-}
-
-#[cfg(test)]
-mod tests {
-    use super::msgs::Time;
-    use super::*;
-
-    #[test]
-    fn rotation_about_y_turns_x_towards_minus_z() {
-        let th: f64 = 0.3;
-        let q = [0.0, (th / 2.0).sin(), 0.0, (th / 2.0).cos()];
-        let v = rotate(q, [1.0, 0.0, 0.0]);
-        assert!(
-            (v[0] - th.cos()).abs() < 1e-15 && (v[2] + th.sin()).abs() < 1e-15,
-            "{v:?}"
-        );
-        assert_eq!(rotate(q, [0.0, 2.0, 0.0]), [0.0, 2.0, 0.0]);
-    }
-
-    #[test]
-    fn stamps_split_into_seconds_and_nanoseconds() {
-        assert_eq!(
-            Time::from_ns(1_500_000_001),
-            Time {
-                sec: 1,
-                nanosec: 500_000_001
-            }
-        );
-        assert_eq!(
-            Time::from_ns(-1),
-            Time {
-                sec: -1,
-                nanosec: 999_999_999
-            }
-        );
-    }
-}

@@ -353,3 +353,26 @@ impl From<LaunchEventV1> for LaunchEvent {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stamps_split_into_seconds_and_nanoseconds() {
+        assert_eq!(
+            Time::from_ns(1_500_000_001),
+            Time {
+                sec: 1,
+                nanosec: 500_000_001
+            }
+        );
+        assert_eq!(
+            Time::from_ns(-1),
+            Time {
+                sec: -1,
+                nanosec: 999_999_999
+            }
+        );
+    }
+}

@@ -2,8 +2,8 @@
 //! poses its brakes pass through, the actuator rates of the step, and the
 //! descent certificate from where the brakes stop.
 
-use super::descent::DescentCert;
-use super::{Gate, Span};
+use super::Gate;
+use super::types::{DescentCert, Span};
 
 /// Rounding allowance when a candidate is compared with the stroke range
 /// certified for the present state: lets a platform at rest against the

@@ -5,7 +5,7 @@
 
 use super::residue::Residue;
 use super::stop_law::{CURVE_JERK, SOFT_ACCELERATION, SOFT_JERK, stop_law};
-use super::{AxisLimits, AxisState, Span, Target};
+use super::types::{AxisLimits, AxisState, Span, Target};
 
 /// Braking counts as stopped below this |velocity| (m/s or rad/s)…
 const STOP_V: f64 = 1e-4;
@@ -214,7 +214,7 @@ impl Axis {
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::heave;
+    use super::super::types::fixtures::heave;
     use super::*;
 
     #[test]

@@ -2,7 +2,7 @@
 //! soft stop can take from any accepted state, measured at construction.
 
 use super::axis::Axis;
-use super::{AxisState, REST_A, REST_V};
+use super::types::{AxisState, REST_A, REST_V};
 
 /// The longest stop the bounds are measured for, s; a brake that has not
 /// stopped by then makes the profile unusable.
@@ -123,7 +123,7 @@ impl Axis {
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::heave;
+    use super::super::types::fixtures::heave;
     use super::*;
 
     #[test]

@@ -2,20 +2,12 @@
 //! to park, certified to keep all six strokes inside the usable stroke (the
 //! bound is derived in the gate's module doc).
 
-use super::{Gate, Span};
+use super::Gate;
+use super::types::{DescentCert, Span};
 use crate::cueing::geometry::Pose;
 
 /// Length evaluations one descent certificate may spend.
 const DESCENT_BUDGET: usize = 48;
-
-/// A certified straight line from a stop pose down to park.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct DescentCert {
-    /// The stop pose the line starts from.
-    pub(super) from: Pose,
-    /// The least distance of any length on it from the allowed stroke, m.
-    pub(super) margin: f64,
-}
 
 impl Gate {
     /// The Lipschitz bound of the lengths for a pose change `d`:

@@ -2,8 +2,9 @@
 //! the brake, a planned state or a descent, whichever the drive and the
 //! checks allow.
 
+use super::Gate;
 use super::axis::Axis;
-use super::{AxisState, Drive, Gate, GateReport, Span};
+use super::types::{AxisState, Drive, GateReport, Span};
 
 impl Gate {
     /// One tick. No allocation; bounded work (at most 2·6 + 2·6 braking
