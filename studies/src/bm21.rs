@@ -17,6 +17,7 @@ use motion_profiles::bm21::profile::Bm21Profile;
 use motion_profiles::bm21::{TABLE_2, TABLE_I};
 use motion_profiles::profile::ParamValue;
 use motion_profiles::{ModelProfile, Profile};
+use rt_core::cueing::validate::show;
 use rt_core::model::{Model, ModelOutput, RoundExit};
 
 use crate::plot::{GREY, PALETTE, Panel, Series};
@@ -360,18 +361,31 @@ impl Study for SalvoStudy {
                 hlines: Vec::new(),
                 x_names: names.clone(),
             });
-            let mut scatter: Vec<Series> = cases
-                .iter()
-                .enumerate()
-                .map(|(i, c)| {
-                    Series::points(
-                        format!("{key} = {}", c.value),
-                        (0..self.shots).map(|k| c.scores[3 * k + 1]).collect(),
-                        (0..self.shots).map(|k| c.scores[3 * k + 2]).collect(),
-                        PALETTE[i % PALETTE.len()],
-                    )
-                })
-                .collect();
+            // One colour per case while the legend stays readable; beyond
+            // that, every impact in one series.
+            let shot = |c: &Case, q: usize| -> Vec<f64> {
+                (0..self.shots).map(|k| c.scores[3 * k + q]).collect()
+            };
+            let mut scatter: Vec<Series> = if cases.len() <= PALETTE.len() {
+                cases
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| {
+                        let label = match &c.value {
+                            ParamValue::Number(v) => format!("{key} = {}", show(*v)),
+                            ParamValue::Text(t) => format!("{key} = {t}"),
+                        };
+                        Series::points(label, shot(c, 1), shot(c, 2), PALETTE[i % PALETTE.len()])
+                    })
+                    .collect()
+            } else {
+                vec![Series::points(
+                    format!("{} cases × {} shots", cases.len(), self.shots),
+                    cases.iter().flat_map(|c| shot(c, 1)).collect(),
+                    cases.iter().flat_map(|c| shot(c, 2)).collect(),
+                    PALETTE[0],
+                )]
+            };
             if let Some((r, d)) = self.aim.get() {
                 scatter.push(Series::crosses(
                     "undisturbed launcher",
