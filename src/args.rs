@@ -1,8 +1,11 @@
-//! Options shared by `run` and `sim`.
+//! Options shared by several verbs: a run's (`run`, `sim`) and the ROS 2
+//! node's (`run`, `replay`).
 
 use std::path::PathBuf;
 
 use clap::Args;
+
+use bridges::ros::{self, RosConfig, Services};
 
 /// Options shared by `run` and `sim`.
 #[derive(Args, Clone, Debug)]
@@ -66,5 +69,43 @@ pub fn print_report((text, error): (String, Option<driver::Error>)) -> anyhow::R
     match error {
         Some(e) => Err(e.into()),
         None => Ok(()),
+    }
+}
+
+/// The ROS 2 node's options.
+#[derive(Args, Clone, Debug)]
+pub struct RosArgs {
+    /// ROS 2 node name.
+    #[arg(long, default_value = "launchsim")]
+    pub ros_node_name: String,
+    /// ROS 2 namespace (`/` or `/a/b`).
+    #[arg(long, default_value = "/")]
+    pub ros_namespace: String,
+    /// ROS 2 domain id (default: ROS_DOMAIN_ID, else 0).
+    #[arg(long)]
+    pub ros_domain_id: Option<u16>,
+    /// Prefix of the ROS 2 frame ids (`vehicle`, `truck_body`, `launcher`).
+    #[arg(long, default_value = "launchsim_")]
+    pub frame_prefix: String,
+}
+
+impl RosArgs {
+    /// The node these options ask for (domain from `ROS_DOMAIN_ID` unless
+    /// given; loopback only as the environment says).
+    pub fn config(&self, decimation: u32, services: Services) -> anyhow::Result<RosConfig> {
+        let domain_id = match self.ros_domain_id {
+            Some(d) => d,
+            None => ros::domain_id_from_env()?,
+        };
+        Ok(RosConfig {
+            node_name: self.ros_node_name.clone(),
+            namespace: self.ros_namespace.clone(),
+            domain_id,
+            decimation,
+            localhost_only: ros::localhost_only_from_env(),
+            frame_prefix: self.frame_prefix.clone(),
+            services,
+            topics: None,
+        })
     }
 }

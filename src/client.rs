@@ -52,6 +52,22 @@ pub fn duration(s: &str, what: &str) -> Result<Duration> {
     ))
 }
 
+/// Opens a port of a driver that may be about to start: retries `open`
+/// every 20 ms until `timeout`, then fails with the no-driver exit code.
+pub fn open_within<T, E: std::fmt::Display>(
+    timeout: Duration,
+    mut open: impl FnMut() -> Result<T, E>,
+) -> Result<T> {
+    let opened = std::time::Instant::now();
+    loop {
+        match open() {
+            Ok(t) => return Ok(t),
+            Err(e) if opened.elapsed() >= timeout => return Err(no_driver(e.to_string())),
+            Err(_) => std::thread::sleep(Duration::from_millis(20)),
+        }
+    }
+}
+
 /// Sends `rec`, waits for the acknowledgement, prints it.
 pub fn send_and_wait(rec: &CommandRecord, timeout: &str) -> Result<()> {
     let timeout = duration(timeout, "--timeout")?;

@@ -9,7 +9,7 @@ use bridges::iox::{self, MotionSubscriber};
 use rt_core::frame::flags;
 use rt_core::time::format_ns_as_s;
 
-use crate::client::{duration, no_driver};
+use crate::client::{duration, no_driver, open_within};
 
 /// `launchsim echo`.
 #[derive(Args, Clone, Debug)]
@@ -33,15 +33,7 @@ pub fn run(a: EchoArgs) -> Result<()> {
     let timeout = duration(&a.timeout, "--timeout")?;
     let node = iox::node(&format!("launchsim-echo-{}", std::process::id()))
         .map_err(|e| no_driver(e.to_string()))?;
-    // A driver may be about to start: retry opening until the timeout.
-    let opened = Instant::now();
-    let sub = loop {
-        match MotionSubscriber::open(&node) {
-            Ok(s) => break s,
-            Err(e) if opened.elapsed() >= timeout => return Err(no_driver(e.to_string())),
-            Err(_) => std::thread::sleep(Duration::from_millis(20)),
-        }
-    };
+    let sub = open_within(timeout, || MotionSubscriber::open(&node))?;
     driver::signal::install_stop_signal();
     out!(
         "{:>9} {:>10} {:>5} {:>10} {:>10} {:>10} {:>10} {:>10}",

@@ -9,7 +9,7 @@ use clap::Args;
 use bridges::iox::{self, Client};
 use bridges::wire::event_kind;
 
-use crate::client::{duration, no_driver};
+use crate::client::{duration, no_driver, open_within};
 
 /// `launchsim events`.
 #[derive(Args, Clone, Debug)]
@@ -35,14 +35,7 @@ pub fn run(a: EventsArgs) -> Result<()> {
     };
     let node = iox::node(&format!("launchsim-events-{}", std::process::id()))
         .map_err(|e| no_driver(e.to_string()))?;
-    let opened = Instant::now();
-    let client = loop {
-        match Client::open(&node) {
-            Ok(c) => break c,
-            Err(e) if opened.elapsed() >= timeout => return Err(no_driver(e.to_string())),
-            Err(_) => std::thread::sleep(Duration::from_millis(20)),
-        }
-    };
+    let client = open_within(timeout, || Client::open(&node))?;
     driver::signal::install_stop_signal();
     let (mut n, mut gaps, mut last_seq) = (0u64, 0u64, None::<u64>);
     let mut last_event = Instant::now();

@@ -57,7 +57,7 @@ enum Verb {
     Modes(modes::ModesArgs),
     /// List the bundled profiles.
     Profiles,
-    /// Benchmarks of the running executive.
+    /// Benchmarks (the bench crate): loop latency, bridges, recorder, cueing stage, the BM-21 vertical sweep.
     Bench(launchsim_bench::BenchArgs),
     /// Fire a launch (or a program) on the running driver; exit 0 when acknowledged.
     Fire(fire::FireArgs),
@@ -75,7 +75,7 @@ enum Verb {
     Platforms,
     /// Parameter study of the profile's model: its declared cases (BM-21: salvo bounce and ranges; MFU: one launch's peaks and settling) over a key's values; table, CSV, plots.
     Sweep(sweep::SweepArgs),
-    /// Offline launch through the cueing stage: vehicle vs platform motion per DOF, limit usage, margins, PNG plot.
+    /// Offline launch through the cueing stage: vehicle vs platform motion per DOF, limit usage, margins, PNG and SVG figure.
     CueingReport(cueing_report::ReportArgs),
     /// Print live motion frames from the running driver (iceoryx2).
     Echo(echo::EchoArgs),
@@ -85,7 +85,7 @@ enum Verb {
     Resim(resim::ResimArgs),
     /// Rewrite a recording without footer (a crashed run) as a valid, indexed file.
     Recover(recover::RecoverArgs),
-    /// Summarise a recording: topics, launches with their peaks, loop statistics, drops.
+    /// Summarise a recording: topics, launches with their peaks, loop statistics, drops; --plot draws the launches.
     Inspect(inspect::InspectArgs),
     /// Republish a recording on iceoryx2 and ROS 2, paced as recorded (or at --rate).
     Replay(replay::ReplayArgs),

@@ -3,12 +3,12 @@
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-/// A bar for `what` counting `unit`s; hidden unless stderr is a terminal
-/// (indicatif's stderr target checks).
-pub fn bar(what: &str, unit: &str) -> ProgressBar {
+/// A bar for `what`, showing `count` (e.g. `{pos}/{len} cases`); hidden
+/// unless stderr is a terminal (indicatif's stderr target checks).
+fn styled(what: &str, count: &str) -> ProgressBar {
     let b = ProgressBar::new(0);
     let style = ProgressStyle::with_template(&format!(
-        "{what} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{elapsed_precise}}, ETA {{eta}}"
+        "{what} [{{bar:30}}] {count}, {{elapsed_precise}}, ETA {{eta}}"
     ))
     .unwrap_or_else(|_| ProgressStyle::default_bar())
     .progress_chars("#>-");
@@ -16,16 +16,14 @@ pub fn bar(what: &str, unit: &str) -> ProgressBar {
     b
 }
 
-/// A bar over sim time in ns, shown in seconds.
+/// A bar counting `unit`s.
+pub fn bar(what: &str, unit: &str) -> ProgressBar {
+    styled(what, &format!("{{pos}}/{{len}} {unit}"))
+}
+
+/// A bar over a recording's sim time (ns), shown as a share.
 pub fn time_bar(what: &str) -> ProgressBar {
-    let b = ProgressBar::new(0);
-    let style = ProgressStyle::with_template(&format!(
-        "{what} [{{bar:30}}] {{percent}} % of the recording, {{elapsed_precise}}, ETA {{eta}}"
-    ))
-    .unwrap_or_else(|_| ProgressStyle::default_bar())
-    .progress_chars("#>-");
-    b.set_style(style);
-    b
+    styled(what, "{percent} % of the recording")
 }
 
 /// The callback that moves `b` to (done, total).

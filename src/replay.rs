@@ -6,8 +6,10 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
-use bridges::ros::{self, RosConfig};
+use bridges::ros::Services;
 use driver::replay::ReplayOptions;
+
+use crate::args::RosArgs;
 
 /// `launchsim replay`.
 #[derive(Args, Clone, Debug)]
@@ -32,18 +34,8 @@ pub struct ReplayArgs {
     /// Do not publish on iceoryx2.
     #[arg(long)]
     pub no_iceoryx: bool,
-    /// ROS 2 node name.
-    #[arg(long, default_value = "launchsim")]
-    pub ros_node_name: String,
-    /// ROS 2 namespace.
-    #[arg(long, default_value = "/")]
-    pub ros_namespace: String,
-    /// ROS 2 domain id (default: ROS_DOMAIN_ID, else 0).
-    #[arg(long)]
-    pub ros_domain_id: Option<u16>,
-    /// Prefix of the ROS 2 frame ids.
-    #[arg(long, default_value = "launchsim_")]
-    pub frame_prefix: String,
+    #[command(flatten)]
+    pub ros: RosArgs,
     /// Republish only these topics (recorded names, comma-separated or
     /// repeated: /launchsim/truck/imu,/launchsim/motion_frame); default: all.
     #[arg(long, value_delimiter = ',', value_name = "TOPIC")]
@@ -58,19 +50,7 @@ pub fn run(a: ReplayArgs) -> Result<()> {
     let ros = if a.no_ros {
         None
     } else {
-        Some(RosConfig {
-            node_name: a.ros_node_name.clone(),
-            namespace: a.ros_namespace.clone(),
-            domain_id: match a.ros_domain_id {
-                Some(d) => d,
-                None => ros::domain_id_from_env()?,
-            },
-            decimation: 1,
-            localhost_only: ros::localhost_only_from_env(),
-            frame_prefix: a.frame_prefix.clone(),
-            services: ros::Services::Replay,
-            topics: None,
-        })
+        Some(a.ros.config(1, Services::Replay)?)
     };
     let options = ReplayOptions {
         rate: a.rate,

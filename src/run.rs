@@ -5,12 +5,12 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 
-use bridges::ros::{self, RosConfig};
+use bridges::ros::{RosConfig, Services};
 use driver::RtArgs;
 use driver::paced::{PacedOptions, RecordOptions};
 use rt_core::pacing::OverrunPolicy;
 
-use crate::args::{CommonArgs, print_report};
+use crate::args::{CommonArgs, RosArgs, print_report};
 
 /// What to do when ticks fall behind.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -53,21 +53,11 @@ pub struct BridgeArgs {
     /// Do not publish on iceoryx2 nor take commands from it.
     #[arg(long)]
     pub no_iceoryx: bool,
-    /// ROS 2 node name.
-    #[arg(long, default_value = "launchsim")]
-    pub ros_node_name: String,
-    /// ROS 2 namespace (`/` or `/a/b`).
-    #[arg(long, default_value = "/")]
-    pub ros_namespace: String,
-    /// ROS 2 domain id (default: ROS_DOMAIN_ID, else 0).
-    #[arg(long)]
-    pub ros_domain_id: Option<u16>,
+    #[command(flatten)]
+    pub ros: RosArgs,
     /// Publish every n-th tick on the per-tick ROS 2 topics.
     #[arg(long, default_value_t = 1)]
     pub ros_decimation: u32,
-    /// Prefix of the ROS 2 frame ids (`vehicle`, `truck_body`, `launcher`).
-    #[arg(long, default_value = "launchsim_")]
-    pub frame_prefix: String,
 }
 
 impl BridgeArgs {
@@ -75,20 +65,9 @@ impl BridgeArgs {
         if self.no_ros {
             return Ok(None);
         }
-        let domain_id = match self.ros_domain_id {
-            Some(d) => d,
-            None => ros::domain_id_from_env()?,
-        };
-        Ok(Some(RosConfig {
-            node_name: self.ros_node_name.clone(),
-            namespace: self.ros_namespace.clone(),
-            domain_id,
-            decimation: self.ros_decimation,
-            localhost_only: ros::localhost_only_from_env(),
-            frame_prefix: self.frame_prefix.clone(),
-            services: ros::Services::Driver,
-            topics: None,
-        }))
+        Ok(Some(
+            self.ros.config(self.ros_decimation, Services::Driver)?,
+        ))
     }
 }
 
@@ -110,8 +89,8 @@ pub fn run(a: PacedArgs) -> Result<()> {
                 .record_dir
                 .clone()
                 .unwrap_or_else(recordings::recorder::default_dir),
-            node_name: a.bridges.ros_node_name.clone(),
-            frame_prefix: a.bridges.frame_prefix.clone(),
+            node_name: a.bridges.ros.ros_node_name.clone(),
+            frame_prefix: a.bridges.ros.frame_prefix.clone(),
         }),
         csv: a.common.csv.clone(),
     };

@@ -6,6 +6,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use bridges::ros::msgs::LaunchEvent;
 use bridges::wire::{command_kind, event_kind};
 use recordings::reader::Recording;
 
@@ -32,6 +33,14 @@ pub fn launches(rec: &Recording) -> Vec<u64> {
                 )
         })
         .map(|e| e.tick)
+        .collect()
+}
+
+/// The recording's `ROUND_IMPACT` events.
+pub fn impacts(rec: &Recording) -> Vec<&LaunchEvent> {
+    rec.events
+        .iter()
+        .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT)
         .collect()
 }
 
@@ -89,11 +98,7 @@ pub fn summary(name: &str, rec: &Recording) -> String {
             line!(out, "    {line}");
         }
     }
-    let impacts: Vec<_> = rec
-        .events
-        .iter()
-        .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT)
-        .collect();
+    let impacts = impacts(rec);
     if !impacts.is_empty() {
         line!(
             out,
@@ -267,11 +272,7 @@ pub fn plot(name: &str, rec: &Recording, dir: &Path) -> Result<Vec<Written>> {
         }
         .write(&dir.join("launches"))?,
     ];
-    let impacts: Vec<_> = rec
-        .events
-        .iter()
-        .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT)
-        .collect();
+    let impacts = impacts(rec);
     if !impacts.is_empty() {
         let panel = crate::bm21::impact_panel(vec![Series::points(
             format!("{} rounds", impacts.len()),
