@@ -1,6 +1,7 @@
 //! motion-profiles: the launch-dynamics models of the seed papers and the
 //! bundled TOML profiles, with their loading and validation.
 
+pub mod ags17;
 pub mod bm21;
 pub mod check;
 pub mod mfu;
