@@ -1,0 +1,369 @@
+//! The gun body on its tripod (seed 003: body 1, six DOF, on elastic-damping
+//! ground; the gunner as an elastic-damping connection).
+//!
+//! # Derivation
+//! Body 1 (gun, cradle, tripod and the gunner's share of mass the paper
+//! lumps into it) is a rigid body; its coordinates `q = (u, θ)` are the
+//! displacement of its centre of mass from static equilibrium (earth frame
+//! `O0`: x along the barrel's horizontal direction, y to the left, z up) and
+//! small rotations about `X0`, `Y0`, `Z0` (the bounce angles are at most
+//! 0.07 rad: the paper's limits). With `r_j` a contact point's position
+//! from the centre of mass, the point moves by `δ_j = u + θ × r_j`, and
+//!
+//! ```text
+//! T = ½ m |u̇|² + ½ θ̇ᵀ I θ̇,
+//! V = Σ_j ½ δ_jᵀ K_j δ_j,      D = Σ_j ½ δ̇_jᵀ C_j δ̇_j
+//! ```
+//!
+//! (each foot and the gunner's shoulder a diagonal spring `K_j` and damper
+//! `C_j` in the earth axes; gravity is balanced by the springs' preload at
+//! equilibrium and drops out). Lagrange II gives `M q̈ + C q̇ + K q = Q` with
+//! `M = diag(m, m, m, I)`, and for each contact `K += Gᵀ K_j G`, `C += Gᵀ
+//! C_j G`, `G_j = [1 | −[r_j]×]` (the Jacobian of `δ_j`); a force `F` at a
+//! point `r` of the body gives `Q = (F, r × F)`. Gyroscopic and centripetal
+//! terms are second order in the small rates and angles and are dropped
+//! (the linearisation the paper's bounce angles justify).
+//!
+//! A foot may be bilateral (the paper's linear springs: the ground pulls as
+//! well as pushes) or unilateral: the ground's normal force on a foot is
+//! its static preload plus the spring's and damper's change, never
+//! negative; a lifted foot carries no force in any direction (no friction
+//! without load). The preloads come from the static equilibrium of the
+//! body's weight on the feet's vertical springs (solved at construction).
+
+use nalgebra::{Matrix3, Matrix6, SMatrix, SVector, Vector3, Vector6};
+
+/// How a foot touches the ground.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Contact {
+    /// Linear springs in both directions (the paper's).
+    Bilateral,
+    /// The foot may lift: no tension.
+    Unilateral,
+}
+
+/// A spring-damper contact at a point of the body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Joint {
+    /// Position from the centre of mass, earth axes at equilibrium, m.
+    pub at_m: [f64; 3],
+    /// Stiffness along x, y, z, N/m.
+    pub stiffness_n_per_m: [f64; 3],
+    /// Damping along x, y, z, N·s/m.
+    pub damping_n_s_per_m: [f64; 3],
+}
+
+/// The body, its three feet and the gunner.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MountParams {
+    /// Mass m, kg.
+    pub mass_kg: f64,
+    /// Principal moments of inertia about x, y, z at the centre of mass, kg·m².
+    pub inertia_kg_m2: [f64; 3],
+    /// The tripod's feet.
+    pub feet: [Joint; 3],
+    /// Bilateral or unilateral feet.
+    pub contact: Contact,
+    /// The gunner's connection (shoulder, hands).
+    pub gunner: Joint,
+    /// Gravity, m/s².
+    pub gravity_m_per_s2: f64,
+}
+
+/// The body's state: displacement from equilibrium and small rotations,
+/// and their rates.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MountState {
+    /// (u, θ): m, rad.
+    pub q: [f64; 6],
+    /// (u̇, θ̇): m/s, rad/s.
+    pub qd: [f64; 6],
+}
+
+/// A mount could not be built.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum MountError {
+    /// The feet's vertical springs cannot carry the weight statically.
+    #[error("the tripod's feet cannot carry the body statically ({0})")]
+    Static(String),
+}
+
+/// The mount, ready to integrate.
+#[derive(Clone, Debug)]
+pub struct Mount {
+    p: MountParams,
+    minv: Vector6<f64>,
+    /// Static normal force on each foot, N (≥ 0).
+    preload_n: [f64; 3],
+    k: Matrix6<f64>,
+    c: Matrix6<f64>,
+}
+
+fn skew(r: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -r[2], r[1], r[2], 0.0, -r[0], -r[1], r[0], 0.0)
+}
+
+/// `G = [1 | −[r]×]`: δ = u + θ × r = u − r × θ.
+fn jacobian(r: &[f64; 3]) -> SMatrix<f64, 3, 6> {
+    let r = Vector3::from(*r);
+    let mut g = SMatrix::<f64, 3, 6>::zeros();
+    g.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&Matrix3::identity());
+    g.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-skew(&r)));
+    g
+}
+
+impl Mount {
+    /// Builds the mount: the matrices, and the feet's static preloads
+    /// (the weight shared by the feet's vertical springs, the gunner's
+    /// springs unloaded at equilibrium).
+    pub fn new(p: MountParams) -> Result<Self, MountError> {
+        let (mut k, mut c) = (Matrix6::zeros(), Matrix6::zeros());
+        for j in p.feet.iter().chain(std::iter::once(&p.gunner)) {
+            let g = jacobian(&j.at_m);
+            k += g.transpose() * Matrix3::from_diagonal(&Vector3::from(j.stiffness_n_per_m)) * g;
+            c += g.transpose() * Matrix3::from_diagonal(&Vector3::from(j.damping_n_s_per_m)) * g;
+        }
+        // Static equilibrium of the weight on the feet's vertical springs
+        // (heave, roll, pitch): the feet's z stiffnesses k_z,j at (x_j, y_j)
+        // carry m g with no moment about the centre of mass.
+        let mut a = Matrix3::zeros();
+        for f in &p.feet {
+            let kz = f.stiffness_n_per_m[2];
+            let (x, y) = (f.at_m[0], f.at_m[1]);
+            // Displacement of foot j: w + φ y − θ x (heave w, roll φ, pitch θ).
+            let g = Vector3::new(1.0, y, -x);
+            a += kz * g * g.transpose();
+        }
+        let w = p.mass_kg * p.gravity_m_per_s2;
+        let sol = a.lu().solve(&Vector3::new(-w, 0.0, 0.0)).ok_or_else(|| {
+            MountError::Static("the feet are in a line or have no vertical stiffness".into())
+        })?;
+        let mut preload_n = [0.0; 3];
+        for (j, f) in p.feet.iter().enumerate() {
+            let d = sol[0] + sol[1] * f.at_m[1] - sol[2] * f.at_m[0];
+            preload_n[j] = -f.stiffness_n_per_m[2] * d;
+            if preload_n[j] < 0.0 {
+                return Err(MountError::Static(format!(
+                    "foot {} would pull the ground ({:.1} N): the centre of mass is outside the feet",
+                    j + 1,
+                    preload_n[j]
+                )));
+            }
+        }
+        let m = p.mass_kg;
+        let [ix, iy, iz] = p.inertia_kg_m2;
+        Ok(Self {
+            p,
+            minv: Vector6::new(1.0 / m, 1.0 / m, 1.0 / m, 1.0 / ix, 1.0 / iy, 1.0 / iz),
+            preload_n,
+            k,
+            c,
+        })
+    }
+
+    /// The static normal forces on the feet, N.
+    pub fn preloads_n(&self) -> [f64; 3] {
+        self.preload_n
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &MountParams {
+        &self.p
+    }
+
+    /// M, C and K of the bilateral mount (for `modes`).
+    pub fn matrices(&self) -> (Matrix6<f64>, Matrix6<f64>, Matrix6<f64>) {
+        let m = Matrix6::from_diagonal(&self.minv.map(|v| 1.0 / v));
+        (m, self.c, self.k)
+    }
+
+    /// The generalised force of a force `f` (earth axes, N) at `r` (m from
+    /// the centre of mass).
+    pub fn generalised(f: &[f64; 3], r: &[f64; 3]) -> Vector6<f64> {
+        let (f, r) = (Vector3::from(*f), Vector3::from(*r));
+        let m = r.cross(&f);
+        Vector6::new(f[0], f[1], f[2], m[0], m[1], m[2])
+    }
+
+    /// The force of contact `j` on the body (earth axes, N, beyond its
+    /// static preload), the foot's unilateral rule applied.
+    fn joint_force(&self, j: &Joint, preload: Option<f64>, s: &MountState) -> [f64; 3] {
+        let g = jacobian(&j.at_m);
+        let q = Vector6::from(s.q);
+        let qd = Vector6::from(s.qd);
+        let d = g * q;
+        let dd = g * qd;
+        let mut f = [0.0; 3];
+        for i in 0..3 {
+            f[i] = -j.stiffness_n_per_m[i] * d[i] - j.damping_n_s_per_m[i] * dd[i];
+        }
+        if let (Contact::Unilateral, Some(n0)) = (self.p.contact, preload) {
+            // The ground pushes, never pulls: a lifted foot carries nothing.
+            if n0 + f[2] <= 0.0 {
+                return [0.0, 0.0, -n0];
+            }
+        }
+        f
+    }
+
+    /// q̈ with the extra generalised force `q_ext` (the automatic's
+    /// reactions, gravity excluded: it is balanced at equilibrium).
+    pub fn accelerations(&self, s: &MountState, q_ext: &Vector6<f64>) -> Vector6<f64> {
+        let mut q = *q_ext;
+        for (j, foot) in self.p.feet.iter().enumerate() {
+            q += Self::generalised(
+                &self.joint_force(foot, Some(self.preload_n[j]), s),
+                &foot.at_m,
+            );
+        }
+        q += Self::generalised(
+            &self.joint_force(&self.p.gunner, None, s),
+            &self.p.gunner.at_m,
+        );
+        q.component_mul(&self.minv)
+    }
+
+    /// Kinetic plus elastic energy of the bilateral mount, J.
+    pub fn energy_j(&self, s: &MountState) -> f64 {
+        let (q, qd) = (SVector::<f64, 6>::from(s.q), SVector::<f64, 6>::from(s.qd));
+        let m = Matrix6::from_diagonal(&self.minv.map(|v| 1.0 / v));
+        0.5 * (qd.transpose() * m * qd)[0] + 0.5 * (q.transpose() * self.k * q)[0]
+    }
+
+    /// The velocity of a body point `r` (m from the centre of mass), m/s.
+    pub fn point_velocity(s: &MountState, r: &[f64; 3]) -> Vector3<f64> {
+        jacobian(r) * Vector6::from(s.qd)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tripod of the SAG-17's class (test fixtures, not the profile):
+    /// one front foot, two hind feet, the centre of mass between them.
+    fn params(contact: Contact) -> MountParams {
+        let foot = |x: f64, y: f64| Joint {
+            at_m: [x, y, -0.35],
+            stiffness_n_per_m: [2.0e5, 2.0e5, 4.0e5],
+            damping_n_s_per_m: [800.0, 800.0, 1500.0],
+        };
+        MountParams {
+            mass_kg: 45.0,
+            inertia_kg_m2: [1.2, 3.5, 3.8],
+            feet: [foot(0.55, 0.0), foot(-0.45, 0.45), foot(-0.45, -0.45)],
+            contact,
+            gunner: Joint {
+                at_m: [-0.7, 0.0, 0.05],
+                stiffness_n_per_m: [8.0e3, 4.0e3, 6.0e3],
+                damping_n_s_per_m: [300.0, 200.0, 250.0],
+            },
+            gravity_m_per_s2: 9.80665,
+        }
+    }
+
+    fn rk4(m: &Mount, s: &MountState, h: f64, f: &Vector6<f64>) -> MountState {
+        let d = |s: &MountState| (Vector6::from(s.qd), m.accelerations(s, f));
+        let add = |s: &MountState, k: &(Vector6<f64>, Vector6<f64>), h: f64| MountState {
+            q: (Vector6::from(s.q) + k.0 * h).into(),
+            qd: (Vector6::from(s.qd) + k.1 * h).into(),
+        };
+        let k1 = d(s);
+        let k2 = d(&add(s, &k1, h / 2.0));
+        let k3 = d(&add(s, &k2, h / 2.0));
+        let k4 = d(&add(s, &k3, h));
+        MountState {
+            q: (Vector6::from(s.q) + (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0) * (h / 6.0)).into(),
+            qd: (Vector6::from(s.qd) + (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1) * (h / 6.0)).into(),
+        }
+    }
+
+    #[test]
+    fn the_feet_carry_the_weight_and_at_rest_it_stays_at_rest() {
+        let m = Mount::new(params(Contact::Bilateral)).expect("mount");
+        let n = m.preloads_n();
+        let w = 45.0 * 9.80665;
+        assert!((n.iter().sum::<f64>() - w).abs() < 1e-9 * w, "{n:?}");
+        // No moment: Σ N x = 0, Σ N y = 0.
+        let feet = m.params().feet;
+        let mx: f64 = (0..3).map(|j| n[j] * feet[j].at_m[0]).sum();
+        assert!(mx.abs() < 1e-9 * w);
+        assert!((n[1] - n[2]).abs() < 1e-9 * w, "symmetric hind feet");
+        let a = m.accelerations(&MountState::default(), &Vector6::zeros());
+        assert_eq!(a, Vector6::zeros());
+    }
+
+    #[test]
+    fn undamped_the_bilateral_mount_conserves_energy() {
+        let mut p = params(Contact::Bilateral);
+        for f in &mut p.feet {
+            f.damping_n_s_per_m = [0.0; 3];
+        }
+        p.gunner.damping_n_s_per_m = [0.0; 3];
+        let m = Mount::new(p).expect("mount");
+        let mut s = MountState {
+            qd: [0.05, -0.02, 0.1, 0.3, -0.4, 0.2],
+            ..MountState::default()
+        };
+        let e0 = m.energy_j(&s);
+        for _ in 0..20_000 {
+            s = rk4(&m, &s, 2e-5, &Vector6::zeros());
+        }
+        let e = m.energy_j(&s);
+        assert!(((e - e0) / e0).abs() < 1e-6, "{e0} → {e}");
+    }
+
+    #[test]
+    fn a_lifted_foot_carries_nothing_but_a_bilateral_one_pulls() {
+        let p = params(Contact::Unilateral);
+        let m = Mount::new(p).expect("mount");
+        // Lift the whole body by 5 cm: every foot off the ground.
+        let s = MountState {
+            q: [0.0, 0.0, 0.05, 0.0, 0.0, 0.0],
+            ..MountState::default()
+        };
+        let a = m.accelerations(&s, &Vector6::zeros());
+        // Only gravity (the preloads gone) and the gunner act.
+        let gunner_z = -p.gunner.stiffness_n_per_m[2] * 0.05;
+        assert!(
+            (a[2] - (-9.80665 + gunner_z / p.mass_kg)).abs() < 1e-9,
+            "{a}"
+        );
+        let b = Mount::new(params(Contact::Bilateral)).expect("mount");
+        let ab = b.accelerations(&s, &Vector6::zeros());
+        assert!(
+            ab[2] < a[2] - 100.0,
+            "the bilateral feet pull it back hard: {} vs {}",
+            ab[2],
+            a[2]
+        );
+        // Pressed down, both are the same.
+        let s = MountState {
+            q: [0.0, 0.0, -0.001, 0.0, 0.0, 0.0],
+            ..MountState::default()
+        };
+        assert_eq!(
+            m.accelerations(&s, &Vector6::zeros()),
+            b.accelerations(&s, &Vector6::zeros())
+        );
+    }
+
+    #[test]
+    fn a_force_along_the_barrel_above_the_centre_of_mass_pitches_the_body() {
+        let m = Mount::new(params(Contact::Bilateral)).expect("mount");
+        // Recoil: a rearward force 0.1 m above the centre of mass.
+        let q = Mount::generalised(&[-1000.0, 0.0, 0.0], &[0.3, 0.0, 0.1]);
+        let a = m.accelerations(&MountState::default(), &q);
+        // +θ about y (to the left) turns x towards −z: nose down; a
+        // rearward force above the centre of mass raises the muzzle.
+        assert!(a[0] < 0.0 && a[4] < 0.0, "back and muzzle up: {a}");
+        assert_eq!((a[1], a[3], a[5]), (0.0, 0.0, 0.0));
+        // The centre of mass outside the feet is refused.
+        let mut p = params(Contact::Unilateral);
+        for f in &mut p.feet {
+            f.at_m[0] += 2.0;
+        }
+        assert!(Mount::new(p).is_err());
+    }
+}
