@@ -123,7 +123,9 @@ struct Rates {
 }
 
 impl CycleParams {
-    fn bolt_force(&self, s: &CycleState, a_axis: f64) -> f64 {
+    /// The force on the bolt along the barrel (rearwards positive): the gas
+    /// while it acts, spring, buffer, feed, friction, and `m_b a_axis`.
+    pub(super) fn bolt_force(&self, s: &CycleState, a_axis: f64) -> f64 {
         let b = &self.bolt;
         let gas = if s.gas_on {
             s.gas.p * self.round.breech_area_m2
@@ -203,7 +205,7 @@ impl CycleParams {
     /// reaches 0 at it (in the order of [`event`]'s bits after IGNITION;
     /// then the feed's two ends on the return stroke and the bolt's
     /// velocity turning, where forces jump).
-    fn guards(&self, s: &CycleState) -> [f64; 9] {
+    pub(super) fn guards(&self, s: &CycleState) -> [f64; 9] {
         let g = &s.gas;
         let on = s.gas_on;
         let b = &self.bolt;
@@ -333,15 +335,16 @@ impl CycleParams {
     }
 }
 
+/// Fixtures shared by the tests of the automatic's parts.
 #[cfg(test)]
-mod tests {
-    use super::super::ballistics::PressureForm;
-    use super::super::buffer::Oil;
-    use super::*;
+pub(crate) mod fixtures {
+    use super::super::ballistics::{InteriorParams, PressureForm};
+    use super::super::buffer::{BufferParams, Oil};
+    use super::{BoltParams, CycleParams};
 
     /// A cycle of the AGS-17's class (test fixtures, not the calibrated
     /// profile).
-    fn params() -> CycleParams {
+    pub(crate) fn params() -> CycleParams {
         let bore = std::f64::consts::PI * 0.015 * 0.015;
         CycleParams {
             round: InteriorParams {
@@ -392,6 +395,12 @@ mod tests {
             ignition_pa: 2.0e6,
         }
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixtures::params;
+    use super::*;
 
     /// Runs `seconds` with the trigger held for `rounds` rounds, sub-steps
     /// of `h`: (ignition times, peak pressure and muzzle velocity per round,

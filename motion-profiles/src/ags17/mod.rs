@@ -4,11 +4,12 @@
 //! balance), the bolt's hydraulic buffer ([`buffer`], eqs. 1-3 and
 //! Table 2's oils) and the automatic cycle along the barrel ([`cycle`]:
 //! gas and bolt with the events located) and the gun body on its tripod
-//! ([`mount`]: six DOF, bilateral or unilateral feet, the gunner). Not yet
-//! a model or a profile: NOTES.md (issue 14) says
+//! ([`mount`]: six DOF, bilateral or unilateral feet, the gunner), coupled
+//! from one Lagrangian in [`gun`]. Not yet a model or a profile: NOTES.md (issue 14) says
 //! where it stands.
 
 pub mod ballistics;
 pub mod buffer;
 pub mod cycle;
+pub mod gun;
 pub mod mount;

@@ -207,21 +207,36 @@ impl Mount {
         f
     }
 
-    /// q̈ with the extra generalised force `q_ext` (the automatic's
-    /// reactions, gravity excluded: it is balanced at equilibrium).
-    pub fn accelerations(&self, s: &MountState, q_ext: &Vector6<f64>) -> Vector6<f64> {
-        let mut q = *q_ext;
+    /// The generalised force of the feet and the gunner on the body in
+    /// state `s` (beyond the static preloads, which balance gravity).
+    pub fn forces(&self, s: &MountState) -> Vector6<f64> {
+        let mut q = Vector6::zeros();
         for (j, foot) in self.p.feet.iter().enumerate() {
             q += Self::generalised(
                 &self.joint_force(foot, Some(self.preload_n[j]), s),
                 &foot.at_m,
             );
         }
-        q += Self::generalised(
+        q + Self::generalised(
             &self.joint_force(&self.p.gunner, None, s),
             &self.p.gunner.at_m,
-        );
-        q.component_mul(&self.minv)
+        )
+    }
+
+    /// q̈ with the extra generalised force `q_ext` (the automatic's
+    /// reactions, gravity excluded: it is balanced at equilibrium).
+    pub fn accelerations(&self, s: &MountState, q_ext: &Vector6<f64>) -> Vector6<f64> {
+        (self.forces(s) + q_ext).component_mul(&self.minv)
+    }
+
+    /// The body's mass matrix `diag(m, m, m, I)`.
+    pub fn mass_matrix(&self) -> Matrix6<f64> {
+        Matrix6::from_diagonal(&self.minv.map(|v| 1.0 / v))
+    }
+
+    /// The Jacobian of a body point's displacement, `δ = G q`.
+    pub fn point_jacobian(r: &[f64; 3]) -> SMatrix<f64, 3, 6> {
+        jacobian(r)
     }
 
     /// Kinetic plus elastic energy of the bilateral mount, J.
@@ -237,13 +252,14 @@ impl Mount {
     }
 }
 
+/// Fixtures shared by the tests of the gun's parts.
 #[cfg(test)]
-mod tests {
-    use super::*;
+pub(crate) mod fixtures {
+    use super::{Contact, Joint, MountParams};
 
     /// A tripod of the SAG-17's class (test fixtures, not the profile):
     /// one front foot, two hind feet, the centre of mass between them.
-    fn params(contact: Contact) -> MountParams {
+    pub(crate) fn params(contact: Contact) -> MountParams {
         let foot = |x: f64, y: f64| Joint {
             at_m: [x, y, -0.35],
             stiffness_n_per_m: [2.0e5, 2.0e5, 4.0e5],
@@ -262,6 +278,12 @@ mod tests {
             gravity_m_per_s2: 9.80665,
         }
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixtures::params;
+    use super::*;
 
     fn rk4(m: &Mount, s: &MountState, h: f64, f: &Vector6<f64>) -> MountState {
         let d = |s: &MountState| (Vector6::from(s.qd), m.accelerations(s, f));

@@ -1,0 +1,620 @@
+//! The whole gun: the body on its tripod ([`super::mount`]), the bolt and
+//! the grenade ([`super::cycle`], [`super::ballistics`]) from one
+//! Lagrangian, integrated with the automatic's events located.
+//!
+//! # Derivation
+//! Coordinates `Q = (q, x, l)`: the body's six (`q`: from static
+//! equilibrium, small rotations), the bolt's travel `x` rearwards along the
+//! barrel axis `e` from its closed position, the grenade's travel `l`
+//! forwards from its seat. With `G(r)` the Jacobian of a body point
+//! (`δ = G q`, [`Mount::point_jacobian`]), `r_b` and `r_g` the bolt's and
+//! the grenade's centres of mass (closed, seated), `E = (0, 0, 0, e)` the
+//! body's rotation about the barrel axis and `κ = 2π / twist` the rifling:
+//!
+//! ```text
+//! T = ½ q̇ᵀ M_body q̇ + ½ m_b |G_b q̇ − e ẋ|²
+//!   + ½ m_g |G_g q̇ + e l̇|² + ½ J_g (Eᵀ q̇ + κ l̇)² + ½ (φ − 1) m_g l̇²
+//! ```
+//!
+//! (the grenade's spin `J_g` explicit, φ − 1 the rest of the secondary
+//! works: gas motion, engraving), constant in the small-angle reading, so
+//! Lagrange II gives `M Q̈ = F` with
+//!
+//! ```text
+//! M_qq = M_body + m_b G_bᵀG_b + m_g G_gᵀG_g + J_g E Eᵀ
+//! M_qx = −m_b G_bᵀ e,   M_xx = m_b
+//! M_ql = m_g G_gᵀ e + J_g κ E,   M_ll = φ m_g + J_g κ²
+//! ```
+//!
+//! The generalised forces: the feet and the gunner on `q`
+//! ([`Mount::forces`]); on `x` the forces between bolt and body — spring,
+//! buffer, feed, friction — and the gas on the case base `p S_b` and the
+//! bolt's weight along the barrel `m_b g sin ε` (ε: elevation); on `l` the
+//! gas `p S` and the grenade's weight `−m_g g sin ε`. Forces between a body
+//! and the part sliding in it do work only through the relative coordinate,
+//! so the spring, buffer and gas have no term in `q`: the mass matrix
+//! carries their reaction to the body (the recoil), and the rifling's
+//! reaction torque comes from the `J_g κ E` coupling.
+//!
+//! Configurations: a closed bolt rides with the body (`x` removed, its
+//! mass stays in `M_qq`), so does a seated grenade (`l` removed); a grenade
+//! that has left takes its mass with it; with `fixed_body` the body's rows
+//! are removed (the gun clamped: the cycle alone). Each configuration's
+//! `M⁻¹` is computed once, at construction.
+//!
+//! Impacts (rear stop, closing) are impulses `Λ` on `x` with restitution
+//! `e`: `ẋ⁺ = −e ẋ⁻` needs `Λ = −(1 + e) ẋ⁻ / (M⁻¹)_xx`, and every other
+//! velocity changes by `Λ (M⁻¹)_{·x}`: the body takes the blow.
+//!
+//! Left out (second order in the small angles and rates): the gyroscopic
+//! and Coriolis terms, the shift of the bolt's weight as it travels, the
+//! grenade's weight leaving the feet's preloads when it leaves.
+
+use nalgebra::{SMatrix, SVector, Vector3, Vector6};
+
+use super::cycle::{CycleParams, CycleState, event};
+use super::mount::{Mount, MountState};
+
+/// Generalised coordinates: the body's six, the bolt, the grenade.
+pub const N: usize = 8;
+const X: usize = 6;
+const L: usize = 7;
+
+type Mat = SMatrix<f64, N, N>;
+type Vec8 = SVector<f64, N>;
+
+/// Where the round is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Seat {
+    /// In the chamber, riding with the body.
+    #[default]
+    Seated,
+    /// Moving in the bore.
+    Moving,
+    /// Left the muzzle (or none chambered).
+    Gone,
+}
+
+/// The barrel and the moving parts' places on the body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GunGeometry {
+    /// Barrel elevation ε, rad (the axis in the firing plane x-z).
+    pub elevation_rad: f64,
+    /// The closed bolt's centre of mass from the body's, m.
+    pub bolt_at_m: [f64; 3],
+    /// The seated grenade's centre of mass from the body's, m.
+    pub grenade_at_m: [f64; 3],
+    /// The grenade's moment of inertia about its axis J_g, kg·m².
+    pub grenade_spin_kg_m2: f64,
+    /// Rifling twist: travel per turn, m.
+    pub twist_m: f64,
+}
+
+/// The whole gun's state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GunState {
+    /// The body.
+    pub mount: MountState,
+    /// The bolt and the round's gas (its `v`, `l`: the grenade's).
+    pub cycle: CycleState,
+    /// Where the round is.
+    pub seat: Seat,
+}
+
+/// The coupled gun.
+#[derive(Clone, Debug)]
+pub struct Gun {
+    mount: Mount,
+    cycle: CycleParams,
+    geometry: GunGeometry,
+    axis: Vector3<f64>,
+    fixed_body: bool,
+    /// M⁻¹ per configuration: [bolt open][seat].
+    minv: [[Mat; 3]; 2],
+}
+
+fn seat_index(s: Seat) -> usize {
+    match s {
+        Seat::Seated => 0,
+        Seat::Moving => 1,
+        Seat::Gone => 2,
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Rates {
+    qd: Vec8,
+    qdd: Vec8,
+    z: f64,
+    gas_kg: f64,
+    p: f64,
+}
+
+impl Gun {
+    /// The gun; `fixed_body` clamps the body (the cycle alone).
+    pub fn new(mount: Mount, cycle: CycleParams, geometry: GunGeometry, fixed_body: bool) -> Self {
+        let e = Vector3::new(
+            geometry.elevation_rad.cos(),
+            0.0,
+            geometry.elevation_rad.sin(),
+        );
+        let gb = Mount::point_jacobian(&geometry.bolt_at_m);
+        let gg = Mount::point_jacobian(&geometry.grenade_at_m);
+        let mut rot = Vector6::zeros();
+        rot.fixed_rows_mut::<3>(3).copy_from(&e);
+        let kappa = 2.0 * std::f64::consts::PI / geometry.twist_m;
+        let (mb, mg, jg, phi) = (
+            cycle.bolt.mass_kg,
+            cycle.round.projectile_kg,
+            geometry.grenade_spin_kg_m2,
+            cycle.round.phi,
+        );
+        let build = |open: bool, seat: Seat| -> Mat {
+            let mut m = Mat::zeros();
+            let mut qq = mount.mass_matrix() + mb * gb.transpose() * gb;
+            if seat != Seat::Gone {
+                qq += mg * gg.transpose() * gg + jg * rot * rot.transpose();
+            }
+            m.fixed_view_mut::<6, 6>(0, 0).copy_from(&qq);
+            let qx = -mb * gb.transpose() * e;
+            m.fixed_view_mut::<6, 1>(0, X).copy_from(&qx);
+            m.fixed_view_mut::<1, 6>(X, 0).copy_from(&qx.transpose());
+            m[(X, X)] = mb;
+            if seat != Seat::Gone {
+                let ql = mg * gg.transpose() * e + jg * kappa * rot;
+                m.fixed_view_mut::<6, 1>(0, L).copy_from(&ql);
+                m.fixed_view_mut::<1, 6>(L, 0).copy_from(&ql.transpose());
+                m[(L, L)] = phi * mg + jg * kappa * kappa;
+            }
+            // Removed coordinates: decoupled unit rows (their accelerations 0).
+            let mut removed = Vec::new();
+            if fixed_body {
+                removed.extend(0..6);
+            }
+            if !open {
+                removed.push(X);
+            }
+            if seat != Seat::Moving {
+                removed.push(L);
+            }
+            for &i in &removed {
+                for j in 0..N {
+                    m[(i, j)] = 0.0;
+                    m[(j, i)] = 0.0;
+                }
+                m[(i, i)] = 1.0;
+            }
+            m.try_inverse().unwrap_or_else(Mat::identity)
+        };
+        let minv = [false, true]
+            .map(|open| [Seat::Seated, Seat::Moving, Seat::Gone].map(|seat| build(open, seat)));
+        Self {
+            mount,
+            cycle,
+            geometry,
+            axis: e,
+            fixed_body,
+            minv,
+        }
+    }
+
+    /// The barrel's axis, earth frame at equilibrium.
+    pub fn axis(&self) -> Vector3<f64> {
+        self.axis
+    }
+
+    /// The geometry.
+    pub fn geometry(&self) -> &GunGeometry {
+        &self.geometry
+    }
+
+    /// The mount.
+    pub fn mount(&self) -> &Mount {
+        &self.mount
+    }
+
+    /// The cycle's parameters.
+    pub fn cycle(&self) -> &CycleParams {
+        &self.cycle
+    }
+
+    fn minv(&self, s: &GunState) -> &Mat {
+        &self.minv[usize::from(!s.cycle.closed)][seat_index(s.seat)]
+    }
+
+    fn velocities(s: &GunState) -> Vec8 {
+        let mut v = Vec8::zeros();
+        v.fixed_rows_mut::<6>(0)
+            .copy_from(&Vector6::from(s.mount.qd));
+        v[X] = s.cycle.xd;
+        v[L] = s.cycle.gas.v;
+        v
+    }
+
+    fn rates(&self, s: &GunState) -> Rates {
+        let c = &s.cycle;
+        // Gravity along the barrel (rearwards positive).
+        let g = self.mount.params().gravity_m_per_s2 * self.geometry.elevation_rad.sin();
+        let mut f = Vec8::zeros();
+        if !self.fixed_body {
+            f.fixed_rows_mut::<6>(0)
+                .copy_from(&self.mount.forces(&s.mount));
+        }
+        if !c.closed {
+            // Spring, buffer, feed, friction and the gas (the inertial term
+            // is the mass matrix's): rearwards positive.
+            f[X] = self.cycle.bolt_force(c, 0.0) + self.cycle.bolt.mass_kg * g;
+        }
+        let gas = if c.gas_on {
+            self.cycle.round.rates(&c.gas, c.x, c.xd, 0.0)
+        } else {
+            Default::default()
+        };
+        if s.seat == Seat::Moving {
+            f[L] = c.gas.p * self.cycle.round.bore_area_m2 - self.cycle.round.projectile_kg * g;
+        }
+        let mut qdd = self.minv(s) * f;
+        // At the front stop the bolt cannot go further forwards.
+        if !c.closed && c.x <= 0.0 && c.xd <= 0.0 && qdd[X] < 0.0 {
+            qdd[X] = 0.0;
+        }
+        Rates {
+            qd: Self::velocities(s),
+            qdd,
+            z: gas.z,
+            gas_kg: gas.gas_kg,
+            p: gas.p,
+        }
+    }
+
+    fn advanced(s: &GunState, r: &Rates, h: f64) -> GunState {
+        let mut n = *s;
+        for i in 0..6 {
+            n.mount.q[i] += h * r.qd[i];
+            n.mount.qd[i] += h * r.qdd[i];
+        }
+        n.cycle.x += h * r.qd[X];
+        n.cycle.xd += h * r.qdd[X];
+        n.cycle.gas.l += h * r.qd[L];
+        n.cycle.gas.v += h * r.qdd[L];
+        if s.cycle.gas_on {
+            n.cycle.gas.z = (s.cycle.gas.z + h * r.z).min(1.0);
+            n.cycle.gas.gas_kg = (s.cycle.gas.gas_kg + h * r.gas_kg).max(0.0);
+            n.cycle.gas.p = (s.cycle.gas.p + h * r.p).max(0.0);
+        }
+        n.cycle.t += h;
+        n
+    }
+
+    fn rk4(&self, s: &GunState, h: f64) -> GunState {
+        let k1 = self.rates(s);
+        let k2 = self.rates(&Self::advanced(s, &k1, h / 2.0));
+        let k3 = self.rates(&Self::advanced(s, &k2, h / 2.0));
+        let k4 = self.rates(&Self::advanced(s, &k3, h));
+        let r = Rates {
+            qd: (k1.qd + 2.0 * k2.qd + 2.0 * k3.qd + k4.qd) / 6.0,
+            qdd: (k1.qdd + 2.0 * k2.qdd + 2.0 * k3.qdd + k4.qdd) / 6.0,
+            z: (k1.z + 2.0 * k2.z + 2.0 * k3.z + k4.z) / 6.0,
+            gas_kg: (k1.gas_kg + 2.0 * k2.gas_kg + 2.0 * k3.gas_kg + k4.gas_kg) / 6.0,
+            p: (k1.p + 2.0 * k2.p + 2.0 * k3.p + k4.p) / 6.0,
+        };
+        Self::advanced(s, &r, h)
+    }
+
+    /// An impact on the bolt: `ẋ⁺ = −e ẋ⁻`, the body taking the blow.
+    fn impact(&self, s: &mut GunState, restitution: f64) {
+        let minv = *self.minv(s);
+        let xd = s.cycle.xd;
+        let lambda = -(1.0 + restitution) * xd / minv[(X, X)];
+        let dv = minv.column(X) * lambda;
+        for i in 0..6 {
+            s.mount.qd[i] += dv[i];
+        }
+        s.cycle.xd += dv[X];
+        if s.seat == Seat::Moving {
+            s.cycle.gas.v += dv[L];
+        }
+    }
+
+    /// Advances `s` by one sub-step `h`, landing on every event inside it;
+    /// `fire` ignites the next round once the bolt has been closed for the
+    /// firing delay (if a round is seated). Returns the events (bits of
+    /// [`event`]).
+    pub fn step(&self, s: &mut GunState, h: f64, fire: bool) -> u32 {
+        let bolt = &self.cycle.bolt;
+        let mut events = 0;
+        let mut left = h;
+        for _ in 0..16 {
+            if left <= 0.0 {
+                break;
+            }
+            if s.cycle.closed {
+                let wait = if fire && !s.cycle.gas_on && s.seat == Seat::Seated {
+                    (bolt.firing_delay_s - s.cycle.closed_s).max(0.0)
+                } else {
+                    f64::INFINITY
+                };
+                let dt = wait.min(left);
+                // The closed gun still moves on its tripod.
+                *s = self.rk4(s, dt);
+                s.cycle.closed_s += dt;
+                left -= dt;
+                if wait > dt || wait.is_infinite() {
+                    break;
+                }
+                s.cycle.gas = self.cycle.round.ignition(self.cycle.ignition_pa);
+                s.cycle.gas_on = true;
+                s.cycle.closed = false;
+                s.cycle.ignited_at = s.cycle.t;
+                events |= event::IGNITION;
+                continue;
+            }
+            let before = self.cycle.guards(&s.cycle);
+            let trial = self.rk4(s, left);
+            let crossed = |a: &[f64; 9], b: &[f64; 9]| (0..9).find(|&i| a[i] < 0.0 && b[i] >= 0.0);
+            if crossed(&before, &self.cycle.guards(&trial.cycle)).is_none() {
+                *s = trial;
+                break;
+            }
+            let (mut lo, mut hi) = (0.0, left);
+            for _ in 0..48 {
+                let mid = 0.5 * (lo + hi);
+                if crossed(&before, &self.cycle.guards(&self.rk4(s, mid).cycle)).is_some() {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            let mut at = self.rk4(s, hi);
+            let which = crossed(&before, &self.cycle.guards(&at.cycle)).unwrap_or(usize::MAX);
+            left -= hi;
+            match which {
+                0 => {
+                    at.cycle.gas.moving = true;
+                    at.seat = Seat::Moving;
+                    events |= event::SHOT_START;
+                }
+                1 => {
+                    at.cycle.gas.z = 1.0;
+                    events |= event::BURNOUT;
+                }
+                2 => {
+                    at.cycle.gas.exited = true;
+                    at.cycle.gas.l = self.cycle.round.travel_m;
+                    at.seat = Seat::Gone;
+                    events |= event::MUZZLE_EXIT;
+                }
+                3 => {
+                    at.cycle.gas_on = false;
+                    events |= event::GAS_END;
+                }
+                4 => {
+                    at.cycle.x = bolt.stroke_m;
+                    self.impact(&mut at, bolt.rear_restitution);
+                    events |= event::REAR_STOP;
+                }
+                5 => {
+                    at.cycle.x = 0.0;
+                    self.impact(&mut at, bolt.front_restitution);
+                    if at.cycle.xd.abs() < bolt.closed_speed_m_s {
+                        // Plastic: the bolt joins the body (its remaining
+                        // relative speed taken out by the same impulse law).
+                        self.impact(&mut at, 0.0);
+                        at.cycle.xd = 0.0;
+                        at.cycle.closed = true;
+                        at.cycle.closed_s = 0.0;
+                        // The next round is chambered.
+                        at.seat = Seat::Seated;
+                        at.cycle.gas = Default::default();
+                        events |= event::CLOSED;
+                    }
+                }
+                _ => {}
+            }
+            *s = at;
+        }
+        events
+    }
+
+    /// The system's momentum along the barrel axis (body, bolt, grenade),
+    /// N·s — conserved by the automatic's internal forces.
+    pub fn axial_momentum(&self, s: &GunState) -> f64 {
+        let m = self.mount.mass_matrix();
+        let qd = Vector6::from(s.mount.qd);
+        let body = (m * qd).fixed_rows::<3>(0).dot(&self.axis);
+        let gb = Mount::point_jacobian(&self.geometry.bolt_at_m);
+        let vb = gb * qd - self.axis * s.cycle.xd;
+        let mut p = body + self.cycle.bolt.mass_kg * vb.dot(&self.axis);
+        if s.seat != Seat::Gone {
+            let gg = Mount::point_jacobian(&self.geometry.grenade_at_m);
+            let vg = gg * qd
+                + self.axis
+                    * if s.seat == Seat::Moving {
+                        s.cycle.gas.v
+                    } else {
+                        0.0
+                    };
+            p += self.cycle.round.projectile_kg * vg.dot(&self.axis);
+        }
+        p
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::cycle::fixtures::params as cycle_params;
+    use super::super::cycle::{CycleState, event};
+    use super::super::mount::fixtures::params as mount_params;
+    use super::super::mount::{Contact, Mount};
+    use super::*;
+
+    fn geometry(elevation_rad: f64) -> GunGeometry {
+        GunGeometry {
+            elevation_rad,
+            bolt_at_m: [-0.15, 0.0, 0.08],
+            grenade_at_m: [0.05, 0.0, 0.08],
+            grenade_spin_kg_m2: 3.0e-5,
+            twist_m: 1.2,
+        }
+    }
+
+    fn gun(contact: Contact, elevation_rad: f64, fixed: bool) -> Gun {
+        let mount = Mount::new(mount_params(contact)).expect("mount");
+        Gun::new(mount, cycle_params(), geometry(elevation_rad), fixed)
+    }
+
+    fn closed() -> GunState {
+        GunState {
+            cycle: CycleState {
+                closed: true,
+                closed_s: 1.0,
+                ..CycleState::default()
+            },
+            ..GunState::default()
+        }
+    }
+
+    /// (ignition times, (peak pressure, muzzle velocity) per round, the
+    /// largest |pitch| and the end state).
+    fn burst(
+        g: &Gun,
+        rounds: usize,
+        seconds: f64,
+        h: f64,
+    ) -> (Vec<f64>, Vec<(f64, f64)>, f64, GunState) {
+        let mut s = closed();
+        let (mut ign, mut shots) = (Vec::new(), Vec::new());
+        let (mut peak, mut vm, mut pitch) = (0.0f64, 0.0, 0.0f64);
+        for _ in 0..(seconds / h).round() as usize {
+            let e = g.step(&mut s, h, ign.len() < rounds);
+            if e & event::IGNITION != 0 {
+                if !ign.is_empty() {
+                    shots.push((peak, vm));
+                }
+                ign.push(s.cycle.ignited_at);
+                peak = 0.0;
+            }
+            if s.cycle.gas_on {
+                peak = peak.max(s.cycle.gas.p);
+            }
+            if e & event::MUZZLE_EXIT != 0 {
+                vm = s.cycle.gas.v;
+            }
+            pitch = pitch.max(s.mount.q[4].abs());
+        }
+        if !ign.is_empty() {
+            shots.push((peak, vm));
+        }
+        (ign, shots, pitch, s)
+    }
+
+    #[test]
+    fn clamped_level_and_without_spin_the_gun_is_the_cycle_alone() {
+        let mount = Mount::new(mount_params(Contact::Bilateral)).expect("mount");
+        let g = Gun::new(
+            mount,
+            cycle_params(),
+            GunGeometry {
+                grenade_spin_kg_m2: 0.0,
+                ..geometry(0.0)
+            },
+            true,
+        );
+        let (ign, shots, pitch, _) = burst(&g, 3, 0.4, 2e-6);
+        let p = cycle_params();
+        let mut s = CycleState {
+            closed: true,
+            closed_s: 1.0,
+            ..CycleState::default()
+        };
+        let (mut ign_c, mut peak_c) = (Vec::new(), 0.0f64);
+        for _ in 0..200_000 {
+            let e = p.step(&mut s, 2e-6, 0.0, ign_c.len() < 3);
+            if e & event::IGNITION != 0 {
+                ign_c.push(s.ignited_at);
+            }
+            if s.gas_on && ign_c.len() == 1 {
+                peak_c = peak_c.max(s.gas.p);
+            }
+        }
+        assert_eq!(ign.len(), 3);
+        assert_eq!(pitch, 0.0);
+        assert!(
+            ((shots[0].0 - peak_c) / peak_c).abs() < 1e-9,
+            "{} vs {peak_c}",
+            shots[0].0
+        );
+        for (a, b) in ign.iter().zip(&ign_c) {
+            assert!((a - b).abs() < 1e-9, "{ign:?} vs {ign_c:?}");
+        }
+    }
+
+    #[test]
+    fn the_automatics_forces_are_internal_axial_momentum_is_conserved() {
+        // No axial force from the ground or the gunner: level barrel, feet
+        // and gunner without x stiffness or damping.
+        let mut mp = mount_params(Contact::Bilateral);
+        for f in &mut mp.feet {
+            f.stiffness_n_per_m[0] = 0.0;
+            f.damping_n_s_per_m[0] = 0.0;
+        }
+        mp.gunner.stiffness_n_per_m[0] = 0.0;
+        mp.gunner.damping_n_s_per_m[0] = 0.0;
+        let mut cp = cycle_params();
+        cp.buffer.area_scale = 4.0; // the bolt strikes the rear stop too
+        let g = Gun::new(Mount::new(mp).expect("mount"), cp, geometry(0.0), false);
+        let mut s = closed();
+        let mut before = g.axial_momentum(&s);
+        let (mut worst, mut seen, mut lost) = (0.0f64, 0u32, 0.0);
+        for k in 0..100_000 {
+            let e = g.step(&mut s, 2e-6, k == 0);
+            seen |= e;
+            let now = g.axial_momentum(&s);
+            if e & event::MUZZLE_EXIT != 0 {
+                // The grenade takes its momentum with it (its absolute
+                // velocity: relative plus the barrel's).
+                lost = before - now;
+            } else if e & event::CLOSED != 0 {
+                // The next round, chambered, joins the system with the
+                // barrel's velocity (the box's rounds are not yet in the
+                // body's mass: NOTES.md, issue 14).
+                let vg =
+                    Mount::point_jacobian(&g.geometry().grenade_at_m) * Vector6::from(s.mount.qd);
+                let joined = 0.28 * vg.dot(&g.axis());
+                // (the barrel's velocity read at the sub-step's end, not at closing)
+                assert!(
+                    (now - before - joined).abs() < 1e-5,
+                    "{} vs {joined}",
+                    now - before
+                );
+            } else {
+                worst = worst.max((now - before).abs());
+            }
+            before = now;
+        }
+        assert!(
+            seen & event::REAR_STOP != 0 && seen & event::CLOSED != 0,
+            "{seen:b}"
+        );
+        assert!(lost > 50.0 && lost < 80.0, "the grenade carried {lost} N·s");
+        // Per sub-step (impacts included) the momentum moves by at most
+        // rounding.
+        assert!(worst < 1e-9 * lost, "{worst}");
+    }
+
+    #[test]
+    fn on_the_tripod_the_burst_moves_the_gun_and_it_settles_after() {
+        let g = gun(Contact::Bilateral, 0.2, false);
+        let (ign, shots, pitch, end) = burst(&g, 3, 1.5, 2e-6);
+        assert_eq!(ign.len(), 3);
+        assert!(pitch > 1e-4, "the barrel bounces: {pitch} rad");
+        assert!(shots.iter().all(|s| s.1 > 80.0));
+        // A second after the last round the gun is near rest again.
+        let v: f64 = end.mount.qd.iter().map(|v| v.abs()).sum();
+        assert!(v < 1e-2, "{:?}", end.mount.qd);
+        // The clamped gun's rate of fire differs from the one on the tripod
+        // (the body's recoil changes the bolt's relative motion).
+        let (ign_c, _, _, _) = burst(&gun(Contact::Bilateral, 0.2, true), 2, 0.5, 2e-6);
+        assert!((ign[1] - ign[0] - (ign_c[1] - ign_c[0])).abs() > 1e-5);
+    }
+}
