@@ -31,7 +31,7 @@
 //! held and the box has rounds: the rate of fire comes out of the bolt's
 //! motion.
 
-use super::ballistics::{Gas, GasRates, InteriorParams};
+use super::ballistics::{Gas, InteriorParams};
 use super::buffer::BufferParams;
 
 /// The bolt and what acts on it besides the gas.
@@ -57,6 +57,9 @@ pub struct BoltParams {
     pub feed_n: f64,
     /// From the bolt closing to the next ignition, s.
     pub firing_delay_s: f64,
+    /// Bolt travel at which the case leaves the chamber and the breech is
+    /// open, m: gas still behind a grenade in the bore vents there.
+    pub breech_open_m: f64,
     /// Pressure at which the after-effect ends, Pa.
     pub after_effect_end_pa: f64,
     /// Below this speed a bolt at the front counts as closed, m/s.
@@ -82,6 +85,10 @@ pub struct CycleState {
     pub t: f64,
     /// When the last round was ignited, s.
     pub ignited_at: f64,
+    /// The bolt has turned back since the last ignition.
+    pub returning: bool,
+    /// A stoppage or a stuck grenade ended the automatic's work.
+    pub jammed: bool,
 }
 
 /// What happened in a step (bits).
@@ -100,7 +107,16 @@ pub mod event {
     pub const REAR_STOP: u32 = 1 << 5;
     /// The bolt closed.
     pub const CLOSED: u32 = 1 << 6;
+    /// The grenade did not leave the bore: the charge burnt out before it
+    /// started, it stopped in the bore, or the bolt opened the breech
+    /// before it left — a named failure, the burst ends.
+    pub const GRENADE_STUCK: u32 = 1 << 7;
+    /// The returning bolt stalled before closing: a stoppage, the burst ends.
+    pub const STOPPAGE: u32 = 1 << 8;
 }
+
+/// How many event functions [`CycleParams::guards`] gives.
+pub(super) const GUARDS: usize = 12;
 
 /// The cycle's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -115,16 +131,12 @@ pub struct CycleParams {
     pub ignition_pa: f64,
 }
 
-#[derive(Clone, Copy, Debug, Default)]
-struct Rates {
-    gas: GasRates,
-    x: f64,
-    xd: f64,
-}
-
 impl CycleParams {
     /// The force on the bolt along the barrel (rearwards positive): the gas
-    /// while it acts, spring, buffer, feed, friction, and `m_b a_axis`.
+    /// while it acts, spring, buffer, feed, friction, and `m_b a_axis`. The
+    /// feed and the friction follow the stroke's mode (recoil, or return
+    /// once the bolt has turned), not the velocity's sign, so that the
+    /// right-hand side is smooth inside a mode and the turn is an event.
     pub(super) fn bolt_force(&self, s: &CycleState, a_axis: f64) -> f64 {
         let b = &self.bolt;
         let gas = if s.gas_on {
@@ -133,79 +145,35 @@ impl CycleParams {
             0.0
         };
         let spring = b.spring_preload_n + b.spring_rate_n_per_m * s.x;
-        let feed = if s.xd < 0.0 && s.x > b.feed_m.0 && s.x < b.feed_m.1 {
-            // Against the (forward) return motion.
-            b.feed_n
+        let in_feed = s.x > b.feed_m.0 && s.x < b.feed_m.1;
+        // Against the return (forwards) motion; against the recoil.
+        let (feed, friction) = if s.returning {
+            (if in_feed { b.feed_n } else { 0.0 }, b.friction_n)
         } else {
-            0.0
+            (0.0, -b.friction_n)
         };
-        let friction = b.friction_n * s.xd.signum();
-        gas - spring + self.buffer.force(s.x, s.xd) + feed - friction + b.mass_kg * a_axis
+        gas - spring + self.buffer.force(s.x, s.xd) + feed + friction + b.mass_kg * a_axis
     }
 
-    fn rates(&self, s: &CycleState, a_axis: f64) -> Rates {
-        let gas = if s.gas_on {
-            self.round.rates(&s.gas, s.x, s.xd, a_axis)
-        } else {
-            GasRates::default()
+    /// Whether the bolt, at rest at its travel `x` with the gas gone, can
+    /// start its return: the spring (and `m_b a_axis` along the barrel)
+    /// beats the feed's and the friction's resistance.
+    pub(super) fn can_return(&self, x: f64, a_axis: f64) -> bool {
+        let at_rest = CycleState {
+            x,
+            returning: true,
+            ..CycleState::default()
         };
-        let xdd = if s.closed {
-            0.0
-        } else {
-            let f = self.bolt_force(s, a_axis) / self.bolt.mass_kg;
-            // At the front, the bolt cannot go further forwards.
-            if s.x <= 0.0 && s.xd <= 0.0 {
-                f.max(0.0)
-            } else {
-                f
-            }
-        };
-        Rates {
-            gas,
-            x: if s.closed { 0.0 } else { s.xd },
-            xd: xdd,
-        }
-    }
-
-    fn advanced(&self, s: &CycleState, r: &Rates, h: f64) -> CycleState {
-        CycleState {
-            gas: if s.gas_on {
-                self.round.advanced(&s.gas, &r.gas, h)
-            } else {
-                s.gas
-            },
-            x: s.x + h * r.x,
-            xd: s.xd + h * r.xd,
-            t: s.t + h,
-            ..*s
-        }
-    }
-
-    fn rk4(&self, s: &CycleState, h: f64, a: f64) -> CycleState {
-        let k1 = self.rates(s, a);
-        let k2 = self.rates(&self.advanced(s, &k1, h / 2.0), a);
-        let k3 = self.rates(&self.advanced(s, &k2, h / 2.0), a);
-        let k4 = self.rates(&self.advanced(s, &k3, h), a);
-        let c = |f: fn(&Rates) -> f64| (f(&k1) + 2.0 * f(&k2) + 2.0 * f(&k3) + f(&k4)) / 6.0;
-        let r = Rates {
-            gas: GasRates {
-                z: c(|r| r.gas.z),
-                gas_kg: c(|r| r.gas.gas_kg),
-                p: c(|r| r.gas.p),
-                v: c(|r| r.gas.v),
-                l: c(|r| r.gas.l),
-            },
-            x: c(|r| r.x),
-            xd: c(|r| r.xd),
-        };
-        self.advanced(s, &r, h)
+        self.bolt_force(&at_rest, a_axis) < 0.0
     }
 
     /// The event functions of `s`: each is negative before its event and
-    /// reaches 0 at it (in the order of [`event`]'s bits after IGNITION;
-    /// then the feed's two ends on the return stroke and the bolt's
-    /// velocity turning, where forces jump).
-    pub(super) fn guards(&self, s: &CycleState) -> [f64; 9] {
+    /// reaches 0 at it: shot start, burnout, muzzle exit, end of the
+    /// after-effect, rear stop, closing, the feed's two ends on the return
+    /// stroke and the bolt's velocity turning (where forces jump), the
+    /// grenade stopping in the bore, the returning bolt stalling, the
+    /// breech opening with the grenade in the bore.
+    pub(super) fn guards(&self, s: &CycleState) -> [f64; GUARDS] {
         let g = &s.gas;
         let on = s.gas_on;
         let b = &self.bolt;
@@ -231,107 +199,31 @@ impl CycleParams {
             if !s.closed { -s.x } else { never },
             b.feed_m.1 - s.x,
             b.feed_m.0 - s.x,
-            -s.xd,
+            // The recoil ends: the bolt turns.
+            if !s.closed && !s.returning && !s.jammed {
+                -s.xd
+            } else {
+                never
+            },
+            // The grenade stops in the bore.
+            if on && g.moving && !g.exited {
+                -g.v
+            } else {
+                never
+            },
+            // The returning bolt stalls (gas gone, moving forwards, stops).
+            if s.returning && !s.closed && !on && !s.jammed {
+                s.xd
+            } else {
+                never
+            },
+            // The breech opens with the grenade still in the bore.
+            if on && !g.exited {
+                s.x - b.breech_open_m
+            } else {
+                never
+            },
         ]
-    }
-
-    /// Advances `s` by `h` (one sub-step) with the barrel accelerating at
-    /// `a_axis`, landing on every event inside it; `fire` ignites the next
-    /// round once the bolt has been closed for the firing delay. Returns
-    /// the events that happened (bits of [`event`]).
-    pub fn step(&self, s: &mut CycleState, h: f64, a_axis: f64, fire: bool) -> u32 {
-        let mut events = 0;
-        let mut left = h;
-        // At most a few events in one sub-step; each costs a bisection.
-        for _ in 0..16 {
-            if left <= 0.0 {
-                break;
-            }
-            if s.closed {
-                // The next ignition, located: the firing delay after closing.
-                let wait = if fire && !s.gas_on {
-                    (self.bolt.firing_delay_s - s.closed_s).max(0.0)
-                } else {
-                    f64::INFINITY
-                };
-                if wait >= left {
-                    s.closed_s += left;
-                    s.t += left;
-                    break;
-                }
-                s.closed_s += wait;
-                s.t += wait;
-                left -= wait;
-                s.gas = self.round.ignition(self.ignition_pa);
-                s.gas_on = true;
-                s.closed = false;
-                s.ignited_at = s.t;
-                events |= event::IGNITION;
-                continue;
-            }
-            let before = self.guards(s);
-            let trial = self.rk4(s, left, a_axis);
-            let after = self.guards(&trial);
-            // An event happens when its guard goes from negative to ≥ 0.
-            let crossed = |a: &[f64; 9], b: &[f64; 9]| (0..9).find(|&i| a[i] < 0.0 && b[i] >= 0.0);
-            if crossed(&before, &after).is_none() {
-                *s = trial;
-                break;
-            }
-            // The earliest crossing: bisect the step length.
-            let (mut lo, mut hi) = (0.0, left);
-            for _ in 0..48 {
-                let mid = 0.5 * (lo + hi);
-                if crossed(&before, &self.guards(&self.rk4(s, mid, a_axis))).is_some() {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            let mut at = self.rk4(s, hi, a_axis);
-            let which = crossed(&before, &self.guards(&at)).unwrap_or(usize::MAX);
-            left -= hi;
-            match which {
-                0 => {
-                    at.gas.moving = true;
-                    events |= event::SHOT_START;
-                }
-                1 => {
-                    at.gas.z = 1.0;
-                    events |= event::BURNOUT;
-                }
-                2 => {
-                    at.gas.exited = true;
-                    at.gas.l = self.round.travel_m;
-                    events |= event::MUZZLE_EXIT;
-                }
-                3 => {
-                    at.gas_on = false;
-                    events |= event::GAS_END;
-                }
-                4 => {
-                    at.x = self.bolt.stroke_m;
-                    at.xd = -self.bolt.rear_restitution * at.xd.abs();
-                    events |= event::REAR_STOP;
-                }
-                5 => {
-                    at.x = 0.0;
-                    let rebound = self.bolt.front_restitution * at.xd.abs();
-                    if rebound < self.bolt.closed_speed_m_s {
-                        at.xd = 0.0;
-                        at.closed = true;
-                        at.closed_s = 0.0;
-                        events |= event::CLOSED;
-                    } else {
-                        at.xd = rebound;
-                    }
-                }
-                // Feed ends and the velocity's sign: only land on them.
-                _ => {}
-            }
-            *s = at;
-        }
-        events
     }
 }
 
@@ -389,146 +281,11 @@ pub(crate) mod fixtures {
                 feed_m: (0.02, 0.07),
                 feed_n: 40.0,
                 firing_delay_s: 0.002,
+                breech_open_m: 0.05,
                 after_effect_end_pa: 0.2e6,
                 closed_speed_m_s: 0.05,
             },
             ignition_pa: 2.0e6,
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::fixtures::params;
-    use super::*;
-
-    /// Runs `seconds` with the trigger held for `rounds` rounds, sub-steps
-    /// of `h`: (ignition times, peak pressure and muzzle velocity per round,
-    /// rear-stop strikes, the state at the end).
-    fn burst(
-        p: &CycleParams,
-        rounds: usize,
-        seconds: f64,
-        h: f64,
-    ) -> (Vec<f64>, Vec<(f64, f64)>, usize, CycleState) {
-        let mut s = CycleState {
-            closed: true,
-            closed_s: 1.0,
-            ..CycleState::default()
-        };
-        let (mut ignitions, mut shots, mut rear) = (Vec::new(), Vec::new(), 0);
-        let (mut peak, mut vmuz) = (0.0f64, 0.0);
-        let n = (seconds / h).round() as usize;
-        for _ in 0..n {
-            let fire = ignitions.len() < rounds;
-            let e = p.step(&mut s, h, 0.0, fire);
-            if e & event::IGNITION != 0 {
-                if !ignitions.is_empty() {
-                    shots.push((peak, vmuz));
-                }
-                ignitions.push(s.ignited_at);
-                peak = 0.0;
-            }
-            if s.gas_on {
-                peak = peak.max(s.gas.p);
-            }
-            if e & event::MUZZLE_EXIT != 0 {
-                vmuz = s.gas.v;
-            }
-            if e & event::REAR_STOP != 0 {
-                rear += 1;
-            }
-        }
-        if !ignitions.is_empty() {
-            shots.push((peak, vmuz));
-        }
-        (ignitions, shots, rear, s)
-    }
-
-    #[test]
-    fn a_single_shot_cycles_the_bolt_once_and_it_closes_again() {
-        let p = params();
-        let (ign, shots, _, s) = burst(&p, 1, 0.5, 2e-6);
-        assert_eq!(ign.len(), 1);
-        let (peak, v) = shots[0];
-        assert!(peak > 20e6 && v > 80.0, "{peak} Pa, {v} m/s");
-        assert!(s.closed && s.x == 0.0 && !s.gas_on, "{s:?}");
-    }
-
-    #[test]
-    fn with_the_trigger_held_the_rate_of_fire_comes_out_of_the_bolt() {
-        let p = params();
-        let (ign, shots, rear, _) = burst(&p, 4, 1.0, 2e-6);
-        assert_eq!(ign.len(), 4, "{ign:?}");
-        let cycles: Vec<f64> = ign.windows(2).map(|w| w[1] - w[0]).collect();
-        // Every cycle alike (the bolt starts each from rest, closed).
-        for c in &cycles {
-            assert!((c - cycles[0]).abs() < 1e-4, "{cycles:?}");
-            assert!(*c > 0.02 && *c < 0.5, "{c} s");
-        }
-        // And a stiffer spring returns the bolt sooner.
-        let stiffer = CycleParams {
-            bolt: BoltParams {
-                spring_rate_n_per_m: 5000.0,
-                ..p.bolt
-            },
-            ..p
-        };
-        let (ign2, _, _, _) = burst(&stiffer, 2, 1.0, 2e-6);
-        assert!(
-            ign2[1] - ign2[0] < cycles[0],
-            "{} vs {}",
-            ign2[1] - ign2[0],
-            cycles[0]
-        );
-        assert_eq!(shots.len(), 4);
-        assert_eq!(rear, 0, "this buffer stops the bolt before the rear stop");
-        // Four times the flow area, a sixteenth of the buffer's force: the
-        // bolt now reaches the rear stop.
-        let weak = CycleParams {
-            buffer: BufferParams {
-                area_scale: 4.0,
-                ..p.buffer
-            },
-            ..p
-        };
-        let (_, _, rear, _) = burst(&weak, 1, 0.5, 2e-6);
-        assert!(
-            rear >= 1,
-            "a weak buffer lets the bolt strike the rear stop"
-        );
-    }
-
-    #[test]
-    fn without_the_trigger_the_bolt_stays_closed() {
-        let p = params();
-        let (ign, _, _, s) = burst(&p, 0, 0.05, 2e-6);
-        assert!(ign.is_empty() && s.closed && s.x == 0.0 && !s.gas_on);
-    }
-
-    #[test]
-    fn sub_steps_converge_on_pressure_velocity_and_cycle() {
-        let p = params();
-        let (a, sa, _, _) = burst(&p, 2, 0.6, 4e-6);
-        let (b, sb, _, _) = burst(&p, 2, 0.6, 5e-7);
-        let rel = |x: f64, y: f64| ((x - y) / y).abs();
-        assert!(
-            rel(sa[0].0, sb[0].0) < 0.005,
-            "peak {} vs {}",
-            sa[0].0,
-            sb[0].0
-        );
-        assert!(
-            rel(sa[0].1, sb[0].1) < 0.005,
-            "v {} vs {}",
-            sa[0].1,
-            sb[0].1
-        );
-        assert!(
-            rel(a[1] - a[0], b[1] - b[0]) < 0.005,
-            "cycle {} vs {}",
-            a[1] - a[0],
-            b[1] - b[0]
-        );
     }
 }

@@ -52,7 +52,7 @@
 
 use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 
-use super::cycle::{CycleParams, CycleState, event};
+use super::cycle::{CycleParams, CycleState, GUARDS, event};
 use super::mount::{Mount, MountState};
 
 /// Generalised coordinates: the body's six, the bolt, the grenade.
@@ -218,8 +218,13 @@ impl Gun {
         &self.cycle
     }
 
+    /// The bolt slides: not closed, and not locked by a stoppage.
+    fn bolt_free(c: &CycleState) -> bool {
+        !c.closed && (!c.jammed || c.gas_on)
+    }
+
     fn minv(&self, s: &GunState) -> &Mat {
-        &self.minv[usize::from(!s.cycle.closed)][seat_index(s.seat)]
+        &self.minv[usize::from(Self::bolt_free(&s.cycle))][seat_index(s.seat)]
     }
 
     fn velocities(s: &GunState) -> Vec8 {
@@ -240,7 +245,7 @@ impl Gun {
             f.fixed_rows_mut::<6>(0)
                 .copy_from(&self.mount.forces(&s.mount));
         }
-        if !c.closed {
+        if Self::bolt_free(c) {
             // Spring, buffer, feed, friction and the gas (the inertial term
             // is the mass matrix's): rearwards positive.
             f[X] = self.cycle.bolt_force(c, 0.0) + self.cycle.bolt.mass_kg * g;
@@ -255,7 +260,7 @@ impl Gun {
         }
         let mut qdd = self.minv(s) * f;
         // At the front stop the bolt cannot go further forwards.
-        if !c.closed && c.x <= 0.0 && c.xd <= 0.0 && qdd[X] < 0.0 {
+        if Self::bolt_free(c) && c.x <= 0.0 && c.xd <= 0.0 && qdd[X] < 0.0 {
             qdd[X] = 0.0;
         }
         Rates {
@@ -329,7 +334,7 @@ impl Gun {
                 break;
             }
             if s.cycle.closed {
-                let wait = if fire && !s.cycle.gas_on && s.seat == Seat::Seated {
+                let wait = if fire && !s.cycle.gas_on && !s.cycle.jammed && s.seat == Seat::Seated {
                     (bolt.firing_delay_s - s.cycle.closed_s).max(0.0)
                 } else {
                     f64::INFINITY
@@ -346,12 +351,15 @@ impl Gun {
                 s.cycle.gas_on = true;
                 s.cycle.closed = false;
                 s.cycle.ignited_at = s.cycle.t;
+                s.cycle.returning = false;
                 events |= event::IGNITION;
                 continue;
             }
             let before = self.cycle.guards(&s.cycle);
             let trial = self.rk4(s, left);
-            let crossed = |a: &[f64; 9], b: &[f64; 9]| (0..9).find(|&i| a[i] < 0.0 && b[i] >= 0.0);
+            let crossed = |a: &[f64; GUARDS], b: &[f64; GUARDS]| {
+                (0..GUARDS).find(|&i| a[i] < 0.0 && b[i] >= 0.0)
+            };
             if crossed(&before, &self.cycle.guards(&trial.cycle)).is_none() {
                 *s = trial;
                 break;
@@ -377,6 +385,13 @@ impl Gun {
                 1 => {
                     at.cycle.gas.z = 1.0;
                     events |= event::BURNOUT;
+                    if !at.cycle.gas.moving {
+                        // Burnt out below the shot-start pressure: the
+                        // grenade will not move.
+                        at.cycle.gas_on = false;
+                        at.cycle.jammed = true;
+                        events |= event::GRENADE_STUCK;
+                    }
                 }
                 2 => {
                     at.cycle.gas.exited = true;
@@ -391,7 +406,9 @@ impl Gun {
                 4 => {
                     at.cycle.x = bolt.stroke_m;
                     self.impact(&mut at, bolt.rear_restitution);
+                    at.cycle.returning = true;
                     events |= event::REAR_STOP;
+                    events |= self.turned(&mut at);
                 }
                 5 => {
                     at.cycle.x = 0.0;
@@ -409,11 +426,58 @@ impl Gun {
                         events |= event::CLOSED;
                     }
                 }
+                8 => {
+                    // The recoil ended inside the stroke: the bolt turns.
+                    at.cycle.xd = 0.0;
+                    at.cycle.returning = true;
+                    events |= self.turned(&mut at);
+                }
+                9 => {
+                    // The grenade stopped in the bore.
+                    at.cycle.gas.v = 0.0;
+                    at.cycle.gas.moving = false;
+                    at.cycle.gas_on = false;
+                    at.seat = Seat::Seated;
+                    at.cycle.jammed = true;
+                    events |= event::GRENADE_STUCK;
+                }
+                10 => {
+                    // The return stalled: the feed (and friction) hold it.
+                    self.impact(&mut at, 0.0);
+                    at.cycle.xd = 0.0;
+                    at.cycle.jammed = true;
+                    events |= event::STOPPAGE;
+                }
+                11 => {
+                    // The gas vents through the open breech; the grenade
+                    // stays in the bore.
+                    at.cycle.gas_on = false;
+                    at.cycle.gas.moving = false;
+                    at.cycle.gas.v = 0.0;
+                    at.seat = Seat::Seated;
+                    at.cycle.jammed = true;
+                    events |= event::GRENADE_STUCK;
+                }
+                // The feed's ends: only land on them.
                 _ => {}
             }
             *s = at;
         }
         events
+    }
+
+    /// A bolt that has just turned (at rest after its recoil, or after a
+    /// dead rear-stop impact) with the gas gone starts its return only if
+    /// the spring beats the feed and the friction; otherwise it is a
+    /// stoppage and the bolt stays where it is.
+    fn turned(&self, s: &mut GunState) -> u32 {
+        let c = &s.cycle;
+        let along = self.mount.params().gravity_m_per_s2 * self.geometry.elevation_rad.sin();
+        if c.gas_on || c.xd.abs() > 0.0 || self.cycle.can_return(c.x, along) {
+            return 0;
+        }
+        s.cycle.jammed = true;
+        event::STOPPAGE
     }
 
     /// The system's momentum along the barrel axis (body, bolt, grenade),
@@ -508,45 +572,121 @@ mod tests {
         (ign, shots, pitch, s)
     }
 
-    #[test]
-    fn clamped_level_and_without_spin_the_gun_is_the_cycle_alone() {
+    fn clamped(cp: CycleParams) -> Gun {
         let mount = Mount::new(mount_params(Contact::Bilateral)).expect("mount");
-        let g = Gun::new(
-            mount,
-            cycle_params(),
-            GunGeometry {
-                grenade_spin_kg_m2: 0.0,
-                ..geometry(0.0)
-            },
-            true,
-        );
-        let (ign, shots, pitch, _) = burst(&g, 3, 0.4, 2e-6);
-        let p = cycle_params();
-        let mut s = CycleState {
-            closed: true,
-            closed_s: 1.0,
-            ..CycleState::default()
-        };
-        let (mut ign_c, mut peak_c) = (Vec::new(), 0.0f64);
-        for _ in 0..200_000 {
-            let e = p.step(&mut s, 2e-6, 0.0, ign_c.len() < 3);
-            if e & event::IGNITION != 0 {
-                ign_c.push(s.ignited_at);
-            }
-            if s.gas_on && ign_c.len() == 1 {
-                peak_c = peak_c.max(s.gas.p);
-            }
-        }
-        assert_eq!(ign.len(), 3);
-        assert_eq!(pitch, 0.0);
+        Gun::new(mount, cp, geometry(0.0), true)
+    }
+
+    #[test]
+    fn a_single_shot_cycles_the_bolt_once_and_it_closes_again() {
+        let (ign, shots, pitch, s) = burst(&clamped(cycle_params()), 1, 0.5, 2e-6);
+        assert_eq!(ign.len(), 1);
+        let (peak, v) = shots[0];
+        assert!(peak > 20e6 && v > 80.0, "{peak} Pa, {v} m/s");
         assert!(
-            ((shots[0].0 - peak_c) / peak_c).abs() < 1e-9,
-            "{} vs {peak_c}",
-            shots[0].0
+            s.cycle.closed && s.cycle.x == 0.0 && !s.cycle.gas_on,
+            "{s:?}"
         );
-        for (a, b) in ign.iter().zip(&ign_c) {
-            assert!((a - b).abs() < 1e-9, "{ign:?} vs {ign_c:?}");
+        assert_eq!(pitch, 0.0, "clamped");
+    }
+
+    #[test]
+    fn with_the_trigger_held_the_rate_of_fire_comes_out_of_the_bolt() {
+        let p = cycle_params();
+        let (ign, shots, _, _) = burst(&clamped(p), 4, 1.0, 2e-6);
+        assert_eq!((ign.len(), shots.len()), (4, 4), "{ign:?}");
+        let cycles: Vec<f64> = ign.windows(2).map(|w| w[1] - w[0]).collect();
+        for c in &cycles {
+            assert!((c - cycles[0]).abs() < 1e-4, "{cycles:?}");
+            assert!(*c > 0.02 && *c < 0.5, "{c} s");
         }
+        // A stiffer spring returns the bolt sooner.
+        let mut stiffer = p;
+        stiffer.bolt.spring_rate_n_per_m *= 2.0;
+        let (ign2, _, _, _) = burst(&clamped(stiffer), 2, 1.0, 2e-6);
+        assert!(
+            ign2[1] - ign2[0] < cycles[0],
+            "{} vs {}",
+            ign2[1] - ign2[0],
+            cycles[0]
+        );
+        // This buffer stops the bolt short of the rear stop; with four
+        // times the flow area (a sixteenth of the force) it strikes it.
+        let strikes = |cp: CycleParams| {
+            let g = clamped(cp);
+            let mut s = closed();
+            (0..200_000).fold(0, |n, k| {
+                n + usize::from(g.step(&mut s, 2e-6, k == 0) & event::REAR_STOP != 0)
+            })
+        };
+        assert_eq!(strikes(p), 0);
+        let mut weak = p;
+        weak.buffer.area_scale = 4.0;
+        assert!(strikes(weak) >= 1);
+    }
+
+    #[test]
+    fn without_the_trigger_the_bolt_stays_closed() {
+        let (ign, _, _, s) = burst(&clamped(cycle_params()), 0, 0.05, 2e-6);
+        assert!(ign.is_empty() && s.cycle.closed && s.cycle.x == 0.0 && !s.cycle.gas_on);
+    }
+
+    #[test]
+    fn sub_steps_converge_on_pressure_velocity_and_cycle() {
+        for g in [clamped(cycle_params()), gun(Contact::Bilateral, 0.2, false)] {
+            let (a, sa, _, _) = burst(&g, 2, 0.6, 4e-6);
+            let (b, sb, _, _) = burst(&g, 2, 0.6, 5e-7);
+            let rel = |x: f64, y: f64| ((x - y) / y).abs();
+            assert!(
+                rel(sa[0].0, sb[0].0) < 0.005,
+                "peak {} vs {}",
+                sa[0].0,
+                sb[0].0
+            );
+            assert!(
+                rel(sa[0].1, sb[0].1) < 0.005,
+                "v {} vs {}",
+                sa[0].1,
+                sb[0].1
+            );
+            assert!(
+                rel(a[1] - a[0], b[1] - b[0]) < 0.005,
+                "cycle {} vs {}",
+                a[1] - a[0],
+                b[1] - b[0]
+            );
+        }
+    }
+
+    #[test]
+    fn a_grenade_that_cannot_leave_and_a_bolt_that_cannot_return_are_named_events() {
+        // A shot-start pressure the charge never reaches: it burns out
+        // with the grenade seated. (Moving, a grenade stops in this bore
+        // only by gravity: the lumped model has no bore resistance.)
+        let mut weak = cycle_params();
+        weak.round.shot_start_pa = 2.0e9;
+        let g = clamped(weak);
+        let mut s = closed();
+        let mut seen = 0;
+        for k in 0..50_000 {
+            seen |= g.step(&mut s, 2e-6, k < 10);
+        }
+        assert!(seen & event::GRENADE_STUCK != 0, "{seen:b}");
+        assert!(seen & event::MUZZLE_EXIT == 0 && s.cycle.jammed);
+        // A feed the spring cannot overcome: the return stroke stalls.
+        let mut stiff = cycle_params();
+        stiff.bolt.feed_n = 1.0e4;
+        let g = clamped(stiff);
+        let mut s = closed();
+        let mut seen = 0;
+        for _ in 0..200_000 {
+            seen |= g.step(&mut s, 2e-6, true);
+        }
+        assert!(
+            seen & event::STOPPAGE != 0 && seen & event::CLOSED == 0,
+            "{seen:b}"
+        );
+        assert!(s.cycle.jammed && s.cycle.x > 0.0);
     }
 
     #[test]
