@@ -88,6 +88,10 @@ pub struct GunGeometry {
     pub grenade_spin_kg_m2: f64,
     /// Rifling twist: travel per turn, m.
     pub twist_m: f64,
+    /// The box's rounds' centre of mass from the body's, m.
+    pub box_at_m: [f64; 3],
+    /// Rounds the box holds, the chambered one included.
+    pub box_rounds: u32,
 }
 
 /// The whole gun's state.
@@ -99,6 +103,8 @@ pub struct GunState {
     pub cycle: CycleState,
     /// Where the round is.
     pub seat: Seat,
+    /// Rounds left in the box (the chambered one not counted).
+    pub in_box: u32,
 }
 
 /// The coupled gun.
@@ -109,8 +115,17 @@ pub struct Gun {
     geometry: GunGeometry,
     axis: Vector3<f64>,
     fixed_body: bool,
-    /// M⁻¹ per configuration: [bolt open][seat].
-    minv: [[Mat; 3]; 2],
+    /// Jacobians of the bolt's, the seated grenade's and the box's rounds'
+    /// centres of mass.
+    g_bolt: SMatrix<f64, 3, 6>,
+    g_grenade: SMatrix<f64, 3, 6>,
+    g_box: SMatrix<f64, 3, 6>,
+    /// The body's rotation about the barrel axis, `E`.
+    rot: Vector6<f64>,
+    /// `2π / twist`.
+    kappa: f64,
+    /// M⁻¹ per configuration: [rounds in the box][bolt free][seat].
+    minv: Vec<[[Mat; 3]; 2]>,
 }
 
 fn seat_index(s: Seat) -> usize {
@@ -138,63 +153,98 @@ impl Gun {
             0.0,
             geometry.elevation_rad.sin(),
         );
-        let gb = Mount::point_jacobian(&geometry.bolt_at_m);
-        let gg = Mount::point_jacobian(&geometry.grenade_at_m);
         let mut rot = Vector6::zeros();
         rot.fixed_rows_mut::<3>(3).copy_from(&e);
-        let kappa = 2.0 * std::f64::consts::PI / geometry.twist_m;
-        let (mb, mg, jg, phi) = (
-            cycle.bolt.mass_kg,
-            cycle.round.projectile_kg,
-            geometry.grenade_spin_kg_m2,
-            cycle.round.phi,
-        );
-        let build = |open: bool, seat: Seat| -> Mat {
-            let mut m = Mat::zeros();
-            let mut qq = mount.mass_matrix() + mb * gb.transpose() * gb;
-            if seat != Seat::Gone {
-                qq += mg * gg.transpose() * gg + jg * rot * rot.transpose();
-            }
-            m.fixed_view_mut::<6, 6>(0, 0).copy_from(&qq);
-            let qx = -mb * gb.transpose() * e;
-            m.fixed_view_mut::<6, 1>(0, X).copy_from(&qx);
-            m.fixed_view_mut::<1, 6>(X, 0).copy_from(&qx.transpose());
-            m[(X, X)] = mb;
-            if seat != Seat::Gone {
-                let ql = mg * gg.transpose() * e + jg * kappa * rot;
-                m.fixed_view_mut::<6, 1>(0, L).copy_from(&ql);
-                m.fixed_view_mut::<1, 6>(L, 0).copy_from(&ql.transpose());
-                m[(L, L)] = phi * mg + jg * kappa * kappa;
-            }
-            // Removed coordinates: decoupled unit rows (their accelerations 0).
-            let mut removed = Vec::new();
-            if fixed_body {
-                removed.extend(0..6);
-            }
-            if !open {
-                removed.push(X);
-            }
-            if seat != Seat::Moving {
-                removed.push(L);
-            }
-            for &i in &removed {
-                for j in 0..N {
-                    m[(i, j)] = 0.0;
-                    m[(j, i)] = 0.0;
-                }
-                m[(i, i)] = 1.0;
-            }
-            m.try_inverse().unwrap_or_else(Mat::identity)
-        };
-        let minv = [false, true]
-            .map(|open| [Seat::Seated, Seat::Moving, Seat::Gone].map(|seat| build(open, seat)));
-        Self {
+        let mut g = Self {
+            g_bolt: Mount::point_jacobian(&geometry.bolt_at_m),
+            g_grenade: Mount::point_jacobian(&geometry.grenade_at_m),
+            g_box: Mount::point_jacobian(&geometry.box_at_m),
+            rot,
+            kappa: 2.0 * std::f64::consts::PI / geometry.twist_m,
             mount,
             cycle,
             geometry,
             axis: e,
             fixed_body,
-            minv,
+            minv: Vec::new(),
+        };
+        g.minv = (0..=geometry.box_rounds)
+            .map(|n| {
+                [false, true].map(|open| {
+                    [Seat::Seated, Seat::Moving, Seat::Gone].map(|seat| {
+                        g.mass(open, seat, n)
+                            .try_inverse()
+                            .unwrap_or_else(Mat::identity)
+                    })
+                })
+            })
+            .collect();
+        g
+    }
+
+    /// The mass matrix of a configuration: the bolt free or not, where the
+    /// round is, `n` rounds in the box (each the grenade's mass at the
+    /// box's place). Removed coordinates get decoupled unit rows.
+    fn mass(&self, open: bool, seat: Seat, n: u32) -> Mat {
+        let (mb, mg, jg, phi) = (
+            self.cycle.bolt.mass_kg,
+            self.cycle.round.projectile_kg,
+            self.geometry.grenade_spin_kg_m2,
+            self.cycle.round.phi,
+        );
+        let (gb, gg, e, rot, kappa) = (
+            &self.g_bolt,
+            &self.g_grenade,
+            &self.axis,
+            &self.rot,
+            self.kappa,
+        );
+        let mut m = Mat::zeros();
+        let mut qq = self.mount.mass_matrix()
+            + mb * gb.transpose() * gb
+            + f64::from(n) * mg * self.g_box.transpose() * self.g_box;
+        if seat != Seat::Gone {
+            qq += mg * gg.transpose() * gg + jg * rot * rot.transpose();
+        }
+        m.fixed_view_mut::<6, 6>(0, 0).copy_from(&qq);
+        let qx = -mb * gb.transpose() * e;
+        m.fixed_view_mut::<6, 1>(0, X).copy_from(&qx);
+        m.fixed_view_mut::<1, 6>(X, 0).copy_from(&qx.transpose());
+        m[(X, X)] = mb;
+        if seat != Seat::Gone {
+            let ql = mg * gg.transpose() * e + jg * kappa * rot;
+            m.fixed_view_mut::<6, 1>(0, L).copy_from(&ql);
+            m.fixed_view_mut::<1, 6>(L, 0).copy_from(&ql.transpose());
+            m[(L, L)] = phi * mg + jg * kappa * kappa;
+        }
+        let mut removed = [false; N];
+        if self.fixed_body {
+            removed[..6].fill(true);
+        }
+        removed[X] = !open;
+        removed[L] = seat != Seat::Moving;
+        for i in (0..N).filter(|&i| removed[i]) {
+            for j in 0..N {
+                m[(i, j)] = 0.0;
+                m[(j, i)] = 0.0;
+            }
+            m[(i, i)] = 1.0;
+        }
+        m
+    }
+
+    /// The gun loaded: bolt closed, a round chambered, the rest of the box's
+    /// `box_rounds` in the box, at rest.
+    pub fn loaded(&self) -> GunState {
+        GunState {
+            cycle: CycleState {
+                closed: true,
+                closed_s: f64::INFINITY,
+                ..CycleState::default()
+            },
+            seat: Seat::Seated,
+            in_box: self.geometry.box_rounds.saturating_sub(1),
+            ..GunState::default()
         }
     }
 
@@ -224,7 +274,8 @@ impl Gun {
     }
 
     fn minv(&self, s: &GunState) -> &Mat {
-        &self.minv[usize::from(Self::bolt_free(&s.cycle))][seat_index(s.seat)]
+        let n = (s.in_box as usize).min(self.minv.len() - 1);
+        &self.minv[n][usize::from(Self::bolt_free(&s.cycle))][seat_index(s.seat)]
     }
 
     fn velocities(s: &GunState) -> Vec8 {
@@ -420,10 +471,9 @@ impl Gun {
                         at.cycle.xd = 0.0;
                         at.cycle.closed = true;
                         at.cycle.closed_s = 0.0;
-                        // The next round is chambered.
-                        at.seat = Seat::Seated;
                         at.cycle.gas = Default::default();
                         events |= event::CLOSED;
+                        self.chamber(&mut at);
                     }
                 }
                 8 => {
@@ -466,6 +516,23 @@ impl Gun {
         events
     }
 
+    /// The closing bolt chambers the box's next round, if any: the round
+    /// moves from the box to the chamber inside the body, the generalised
+    /// momentum `M Q̇` kept.
+    fn chamber(&self, s: &mut GunState) {
+        if s.in_box == 0 {
+            s.seat = Seat::Gone;
+            return;
+        }
+        let p = self.mass(false, Seat::Gone, s.in_box) * Self::velocities(s);
+        s.in_box -= 1;
+        s.seat = Seat::Seated;
+        let v = self.minv(s) * p;
+        for i in 0..6 {
+            s.mount.qd[i] = v[i];
+        }
+    }
+
     /// A bolt that has just turned (at rest after its recoil, or after a
     /// dead rear-stop impact) with the gas gone starts its return only if
     /// the spring beats the feed and the friction; otherwise it is a
@@ -480,8 +547,9 @@ impl Gun {
         event::STOPPAGE
     }
 
-    /// The system's momentum along the barrel axis (body, bolt, grenade),
-    /// N·s — conserved by the automatic's internal forces.
+    /// The system's momentum along the barrel axis (body, bolt, the
+    /// chambered grenade and the box's rounds), N·s — conserved by the
+    /// automatic's internal forces.
     pub fn axial_momentum(&self, s: &GunState) -> f64 {
         let m = self.mount.mass_matrix();
         let qd = Vector6::from(s.mount.qd);
@@ -489,6 +557,8 @@ impl Gun {
         let gb = Mount::point_jacobian(&self.geometry.bolt_at_m);
         let vb = gb * qd - self.axis * s.cycle.xd;
         let mut p = body + self.cycle.bolt.mass_kg * vb.dot(&self.axis);
+        let in_box = f64::from(s.in_box) * self.cycle.round.projectile_kg;
+        p += in_box * (self.g_box * qd).dot(&self.axis);
         if s.seat != Seat::Gone {
             let gg = Mount::point_jacobian(&self.geometry.grenade_at_m);
             let vg = gg * qd
@@ -507,7 +577,7 @@ impl Gun {
 #[cfg(test)]
 mod tests {
     use super::super::cycle::fixtures::params as cycle_params;
-    use super::super::cycle::{CycleState, event};
+    use super::super::cycle::event;
     use super::super::mount::fixtures::params as mount_params;
     use super::super::mount::{Contact, Mount};
     use super::*;
@@ -519,23 +589,14 @@ mod tests {
             grenade_at_m: [0.05, 0.0, 0.08],
             grenade_spin_kg_m2: 3.0e-5,
             twist_m: 1.2,
+            box_at_m: [0.0, 0.15, -0.02],
+            box_rounds: 10,
         }
     }
 
     fn gun(contact: Contact, elevation_rad: f64, fixed: bool) -> Gun {
         let mount = Mount::new(mount_params(contact)).expect("mount");
         Gun::new(mount, cycle_params(), geometry(elevation_rad), fixed)
-    }
-
-    fn closed() -> GunState {
-        GunState {
-            cycle: CycleState {
-                closed: true,
-                closed_s: 1.0,
-                ..CycleState::default()
-            },
-            ..GunState::default()
-        }
     }
 
     /// (ignition times, (peak pressure, muzzle velocity) per round, the
@@ -546,7 +607,7 @@ mod tests {
         seconds: f64,
         h: f64,
     ) -> (Vec<f64>, Vec<(f64, f64)>, f64, GunState) {
-        let mut s = closed();
+        let mut s = g.loaded();
         let (mut ign, mut shots) = (Vec::new(), Vec::new());
         let (mut peak, mut vm, mut pitch) = (0.0f64, 0.0, 0.0f64);
         for _ in 0..(seconds / h).round() as usize {
@@ -614,7 +675,7 @@ mod tests {
         // times the flow area (a sixteenth of the force) it strikes it.
         let strikes = |cp: CycleParams| {
             let g = clamped(cp);
-            let mut s = closed();
+            let mut s = g.loaded();
             (0..200_000).fold(0, |n, k| {
                 n + usize::from(g.step(&mut s, 2e-6, k == 0) & event::REAR_STOP != 0)
             })
@@ -623,6 +684,19 @@ mod tests {
         let mut weak = p;
         weak.buffer.area_scale = 4.0;
         assert!(strikes(weak) >= 1);
+    }
+
+    #[test]
+    fn a_long_burst_ends_when_the_box_is_empty() {
+        let g = gun(Contact::Unilateral, 0.2, false);
+        let (ign, _, _, end) = burst(&g, 50, 1.5, 4e-6);
+        assert_eq!(
+            ign.len(),
+            10,
+            "the box's rounds, the chambered one included"
+        );
+        assert_eq!((end.in_box, end.seat), (0, Seat::Gone));
+        assert!(end.cycle.closed);
     }
 
     #[test]
@@ -666,7 +740,7 @@ mod tests {
         let mut weak = cycle_params();
         weak.round.shot_start_pa = 2.0e9;
         let g = clamped(weak);
-        let mut s = closed();
+        let mut s = g.loaded();
         let mut seen = 0;
         for k in 0..50_000 {
             seen |= g.step(&mut s, 2e-6, k < 10);
@@ -677,7 +751,7 @@ mod tests {
         let mut stiff = cycle_params();
         stiff.bolt.feed_n = 1.0e4;
         let g = clamped(stiff);
-        let mut s = closed();
+        let mut s = g.loaded();
         let mut seen = 0;
         for _ in 0..200_000 {
             seen |= g.step(&mut s, 2e-6, true);
@@ -703,7 +777,7 @@ mod tests {
         let mut cp = cycle_params();
         cp.buffer.area_scale = 4.0; // the bolt strikes the rear stop too
         let g = Gun::new(Mount::new(mp).expect("mount"), cp, geometry(0.0), false);
-        let mut s = closed();
+        let mut s = g.loaded();
         let mut before = g.axial_momentum(&s);
         let (mut worst, mut seen, mut lost) = (0.0f64, 0u32, 0.0);
         for k in 0..100_000 {
@@ -714,19 +788,6 @@ mod tests {
                 // The grenade takes its momentum with it (its absolute
                 // velocity: relative plus the barrel's).
                 lost = before - now;
-            } else if e & event::CLOSED != 0 {
-                // The next round, chambered, joins the system with the
-                // barrel's velocity (the box's rounds are not yet in the
-                // body's mass: NOTES.md, issue 14).
-                let vg =
-                    Mount::point_jacobian(&g.geometry().grenade_at_m) * Vector6::from(s.mount.qd);
-                let joined = 0.28 * vg.dot(&g.axis());
-                // (the barrel's velocity read at the sub-step's end, not at closing)
-                assert!(
-                    (now - before - joined).abs() < 1e-5,
-                    "{} vs {joined}",
-                    now - before
-                );
             } else {
                 worst = worst.max((now - before).abs());
             }
@@ -737,8 +798,8 @@ mod tests {
             "{seen:b}"
         );
         assert!(lost > 50.0 && lost < 80.0, "the grenade carried {lost} N·s");
-        // Per sub-step (impacts included) the momentum moves by at most
-        // rounding.
+        // Per sub-step (impacts and the next round's chambering included)
+        // the momentum moves by at most rounding.
         assert!(worst < 1e-9 * lost, "{worst}");
     }
 
