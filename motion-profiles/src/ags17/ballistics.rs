@@ -300,14 +300,15 @@ impl InteriorParams {
     }
 }
 
+/// Fixtures shared by the tests of the automatic's parts.
 #[cfg(test)]
-mod tests {
-    use super::*;
+pub(crate) mod fixtures {
+    use super::{InteriorParams, PressureForm};
 
     /// A round of the AGS-17's class (the values are test fixtures, not
     /// the calibrated profile: a 0.28 kg grenade, 30 mm bore, a few grams
     /// of fast powder).
-    fn round() -> InteriorParams {
+    pub(crate) fn round() -> InteriorParams {
         InteriorParams {
             charge_kg: 0.0045,
             force_j_per_kg: 1.0e6,
@@ -329,6 +330,12 @@ mod tests {
             form: PressureForm::EnergyBalance,
         }
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixtures::round;
+    use super::*;
 
     /// One RK4 step of the gas with the bolt held at `x` (moving at `xd`).
     fn rk4(p: &InteriorParams, g: &Gas, h: f64, x: f64, xd: f64) -> Gas {

@@ -230,35 +230,15 @@ impl CycleParams {
 /// Fixtures shared by the tests of the automatic's parts.
 #[cfg(test)]
 pub(crate) mod fixtures {
-    use super::super::ballistics::{InteriorParams, PressureForm};
+    use super::super::ballistics::fixtures::round;
     use super::super::buffer::{BufferParams, Oil};
     use super::{BoltParams, CycleParams};
 
     /// A cycle of the AGS-17's class (test fixtures, not the calibrated
     /// profile).
     pub(crate) fn params() -> CycleParams {
-        let bore = std::f64::consts::PI * 0.015 * 0.015;
         CycleParams {
-            round: InteriorParams {
-                charge_kg: 0.0045,
-                force_j_per_kg: 1.0e6,
-                covolume_m3_per_kg: 1.0e-3,
-                density_kg_per_m3: 1600.0,
-                chi: 1.2,
-                lambda: 1.0 / 1.2 - 1.0,
-                impulse_pa_s: 60.0e3,
-                gamma: 1.25,
-                projectile_kg: 0.28,
-                phi: 1.05,
-                bore_area_m2: bore,
-                breech_area_m2: bore,
-                travel_m: 0.25,
-                chamber_m3: 12.0e-6,
-                shot_start_pa: 10.0e6,
-                ambient_pa: 101_325.0,
-                heat_loss_per_s: 0.0,
-                form: PressureForm::EnergyBalance,
-            },
+            round: round(),
             buffer: BufferParams {
                 oil: Oil::SteolM,
                 piston_area_m2: 2.0e-4,

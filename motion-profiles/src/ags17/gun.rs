@@ -576,8 +576,8 @@ impl Gun {
 
 #[cfg(test)]
 mod tests {
-    use super::super::cycle::fixtures::params as cycle_params;
     use super::super::cycle::event;
+    use super::super::cycle::fixtures::params as cycle_params;
     use super::super::mount::fixtures::params as mount_params;
     use super::super::mount::{Contact, Mount};
     use super::*;
