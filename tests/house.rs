@@ -172,8 +172,9 @@ fn uses(src: &Path) -> BTreeMap<PathBuf, BTreeSet<PathBuf>> {
                 let Some(file) = file_of(src, &t) else {
                     continue;
                 };
-                let own_child = module_of(src, &file).starts_with(&me) && file != *f;
-                if file != *f && !(facade && own_child) {
+                // A module's own `mod child;` declares, it does not use.
+                let declares = item.starts_with("mod ") && module_of(src, &file).starts_with(&me);
+                if file != *f && !declares {
                     to.insert(file);
                 }
             }
@@ -261,14 +262,14 @@ fn the_checker_finds_a_circle_when_there_is_one() {
     let src = dir.join("src");
     std::fs::create_dir_all(src.join("m")).expect("dir");
     for (f, text) in [
-        (
-            "lib.rs",
-            "pub mod a;\npub mod b;\npub mod m;\npub use a::A;\n",
-        ),
+        ("lib.rs", "pub mod a;\npub mod b;\npub mod m;\npub use a::A;\n"),
         ("a.rs", "use crate::b::B;\npub struct A;\n"),
         ("b.rs", "pub struct B(crate::a::A);\n"),
-        ("m/mod.rs", "mod c;\npub use c::C;\npub struct M;\n"),
-        ("m/c.rs", "pub struct C(super::M);\n"),
+        // A module file re-exporting its children, the children importing
+        // each other through their own files: no circle.
+        ("m/mod.rs", "mod c;\nmod d;\npub use c::C;\npub use d::D;\n"),
+        ("m/c.rs", "use super::d::D;\npub struct C(D);\n"),
+        ("m/d.rs", "pub struct D;\n"),
     ] {
         std::fs::write(src.join(f), text).expect("write");
     }
@@ -279,13 +280,9 @@ fn the_checker_finds_a_circle_when_there_is_one() {
         .map(|p| p.file_name().expect("name").to_string_lossy().into_owned())
         .collect();
     assert_eq!(names, ["a.rs", "b.rs"].map(String::from).into());
-    // A module file that uses its child's items (not only re-exports them)
-    // while the child uses the module's: a circle.
-    std::fs::write(
-        src.join("m/mod.rs"),
-        "mod c;\npub struct M;\nfn f() -> c::C { todo!() }\n",
-    )
-    .expect("write");
+    // A child reaching a sibling through the module file (which
+    // re-exports it): a circle.
+    std::fs::write(src.join("m/c.rs"), "use super::D;\npub struct C(D);\n").expect("write");
     assert_eq!(circles(&uses(&src)).len(), 2);
 }
 

@@ -268,9 +268,9 @@ mod tests {
     use std::sync::Arc;
     use std::sync::atomic::AtomicU64;
 
-    use super::super::tests::{intake, submit};
+    use super::super::fixtures::{intake, submit};
+    use super::super::state::{IntakeConfig, NamedProgram};
     use super::*;
-    use crate::intake::{IntakeConfig, NamedProgram};
     use crate::wire::event_kind;
     use rt_core::command::{Event, command_queue};
 

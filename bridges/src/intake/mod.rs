@@ -39,6 +39,9 @@ mod rate;
 mod records;
 mod state;
 
+#[cfg(test)]
+mod fixtures;
+
 pub use check::MAX_PROGRAM_SPAN_NS;
 pub use rate::{EVENTS_PER_FLOOD_WINDOW, MAX_SENDER_BUCKETS};
 pub use records::{round_exit_record, round_impact_record};
@@ -152,44 +155,12 @@ impl Intake {
 
 #[cfg(test)]
 mod tests {
-    //! The intake's test fixtures (shared with the tests of its parts) and
-    //! its whole path, record to command to event.
+    //! The intake's whole path, record to command to event.
 
+    use super::fixtures::{intake, submit};
     use super::*;
     use crate::wire::{command_kind, event_kind, timing};
-    use rt_core::command::{CommandKind, Event, When, command_queue};
-
-    pub(super) fn intake(
-        cap: usize,
-    ) -> (Intake, rt_core::command::CommandReceiver, Arc<AtomicU64>) {
-        let (tx, rx) = command_queue(cap);
-        let progress = Arc::new(AtomicU64::new(100));
-        let mut cfg = IntakeConfig::new(1_000_000, 10_000, 30f64.to_radians());
-        cfg.programs.push(NamedProgram {
-            name: "pair".into(),
-            offsets_ns: vec![0, 1_500_000_000],
-            laying: 0,
-            elevation_rad: None,
-        });
-        (Intake::new(cfg, tx, progress.clone()), rx, progress)
-    }
-
-    pub(super) fn submit(i: &mut Intake, r: &CommandRecord, now: u64) -> Vec<EventRecord> {
-        let mut v = Vec::new();
-        i.submit(r, now, &mut |e| v.push(e));
-        v
-    }
-
-    /// What the executive would report: every queued command applied.
-    pub(super) fn apply_all(i: &mut Intake, rx: &rt_core::command::CommandReceiver) {
-        while let Some(c) = rx.pop() {
-            i.translate(&Event::Applied(rt_core::command::StampedCommand {
-                tick: 0,
-                kind: c.kind,
-                id: c.id,
-            }));
-        }
-    }
+    use rt_core::command::{CommandKind, Event, When};
 
     #[test]
     fn a_fire_at_a_time_becomes_a_command_at_its_tick() {

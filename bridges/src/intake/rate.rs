@@ -80,7 +80,7 @@ impl Intake {
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::{apply_all, intake, submit};
+    use super::super::fixtures::{apply_all, intake, submit};
     use super::*;
     use crate::wire::{CommandRecord, command_kind, timing};
 

@@ -4,8 +4,10 @@ use ros2_client::{MessageTypeName, Name, Node, Publisher};
 
 use rt_core::frame::BodyKinematics;
 
+use super::config::{RosError, check_distro};
+use super::convert::imu_of;
 use super::msgs::{Imu, Time};
-use super::{RosError, check_distro, convert::imu_of, dds, node_in, sensor_qos};
+use super::node::{dds, node_in, sensor_qos};
 
 /// The bare ros2-client pair's publisher for the latency benchmark: one
 /// `sensor_msgs/Imu` topic, `/launchsim/truck/imu`, with the driver's QoS and

@@ -57,16 +57,6 @@ pub use config::{
     RosConfig, RosError, Services, built_distro, check_distro, domain_id_from_env,
     localhost_only_from_env,
 };
-pub(crate) use node::{dds, node_in, sensor_qos};
-pub use ports::RosPorts;
+pub use ports::{ROS_SERVICE_SENDER, ROS_TOPIC_SENDER, RosPorts, SERVICE_TIMEOUT};
 pub use stats::RosStats;
 pub use thread::{RosBridge, spawn};
-
-use std::time::Duration;
-
-/// Sender id of commands from `~/command` in events.
-pub const ROS_TOPIC_SENDER: u64 = 0x524f_5332_0000_0001;
-/// Sender id of commands from the Trigger services in events.
-pub const ROS_SERVICE_SENDER: u64 = 0x524f_5332_0000_0002;
-/// How long a Trigger call waits for the loop's acknowledgement.
-pub const SERVICE_TIMEOUT: Duration = Duration::from_secs(2);

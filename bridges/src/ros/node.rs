@@ -18,12 +18,14 @@ use rt_core::command::Handoff;
 use rt_core::frame::MotionFrame;
 use rt_core::pacing::realtime_ns;
 
-use super::msgs::*;
-use super::{
-    ROS_SERVICE_SENDER, ROS_TOPIC_SENDER, RosConfig, RosError, RosStats, SERVICE_TIMEOUT, Services,
+use super::config::{RosConfig, RosError, Services};
+use super::convert::{
     accel_of, actuator_command_of, imu_of, launch_event_of, platform_accel_of, platform_pose_of,
     platform_twist_of, record_of, twist_of,
 };
+use super::msgs::*;
+use super::ports::{ROS_SERVICE_SENDER, ROS_TOPIC_SENDER, SERVICE_TIMEOUT};
+use super::stats::RosStats;
 use crate::diag::Diagnostics;
 use crate::wire::{CommandRecord, EventRecord, command_kind, event_kind, timing};
 

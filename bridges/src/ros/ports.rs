@@ -1,6 +1,8 @@
-//! What flows into and out of the ROS thread.
+//! What flows into and out of the ROS thread, and the sender ids its
+//! commands carry.
 
 use std::sync::Arc;
+use std::time::Duration;
 
 use rt_core::command::Handoff;
 use rt_core::frame::MotionFrame;
@@ -19,3 +21,10 @@ pub struct RosPorts {
     /// Commands to the control thread.
     pub commands: Arc<Handoff<CommandRecord>>,
 }
+
+/// Sender id of commands from `~/command` in events.
+pub const ROS_TOPIC_SENDER: u64 = 0x524f_5332_0000_0001;
+/// Sender id of commands from the Trigger services in events.
+pub const ROS_SERVICE_SENDER: u64 = 0x524f_5332_0000_0002;
+/// How long a Trigger call waits for the loop's acknowledgement.
+pub const SERVICE_TIMEOUT: Duration = Duration::from_secs(2);

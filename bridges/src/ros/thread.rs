@@ -6,8 +6,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
+use super::config::{RosConfig, RosError, check_distro};
 use super::node::Bridge;
-use super::{RosConfig, RosError, RosPorts, RosStats, check_distro};
+use super::ports::RosPorts;
+use super::stats::RosStats;
 
 /// A running ROS bridge.
 pub struct RosBridge {

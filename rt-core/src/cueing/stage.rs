@@ -36,15 +36,17 @@
 //! `watchdog_s`) parks an engaging or active platform. Each completed park
 //! and e-stop is reported with its measured time ([`Cueing::take_parked`]).
 
+use super::config::{
+    CueingStats, PlatformCommand, PlatformConfig, PlatformError, PlatformRefusal, PlatformState,
+    err,
+};
 use super::filter::{Cue, Lti};
+use super::gate::AxisLimits;
 use super::gate::{Drive, Gate, GateReport, Target};
 use super::geometry::{self, Pose};
+use super::motion::vehicle_motion;
 use super::plan::{self, LinePlan};
 use super::validate::PlatformBounds;
-use super::{
-    AxisLimits, CueingStats, PlatformCommand, PlatformConfig, PlatformError, PlatformRefusal,
-    PlatformState, err, vehicle_motion,
-};
 use crate::frame::{BodyKinematics, PlatformSetpoint, STANDARD_GRAVITY_M_PER_S2, flags};
 
 /// The tilt channel reaches its full rate in this time, s (assumed: smooth
@@ -147,7 +149,12 @@ impl Cueing {
         let dt = dt_ns as f64 * 1e-9;
         let (bounds, gate) = cfg.check(dt)?;
         let mk = |hp, rot: bool, i: usize| {
-            cfg.high_pass(hp, rot, dt, &format!("washout.{}", super::DOF_NAMES[i]))
+            cfg.high_pass(
+                hp,
+                rot,
+                dt,
+                &format!("washout.{}", super::config::DOF_NAMES[i]),
+            )
         };
         let trans = [
             mk(&cfg.translation_hp[0], false, 0)?,

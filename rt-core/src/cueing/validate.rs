@@ -27,10 +27,10 @@
 //!
 //! `safety.park_time_s` must cover both.
 
+use super::config::{DOF_NAMES, PlatformConfig, PlatformError, err};
 use super::gate::{Gate, LONGEST_STOP_S, StopBounds};
 use super::geometry::Pose;
 use super::plan::{self, Share};
-use super::{DOF_NAMES, PlatformConfig, PlatformError, err};
 use crate::cueing::filter::Lti;
 
 /// Share of the limits the gentle moves (engage, park's descent) may use:
@@ -519,7 +519,7 @@ impl PlatformConfig {
     /// The gate's limits: the profile's, with heave's lower limit raised to
     /// the park height where it lies below it (the park pose is the lowest
     /// the platform goes, so the way down to park never rises).
-    pub fn gate_limits(&self) -> [super::AxisLimits; 6] {
+    pub fn gate_limits(&self) -> [super::gate::AxisLimits; 6] {
         let mut l = self.dof;
         l[2].min = l[2].min.max(self.park_heave_m);
         l
