@@ -43,9 +43,6 @@ pub struct ReplayArgs {
 }
 
 pub fn run(a: ReplayArgs) -> Result<()> {
-    if !(a.rate.is_finite() && (0.01..=100.0).contains(&a.rate)) {
-        anyhow::bail!("--rate {}: must lie in [0.01, 100]", a.rate);
-    }
     let rec = recordings::reader::read_file(&a.file)?;
     let ros = if a.no_ros {
         None

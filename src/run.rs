@@ -94,5 +94,10 @@ pub fn run(a: PacedArgs) -> Result<()> {
         }),
         csv: a.common.csv.clone(),
     };
-    print_report(driver::paced::paced(&plan, options, &|l| out!("{l}"))?)
+    print_report(driver::paced::paced(
+        &plan,
+        options,
+        &|l| out!("{l}"),
+        &|w| eprintln!("launchsim: {w}"),
+    )?)
 }

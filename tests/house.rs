@@ -136,8 +136,6 @@ fn uses(src: &Path) -> BTreeMap<PathBuf, BTreeSet<PathBuf>> {
                 inline = true;
             }
             let item = strip_visibility(t);
-            let facade =
-                (item.len() < t.len() && item.starts_with("use ")) || item.starts_with("mod ");
             let mut targets: Vec<Vec<String>> = Vec::new();
             for (head, base) in [
                 ("crate", Vec::new()),
@@ -262,7 +260,10 @@ fn the_checker_finds_a_circle_when_there_is_one() {
     let src = dir.join("src");
     std::fs::create_dir_all(src.join("m")).expect("dir");
     for (f, text) in [
-        ("lib.rs", "pub mod a;\npub mod b;\npub mod m;\npub use a::A;\n"),
+        (
+            "lib.rs",
+            "pub mod a;\npub mod b;\npub mod m;\npub use a::A;\n",
+        ),
         ("a.rs", "use crate::b::B;\npub struct A;\n"),
         ("b.rs", "pub struct B(crate::a::A);\n"),
         // A module file re-exporting its children, the children importing

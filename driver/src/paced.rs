@@ -66,6 +66,7 @@ pub struct RecordOptions {
 
 struct PacedJob<'a> {
     say: &'a dyn Fn(&str),
+    warn: &'a dyn Fn(&str),
     plan_ticks: u64,
     commands: Vec<(u64, rt_core::CommandKind)>,
     cueing: rt_core::cueing::Cueing,
@@ -344,7 +345,7 @@ impl ModelVisitor for PacedJob<'_> {
             .map_err(|_| Error::Panicked("loop"))?
             .ok_or_else(|| Error::Invalid("the loop thread did not run".into()))?;
         if let Some(w) = report.warning() {
-            eprintln!("launchsim: {w}");
+            (self.warn)(&w);
         }
         if !report.granted.is_empty() {
             (self.say)(&format!("real-time: {}", report.granted.join(", ")));
@@ -442,9 +443,15 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
 }
 
 /// Runs `plan` paced in real time with its bridges; `say` receives the
-/// lines worth telling while it starts (where it publishes and records).
-/// Gives the report (see [`finish_report`]).
-pub fn paced(plan: &Plan, o: PacedOptions, say: &dyn Fn(&str)) -> Result<(String, Option<Error>)> {
+/// lines worth telling while it starts (where it publishes and records),
+/// `warn_fn` what the machine did not grant (real-time measures). Gives
+/// the report (see [`finish_report`]).
+pub fn paced(
+    plan: &Plan,
+    o: PacedOptions,
+    say: &dyn Fn(&str),
+    warn_fn: &dyn Fn(&str),
+) -> Result<(String, Option<Error>)> {
     if o.ros.is_some() {
         bridges::ros::check_distro(std::env::var("ROS_DISTRO").ok().as_deref())?;
     }
@@ -470,6 +477,7 @@ pub fn paced(plan: &Plan, o: PacedOptions, say: &dyn Fn(&str)) -> Result<(String
         .map(|r| record_config(&o, r, plan, o.ros.as_ref()));
     let job = PacedJob {
         say,
+        warn: warn_fn,
         record,
         plan_ticks: plan.ticks,
         commands: plan.commands.clone(),

@@ -10,7 +10,6 @@
 //! and MSD).
 
 use std::fmt::Write as _;
-use std::sync::OnceLock;
 
 use motion_profiles::bm21::model::Bm21Model;
 use motion_profiles::bm21::profile::Bm21Profile;
@@ -21,7 +20,9 @@ use rt_core::cueing::validate::show;
 use rt_core::model::{Model, ModelOutput, RoundExit};
 
 use crate::plot::{GREY, PALETTE, Panel, Series};
-use crate::study::{Case, Quantity, Result, Study, StudyOptions, abscissae, invalid, mean_sd};
+use crate::study::{
+    Case, Quantity, Result, Study, StudyOptions, abscissae, invalid, key_label, mean_sd,
+};
 
 /// Rounds per salvo unless asked otherwise (Table 2's and Table I's).
 pub const DEFAULT_SHOTS: usize = 5;
@@ -31,14 +32,17 @@ pub struct SalvoStudy {
     shots: usize,
     flights: bool,
     quantities: Vec<Quantity>,
-    /// Where a round fired from the launcher at rest, at its laying, lands
-    /// (range, deviation), m, from the first case flown.
-    aim: OnceLock<(f64, f64)>,
+    /// Where a round from the undisturbed launcher of the base profile
+    /// lands (range, deviation), m: its first exit flown from rest at its
+    /// laying (`None` without flights).
+    aim: Option<(f64, f64)>,
 }
 
 impl SalvoStudy {
-    /// The study for salvos of `o.shots` (default 5) from `p`'s launcher.
-    pub fn new(p: &Bm21Profile, o: &StudyOptions) -> Result<Self> {
+    /// The study for salvos of `o.shots` (default 5) from the launcher of
+    /// `profile` (a BM-21 profile).
+    pub fn new(profile: &Profile, o: &StudyOptions) -> Result<Self> {
+        let p = bm21(profile)?;
         let shots = o.shots.unwrap_or(DEFAULT_SHOTS);
         if shots == 0 || shots > p.salvo.tubes.len() {
             invalid!(
@@ -74,11 +78,16 @@ impl SalvoStudy {
         ] {
             quantities.push(Quantity::new(key, label, unit));
         }
+        let aim = if o.flights {
+            Some(undisturbed_impact(profile)?)
+        } else {
+            None
+        };
         Ok(Self {
             shots,
             flights: o.flights,
             quantities,
-            aim: OnceLock::new(),
+            aim,
         })
     }
 
@@ -101,6 +110,29 @@ fn bm21(profile: &Profile) -> Result<&Bm21Profile> {
         ModelProfile::Bm21(p) => Ok(p),
         ModelProfile::Mfu(_) => invalid!("the salvo study needs a bm21 profile"),
     }
+}
+
+/// Where the base profile's first round would land from the launcher at
+/// rest: its first exit (from the model, for the muzzle's place and
+/// laying) flown with the launcher's own motion taken out.
+fn undisturbed_impact(profile: &Profile) -> Result<(f64, f64)> {
+    let p = bm21(profile)?;
+    let Some(fly) = motion_profiles::flight_of(profile) else {
+        invalid!("the profile's model has no rocket flight");
+    };
+    let mut m = Bm21Model::new(p.params(profile.dt_ns()));
+    let mut out = ModelOutput::default();
+    if let Err(e) = m.fire() {
+        invalid!("the base profile's first shot: {e}");
+    }
+    for _ in 0..100_000 {
+        m.step(&mut out);
+        if let Some(e) = m.take_round_exit() {
+            let i = fly(&undisturbed(&e));
+            return Ok((i.range_m, i.deviation_m));
+        }
+    }
+    invalid!("the base profile's first round did not leave its tube")
 }
 
 /// The exit of a round from the launcher at rest at the laying of `e`.
@@ -179,10 +211,6 @@ impl Study for SalvoStudy {
                     let i = fly(&e);
                     range.push(i.range_m);
                     lateral.push(i.deviation_m);
-                    self.aim.get_or_init(|| {
-                        let a = fly(&undisturbed(&e));
-                        (a.range_m, a.deviation_m)
-                    });
                 }
             }
             if bounce.len() == shots {
@@ -327,7 +355,7 @@ impl Study for SalvoStudy {
         }
         let mut panels = vec![Panel {
             title: format!("bounce angle spread, shots 2..{}", self.shots),
-            x_label: key.to_string(),
+            x_label: key_label(key),
             y_label: "σ of θ at exit [10⁻³ rad]".into(),
             series: sigma,
             hlines: Vec::new(),
@@ -355,7 +383,7 @@ impl Study for SalvoStudy {
             }
             panels.push(Panel {
                 title: format!("range spread, shots 2..{}", self.shots),
-                x_label: key.to_string(),
+                x_label: key_label(key),
                 y_label: "MSD of the range [m]".into(),
                 series: msd,
                 hlines: Vec::new(),
@@ -386,11 +414,11 @@ impl Study for SalvoStudy {
                     PALETTE[0],
                 )]
             };
-            if let Some((r, d)) = self.aim.get() {
+            if let Some((r, d)) = self.aim {
                 scatter.push(Series::crosses(
                     "undisturbed launcher",
-                    vec![*r],
-                    vec![*d],
+                    vec![r],
+                    vec![d],
                     (0, 0, 0),
                 ));
             }

@@ -343,8 +343,9 @@ pub fn run(a: &ReportRequest) -> Result<Report> {
 }
 
 /// The figure: felt motion per DOF around the launch (vehicle, vehicle ×
-/// scale, platform), the platform's setpoint per DOF over the run with its
-/// limits, and the actuator lengths with their stroke.
+/// scale, platform, with the platform's acceleration or rate limit), the
+/// platform's setpoint per DOF over the run with its limits, and the
+/// actuator lengths with their stroke.
 #[allow(clippy::too_many_arguments)]
 fn figure(
     profile: &motion_profiles::Profile,
@@ -391,7 +392,29 @@ fn figure(
                 ),
                 Series::line("platform", zoom(t), zoom(&d.platform), PALETTE[1]),
             ],
-            hlines: Vec::new(),
+            // The platform's own limit in this DOF: its acceleration for
+            // the translations (the felt specific force adds tilt's share
+            // of gravity on top), its rate for the rotations.
+            hlines: {
+                let l = &cfg.dof[i];
+                let (what, v) = if i < 3 {
+                    ("acceleration limit", l.acceleration)
+                } else {
+                    ("rate limit", l.velocity)
+                };
+                vec![
+                    HLine {
+                        label: format!("+{what}"),
+                        y: v,
+                        color: GREY,
+                    },
+                    HLine {
+                        label: format!("−{what}"),
+                        y: -v,
+                        color: GREY,
+                    },
+                ]
+            },
             x_names: None,
         });
     }

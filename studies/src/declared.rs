@@ -8,6 +8,6 @@ use crate::study::{Result, Study, StudyOptions};
 pub fn declared(profile: &Profile, o: &StudyOptions) -> Result<Box<dyn Study>> {
     Ok(match &profile.model {
         ModelProfile::Mfu(_) => Box::new(crate::mfu::LaunchStudy::new(o)?),
-        ModelProfile::Bm21(p) => Box::new(crate::bm21::SalvoStudy::new(p, o)?),
+        ModelProfile::Bm21(_) => Box::new(crate::bm21::SalvoStudy::new(profile, o)?),
     })
 }

@@ -9,8 +9,9 @@
 //! `launch.amplitude_n_m`, `launch.duration_s` — or the pulse's shape
 //! (`launch.shape=rectangular,half-sine,haversine`).
 //!
-//! The paper's values (§4, Figs. 2, 5, 7-9) are all at α0 = 30°; a case at
-//! 30° shows them beneath ours.
+//! The paper's values (§4, Figs. 2, 5, 7-9) are all at α0 = 30° with its
+//! launch; a case at 30° with the bundled pulse (calibrated to the paper's
+//! drop) shows them beneath ours, no other case does.
 
 use motion_profiles::mfu::{MfuModel, MfuProfile};
 use motion_profiles::{ModelProfile, Profile};
@@ -42,6 +43,8 @@ pub const PAPER_30DEG: [f64; 8] = [
 /// The launch study.
 pub struct LaunchStudy {
     quantities: Vec<Quantity>,
+    /// The launch the paper's values belong to (the bundled pulse).
+    paper_launch: motion_profiles::pulse::LaunchPulse,
 }
 
 impl LaunchStudy {
@@ -52,6 +55,16 @@ impl LaunchStudy {
                 "--shots {n}: a case of the MFU study is one launch (the bm21 study fires salvos)"
             );
         }
+        if !o.flights {
+            invalid!(
+                "--no-flight: the MFU's missile is not flown (only the bm21 study flies rounds)"
+            );
+        }
+        // The paper's values belong to its launch at 30°: the bundled
+        // profile's pulse, calibrated to its drop.
+        let ModelProfile::Mfu(bundled) = motion_profiles::load("mfu")?.model else {
+            invalid!("the bundled mfu profile is not an MFU profile");
+        };
         let quantities = vec![
             Quantity::new("launcher_drop_rad", "launcher drop, min φ2", "rad"),
             Quantity::new("launcher_min_rate_rad_per_s", "launcher min dφ2", "rad/s"),
@@ -78,7 +91,10 @@ impl LaunchStudy {
                 "rad/s²",
             ),
         ];
-        Ok(Self { quantities })
+        Ok(Self {
+            quantities,
+            paper_launch: bundled.launch,
+        })
     }
 }
 
@@ -162,8 +178,12 @@ impl Study for LaunchStudy {
         ])
     }
 
+    /// The paper's row, for a case at 30° with the paper's launch (the
+    /// bundled pulse: shape, duration and amplitude): the paper has no
+    /// other.
     fn paper(&self, profile: &Profile) -> Option<Vec<f64>> {
         let p = mfu(profile).ok()?;
-        ((p.geometry.attack_angle_deg - 30.0).abs() < 1e-9).then(|| PAPER_30DEG.to_vec())
+        ((p.geometry.attack_angle_deg - 30.0).abs() < 1e-9 && p.launch == self.paper_launch)
+            .then(|| PAPER_30DEG.to_vec())
     }
 }

@@ -87,12 +87,23 @@ pub struct Case {
 }
 
 /// Options of a study that are not profile keys.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct StudyOptions {
     /// Shots per case, where a case fires several (`None`: the study's default).
     pub shots: Option<usize>,
-    /// Fly the rounds (where a model has flights).
+    /// Fly the rounds (where a model has flights); `false` is
+    /// `--no-flight`, which a model without flights refuses.
     pub flights: bool,
+}
+
+impl Default for StudyOptions {
+    /// The study's own shots, rounds flown.
+    fn default() -> Self {
+        Self {
+            shots: None,
+            flights: true,
+        }
+    }
 }
 
 /// What a model declares for sweeps.
@@ -128,6 +139,34 @@ pub trait Study: Sync {
     /// The panels of the sweep's figure.
     fn panels(&self, key: &str, cases: &[Case]) -> Vec<Panel> {
         generic_panels(self.quantities(), key, cases)
+    }
+}
+
+/// The axis label of a swept profile key: the key with its unit, read off
+/// the key's suffix (the profiles name every unit: `delay_s`,
+/// `attack_angle_deg`, `amplitude_n_m`); a key without one (a name such as
+/// `launch.shape`) stands alone.
+pub fn key_label(key: &str) -> String {
+    const UNITS: [(&str, &str); 14] = [
+        ("_n_s_per_m", "N·s/m"),
+        ("_n_per_m", "N/m"),
+        ("_n_m", "N·m"),
+        ("_kg_m2", "kg·m²"),
+        ("_m2", "m²"),
+        ("_m3", "m³"),
+        ("_deg", "°"),
+        ("_rad", "rad"),
+        ("_kg", "kg"),
+        ("_ns", "ns"),
+        ("_hz", "Hz"),
+        ("_pa", "Pa"),
+        ("_s", "s"),
+        ("_m", "m"),
+    ];
+    let last = key.rsplit('.').next().unwrap_or(key);
+    match UNITS.iter().find(|(suffix, _)| last.ends_with(suffix)) {
+        Some((_, unit)) => format!("{key} [{unit}]"),
+        None => key.to_string(),
     }
 }
 
@@ -240,7 +279,7 @@ pub fn generic_panels(q: &[Quantity], key: &str, cases: &[Case]) -> Vec<Panel> {
             }
             Panel {
                 title: q.label.clone(),
-                x_label: key.to_string(),
+                x_label: key_label(key),
                 y_label: format!("{} [{}]", q.key, q.unit),
                 series,
                 hlines: Vec::new(),

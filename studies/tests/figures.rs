@@ -114,6 +114,9 @@ fn the_mfu_study_sweeps_the_pulse_shape_by_name() {
     );
     let study = declared(&profile, &StudyOptions::default()).expect("study");
     let cases = sweep::run(&profile, study.as_ref(), &param, 1, &no_progress).expect("run");
+    // Neither shape is the paper's launch (the bundled half-sine): no
+    // paper row.
+    assert!(cases.iter().all(|c| c.paper.is_none()));
     // The rectangle's jumps: angular accelerations far beyond the haversine's
     // (profiles/mfu.toml's shape table).
     assert!(cases[0].scores[2].abs() > 5.0 * cases[1].scores[2].abs());
@@ -213,9 +216,11 @@ fn the_cueing_report_draws_every_dof_with_its_limits() {
         duration: None,
     })
     .expect("report");
-    // Six felt-motion panels (vehicle, vehicle × scale, platform), six
-    // setpoints with their two limits, the six actuators with their stroke.
-    let mut want = vec![3; 12];
+    // Six felt-motion panels (vehicle, vehicle × scale, platform and the
+    // platform's ± limit), six setpoints with their two limits, the six
+    // actuators with their stroke.
+    let mut want = vec![5; 6];
+    want.extend([3; 6]);
     want.push(8);
     assert_eq!(r.figure.series, want);
     let (w, h, px) = decode(&r.figure.png);
@@ -224,6 +229,8 @@ fn the_cueing_report_draws_every_dof_with_its_limits() {
     let svg = std::fs::read_to_string(&r.figure.svg).expect("svg");
     for want in [
         "heave: specific force",
+        "+acceleration limit",
+        "−rate limit",
         "min limit",
         "max limit",
         "actuator 6",
@@ -237,4 +244,65 @@ fn the_cueing_report_draws_every_dof_with_its_limits() {
         r.text,
         "the text file holds the summary"
     );
+}
+
+#[test]
+fn inspect_draws_each_launch_and_the_impacts() {
+    use bridges::ros::msgs::LaunchEvent;
+    use bridges::wire::{command_kind, event_kind};
+    use recordings::reader::Recording;
+    use rt_core::MotionFrame;
+
+    let frames: Vec<MotionFrame> = (0..3000u64)
+        .map(|tick| {
+            let mut f = MotionFrame {
+                tick,
+                sim_time_ns: tick * 1_000_000,
+                ..MotionFrame::default()
+            };
+            f.truck.acceleration_m_per_s2[2] = (tick as f64 * 0.01).sin();
+            f.launcher.angular_velocity_rad_per_s[1] = (tick as f64 * 0.02).cos();
+            f
+        })
+        .collect();
+    let event = |kind: u32, tick: u64| LaunchEvent {
+        kind: kind as u8,
+        tick,
+        command_kind: command_kind::FIRE as u8,
+        ..LaunchEvent::default()
+    };
+    let mut events = vec![
+        event(event_kind::APPLIED, 500),
+        event(event_kind::APPLIED, 1500),
+    ];
+    for k in 0..3 {
+        let mut e = event(event_kind::ROUND_IMPACT, 600 + k);
+        e.range_m = 15_300.0 + 10.0 * k as f64;
+        e.deviation_m = -5.0 + 4.0 * k as f64;
+        events.push(e);
+    }
+    let mut meta = std::collections::BTreeMap::new();
+    meta.insert("dt_ns".to_string(), "1000000".to_string());
+    meta.insert("profile".to_string(), "<bundled bm21>".to_string());
+    let rec = Recording {
+        metadata: [("launchsim".to_string(), meta)].into(),
+        attachments: Vec::new(),
+        frames,
+        events,
+        counts: Default::default(),
+        damage: None,
+        complete: true,
+    };
+    assert_eq!(studies::inspect::launches(&rec), vec![500, 1500]);
+    let dir = temp("inspect");
+    let w = studies::inspect::plot("test.mcap", &rec, &dir).expect("plots");
+    assert_eq!(w.len(), 2, "launches and impacts");
+    // Six panels, one series per launch; the impacts with the aim line.
+    assert_eq!(w[0].series, vec![2; 6]);
+    assert_eq!(w[1].series, vec![2]);
+    let (width, height, px) = decode(&w[0].png);
+    assert_eq!((width, height), (1120, 3 * 340 + 36));
+    assert!(coloured(&px, PALETTE[0]) > 500 && coloured(&px, PALETTE[1]) > 500);
+    let svg = std::fs::read_to_string(&w[1].svg).expect("svg");
+    assert!(svg.contains("3 rounds") && svg.contains("aim line"));
 }
