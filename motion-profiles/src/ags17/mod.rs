@@ -5,11 +5,13 @@
 //! Table 2's oils) and the automatic cycle along the barrel ([`cycle`]:
 //! gas and bolt with the events located) and the gun body on its tripod
 //! ([`mount`]: six DOF, bilateral or unilateral feet, the gunner), coupled
-//! from one Lagrangian in [`gun`]. Not yet a model or a profile: NOTES.md (issue 14) says
+//! from one Lagrangian in [`gun`]; [`check`] refuses what no physics
+//! allows. Not yet a model or a profile: NOTES.md (issue 14) says
 //! where it stands.
 
 pub mod ballistics;
 pub mod buffer;
+pub mod check;
 pub mod cycle;
 pub mod gun;
 pub mod mount;
