@@ -248,26 +248,6 @@ impl Gun {
         }
     }
 
-    /// The barrel's axis, earth frame at equilibrium.
-    pub fn axis(&self) -> Vector3<f64> {
-        self.axis
-    }
-
-    /// The geometry.
-    pub fn geometry(&self) -> &GunGeometry {
-        &self.geometry
-    }
-
-    /// The mount.
-    pub fn mount(&self) -> &Mount {
-        &self.mount
-    }
-
-    /// The cycle's parameters.
-    pub fn cycle(&self) -> &CycleParams {
-        &self.cycle
-    }
-
     /// The bolt slides: not closed, and not locked by a stoppage.
     fn bolt_free(c: &CycleState) -> bool {
         !c.closed && (!c.jammed || c.gas_on)

@@ -95,8 +95,8 @@ pub struct Mount {
     minv: Vector6<f64>,
     /// Static normal force on each foot, N (≥ 0).
     preload_n: [f64; 3],
+    /// Stiffness matrix of the bilateral mount (for its energy).
     k: Matrix6<f64>,
-    c: Matrix6<f64>,
 }
 
 fn skew(r: &Vector3<f64>) -> Matrix3<f64> {
@@ -118,11 +118,10 @@ impl Mount {
     /// (the weight shared by the feet's vertical springs, the gunner's
     /// springs unloaded at equilibrium).
     pub fn new(p: MountParams) -> Result<Self, MountError> {
-        let (mut k, mut c) = (Matrix6::zeros(), Matrix6::zeros());
+        let mut k = Matrix6::zeros();
         for j in p.feet.iter().chain(std::iter::once(&p.gunner)) {
             let g = jacobian(&j.at_m);
             k += g.transpose() * Matrix3::from_diagonal(&Vector3::from(j.stiffness_n_per_m)) * g;
-            c += g.transpose() * Matrix3::from_diagonal(&Vector3::from(j.damping_n_s_per_m)) * g;
         }
         // Static equilibrium of the weight on the feet's vertical springs
         // (heave, roll, pitch): the feet's z stiffnesses k_z,j at (x_j, y_j)
@@ -158,7 +157,6 @@ impl Mount {
             minv: Vector6::new(1.0 / m, 1.0 / m, 1.0 / m, 1.0 / ix, 1.0 / iy, 1.0 / iz),
             preload_n,
             k,
-            c,
         })
     }
 
@@ -170,12 +168,6 @@ impl Mount {
     /// The parameters.
     pub fn params(&self) -> &MountParams {
         &self.p
-    }
-
-    /// M, C and K of the bilateral mount (for `modes`).
-    pub fn matrices(&self) -> (Matrix6<f64>, Matrix6<f64>, Matrix6<f64>) {
-        let m = Matrix6::from_diagonal(&self.minv.map(|v| 1.0 / v));
-        (m, self.c, self.k)
     }
 
     /// The generalised force of a force `f` (earth axes, N) at `r` (m from
@@ -244,11 +236,6 @@ impl Mount {
         let (q, qd) = (SVector::<f64, 6>::from(s.q), SVector::<f64, 6>::from(s.qd));
         let m = Matrix6::from_diagonal(&self.minv.map(|v| 1.0 / v));
         0.5 * (qd.transpose() * m * qd)[0] + 0.5 * (q.transpose() * self.k * q)[0]
-    }
-
-    /// The velocity of a body point `r` (m from the centre of mass), m/s.
-    pub fn point_velocity(s: &MountState, r: &[f64; 3]) -> Vector3<f64> {
-        jacobian(r) * Vector6::from(s.qd)
     }
 }
 
