@@ -155,6 +155,9 @@ fn a_round_is_scored_against_the_aim() {
         yaw_rate_rad_s: 0.0,
         tip_velocity_m_s: [0.0; 3],
         height_m: 2.5,
+        muzzle_velocity_m_s: 0.0,
+        peak_pressure_pa: 0.0,
+        time_in_bore_s: 0.0,
     };
     // Along the aim: range and lateral as `fly` gives them, the deviation
     // in seed 001's sign (− = left; `fly`'s lateral is + left).

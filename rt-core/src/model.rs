@@ -79,6 +79,15 @@ pub struct RoundExit {
     pub tip_velocity_m_s: [f64; 3],
     /// Muzzle height above the ground, m.
     pub height_m: f64,
+    /// The round's speed along the barrel relative to it as it leaves,
+    /// m/s (0: the model does not compute it — the BM-21's rockets, whose
+    /// exit speed is their flight model's).
+    pub muzzle_velocity_m_s: f64,
+    /// The highest chamber pressure of the round's shot, Pa (0: no
+    /// chamber — rockets).
+    pub peak_pressure_pa: f64,
+    /// Time from the round's ignition to its exit, s (0: not modelled).
+    pub time_in_bore_s: f64,
 }
 
 impl RoundExit {
@@ -92,6 +101,9 @@ impl RoundExit {
             self.pitch_rate_rad_s,
             self.yaw_rate_rad_s,
             self.height_m,
+            self.muzzle_velocity_m_s,
+            self.peak_pressure_pa,
+            self.time_in_bore_s,
         ]
         .iter()
         .chain(&self.tip_velocity_m_s)

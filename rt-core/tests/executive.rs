@@ -58,6 +58,9 @@ impl Model for Ramp {
                 yaw_rate_rad_s: 0.0,
                 tip_velocity_m_s: [0.0; 3],
                 height_m: if bad { f64::NAN } else { 2.0 },
+                muzzle_velocity_m_s: 0.0,
+                peak_pressure_pa: 0.0,
+                time_in_bore_s: 0.0,
             });
         }
         out.shot_index = s.shots;

@@ -397,6 +397,9 @@ impl Bm21Model {
                     yaw_rate_rad_s: ls.yaw_rate_rad_s,
                     tip_velocity_m_s: ls.tip_velocity_m_s,
                     height_m: ls.height_m,
+                    muzzle_velocity_m_s: 0.0,
+                    peak_pressure_pa: 0.0,
+                    time_in_bore_s: 0.0,
                 };
                 if let Some(slot) = self.exits.iter_mut().find(|x| x.is_none()) {
                     *slot = Some(e);
