@@ -135,6 +135,7 @@ fn main() -> ExitCode {
                     motion_profiles::profile::from_text(n, t).map(|p| match p.model {
                         motion_profiles::ModelProfile::Mfu(m) => m.description,
                         motion_profiles::ModelProfile::Bm21(m) => m.description,
+                        motion_profiles::ModelProfile::Ags17(m) => m.description,
                     })
                 },
             );

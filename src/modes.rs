@@ -24,9 +24,9 @@ pub fn print(a: ModesArgs) -> Result<()> {
         }
         match &mut profile.model {
             ModelProfile::Mfu(p) => p.geometry.attack_angle_deg = deg,
-            ModelProfile::Bm21(_) => {
+            ModelProfile::Bm21(_) | ModelProfile::Ags17(_) => {
                 bail!(
-                    "--attack-angle-deg applies to the MFU; the BM-21's elevation is launcher.elevation_deg in its profile"
+                    "--attack-angle-deg applies to the MFU; the BM-21's elevation is launcher.elevation_deg, the AGS-17's gun.elevation_deg in its profile"
                 )
             }
         }
@@ -35,6 +35,7 @@ pub fn print(a: ModesArgs) -> Result<()> {
     let what = match &profile.model {
         ModelProfile::Mfu(_) => "attack angle",
         ModelProfile::Bm21(_) => "launcher elevation",
+        ModelProfile::Ags17(_) => "barrel elevation (gun body on tripod and ground, bolt closed)",
     };
     let lin = motion_profiles::linearised(&profile)?;
     let modes = rt_core::modal::modes(&lin)?;

@@ -141,6 +141,17 @@ pub mod event_kind {
     /// watchdog park: [`reason`] says which ([`parked`]), `count` the ticks
     /// from its command to parked, the text the time and the profile's bound.
     pub const PARKED: u32 = 12;
+    /// An automatic weapon's cycle stopped during `tick` (the burst ended):
+    /// [`reason`] is a [`super::stoppage`] value, `shot` the round.
+    pub const STOPPAGE: u32 = 13;
+}
+
+/// Values of [`EventRecord::reason`] for `STOPPAGE` events.
+pub mod stoppage {
+    /// The projectile did not leave the bore.
+    pub const PROJECTILE_STUCK: u32 = 1;
+    /// The returning bolt stalled before it closed.
+    pub const BOLT_STALLED: u32 = 2;
 }
 
 /// Values of [`EventRecord::reason`] for rejections.

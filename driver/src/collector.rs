@@ -115,6 +115,12 @@ impl Consumer for Collector {
                 ));
                 self.rounds.push((tick, exit));
             }
+            Event::Stoppage { tick, stoppage } => self.notes.push(format!(
+                "{} STOPPAGE with round {}: {}; the burst ended (reset to clear)",
+                format_ns_as_s(tick * self.dt_ns + stoppage.offset_ns),
+                stoppage.round,
+                stoppage.kind
+            )),
             Event::Parked { tick, report } => self.notes.push(format!(
                 "{} platform parked: {} took {} (bound {})",
                 t(tick),
@@ -143,7 +149,7 @@ fn write_impacts(
             computed = c.rounds.iter().map(|(t, e)| (*t, fly(e))).collect();
             &computed
         }
-        (None, None) => return,
+        (None, None) => return write_gun_rounds(out, plan, c),
     };
     if c.rounds.is_empty() && impacts.is_empty() {
         return;
@@ -171,6 +177,47 @@ fn write_impacts(
             i.range_m,
             i.deviation_m,
             i.time_of_flight_s
+        );
+    }
+}
+
+/// The rounds table of a gun whose rounds have a chamber (AGS-17): each
+/// round's ignition, peak pressure, muzzle velocity, time in the bore, the
+/// cycle to the next round and the barrel's bounce at exit (the angles
+/// from the laying, vertical + = muzzle up, horizontal + = right).
+pub fn write_gun_rounds(out: &mut String, plan: &Plan, c: &Collector) {
+    let gun: Vec<_> = c
+        .rounds
+        .iter()
+        .filter(|(_, e)| e.peak_pressure_pa > 0.0)
+        .collect();
+    if gun.is_empty() {
+        return;
+    }
+    let ignition = |(tick, e): &(u64, rt_core::model::RoundExit)| {
+        (tick * plan.dt_ns + e.offset_ns) as f64 * 1e-9 - e.time_in_bore_s
+    };
+    line!(out, "rounds ({} fired):", gun.len());
+    line!(
+        out,
+        "  round  ignition [s]  peak [MPa]  muzzle [m/s]  in bore [ms]  cycle [s]  bounce v [mrad]  bounce h [mrad]"
+    );
+    for (i, r) in gun.iter().enumerate() {
+        let e = &r.1;
+        let cycle = gun.get(i + 1).map_or("-".to_string(), |n| {
+            format!("{:.4}", ignition(n) - ignition(r))
+        });
+        line!(
+            out,
+            "  {:>5} {:>13.4} {:>11.2} {:>13.2} {:>13.3} {:>10} {:>16.3} {:>16.3}",
+            e.round,
+            ignition(r),
+            e.peak_pressure_pa / 1e6,
+            e.muzzle_velocity_m_s,
+            e.time_in_bore_s * 1e3,
+            cycle,
+            (e.elevation_rad - e.laid_elevation_rad) * 1e3,
+            (e.traverse_rad - e.laid_traverse_rad) * 1e3
         );
     }
 }

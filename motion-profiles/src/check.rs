@@ -52,7 +52,7 @@ pub enum ProfileError {
         message: String,
     },
     /// The `model` key names no known model.
-    #[error("{file}: `model` = \"{model}\": unknown model (known: mfu, bm21)")]
+    #[error("{file}: `model` = \"{model}\": unknown model (known: mfu, bm21, ags17)")]
     UnknownModel {
         /// File.
         file: String,

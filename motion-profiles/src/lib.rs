@@ -30,6 +30,9 @@ pub enum BuildError {
     /// MFU.
     #[error(transparent)]
     Mfu(#[from] mfu::MfuBuildError),
+    /// AGS-17: the tripod cannot carry the gun.
+    #[error(transparent)]
+    Ags17(#[from] ags17::mount::MountError),
 }
 
 /// Builds the profile's model for ticks of `dt_ns` and hands it to `visitor`.
@@ -41,6 +44,7 @@ pub fn build<V: ModelVisitor>(
     match &profile.model {
         ModelProfile::Mfu(p) => Ok(visitor.visit(mfu::MfuModel::new(p, dt_ns)?)),
         ModelProfile::Bm21(p) => Ok(visitor.visit(bm21::model::Bm21Model::new(p.params(dt_ns)))),
+        ModelProfile::Ags17(p) => Ok(visitor.visit(ags17::model::Ags17Model::new(p, dt_ns)?)),
     }
 }
 
@@ -71,7 +75,7 @@ pub const FLIGHT_STEP_S: f64 = 1e-3;
 /// (BM-21: the 9M22U of seed 001); `None` for the others.
 pub fn flight_of(profile: &Profile) -> Option<RoundFlight> {
     match &profile.model {
-        ModelProfile::Mfu(_) => None,
+        ModelProfile::Mfu(_) | ModelProfile::Ags17(_) => None,
         ModelProfile::Bm21(p) => {
             let rocket = p.rocket_params();
             Some(std::sync::Arc::new(move |e: &rt_core::model::RoundExit| {

@@ -13,6 +13,7 @@ use crate::mfu::MfuProfile;
 pub const BUNDLED: &[(&str, &str)] = &[
     ("mfu", include_str!("../profiles/mfu.toml")),
     ("bm21", include_str!("../profiles/bm21.toml")),
+    ("ags17", include_str!("../profiles/ags17.toml")),
 ];
 
 /// The name of the default profile.
@@ -26,6 +27,8 @@ pub enum ModelProfile {
     Mfu(MfuProfile),
     /// Seeds 000/001's BM-21.
     Bm21(crate::bm21::profile::Bm21Profile),
+    /// Seed 003's AGS-17 on its tripod.
+    Ags17(crate::ags17::profile::Ags17Profile),
 }
 
 /// A loaded, validated profile.
@@ -47,6 +50,7 @@ impl Profile {
         match &self.model {
             ModelProfile::Mfu(p) => p.sim.dt_ns,
             ModelProfile::Bm21(p) => p.sim.dt_ns,
+            ModelProfile::Ags17(p) => p.sim.dt_ns,
         }
     }
 
@@ -55,6 +59,7 @@ impl Profile {
         match &self.model {
             ModelProfile::Mfu(p) => p.geometry.attack_angle_deg,
             ModelProfile::Bm21(p) => p.launcher.elevation_deg,
+            ModelProfile::Ags17(p) => p.gun.elevation_deg,
         }
     }
 
@@ -63,6 +68,7 @@ impl Profile {
         match &self.model {
             ModelProfile::Mfu(_) => "mfu",
             ModelProfile::Bm21(_) => "bm21",
+            ModelProfile::Ags17(_) => "ags17",
         }
     }
 }
@@ -257,6 +263,13 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
             let programs =
                 crate::program::resolve_all(file, &p.program_specs(), p.laying_deg(), &["salvo"])?;
             (ModelProfile::Bm21(p), programs)
+        }
+        "ags17" => {
+            let p: crate::ags17::profile::Ags17Profile = parse_as(file, text)?;
+            p.validate(file)?;
+            let programs =
+                crate::program::resolve_all(file, &p.programs, (p.gun.elevation_deg, 0.0), &[])?;
+            (ModelProfile::Ags17(p), programs)
         }
         other => {
             return Err(ProfileError::UnknownModel {

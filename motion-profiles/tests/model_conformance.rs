@@ -91,6 +91,9 @@ fn every_bundled_model_passes_the_model_conformance_suite() {
         match &profile.model {
             ModelProfile::Mfu(p) => conformance(name, || MfuModel::new(p, DT_NS).expect("mfu")),
             ModelProfile::Bm21(p) => conformance(name, || Bm21Model::new(p.params(DT_NS))),
+            ModelProfile::Ags17(p) => conformance(name, || {
+                motion_profiles::ags17::model::Ags17Model::new(p, DT_NS).expect("ags17")
+            }),
         }
     }
 }

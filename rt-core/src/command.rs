@@ -213,6 +213,14 @@ pub enum Event {
         /// The launcher's state at exit.
         exit: crate::model::RoundExit,
     },
+    /// The weapon's cycle stopped during `tick` (a grenade stuck in the
+    /// bore, a bolt that did not return): the burst ended.
+    Stoppage {
+        /// The tick whose step it happened in.
+        tick: u64,
+        /// What happened.
+        stoppage: crate::model::Stoppage,
+    },
 }
 
 /// Sending side of the command queue; cheap to clone, usable from any thread.

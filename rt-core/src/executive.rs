@@ -411,6 +411,9 @@ impl<M: Model> Executive<M> {
                 self.emit(Event::RoundExit { tick, exit });
             }
         }
+        while let Some(stoppage) = self.model.take_stoppage() {
+            self.emit(Event::Stoppage { tick, stoppage });
+        }
         let mut frame_flags = pacing_flags;
         let out_ok = self.out.is_finite();
         let valid = out_ok && self.model.state_is_finite();

@@ -145,6 +145,39 @@ pub enum ModelRefusal {
     /// A launch at another laying while a launch force still acts (the
     /// launcher is re-laid only between launches).
     LayingWhileFiring,
+    /// The weapon has a stoppage (a [`Stoppage`] was reported): a reset
+    /// clears it.
+    Stoppage,
+}
+
+/// Why an automatic weapon's cycle stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StoppageKind {
+    /// The grenade did not leave the bore (the charge too weak, or the
+    /// breech opened before it left).
+    ProjectileStuck,
+    /// The returning bolt stalled before it closed.
+    BoltStalled,
+}
+
+impl std::fmt::Display for StoppageKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::ProjectileStuck => "the projectile did not leave the bore",
+            Self::BoltStalled => "the bolt did not return to battery",
+        })
+    }
+}
+
+/// A stoppage of an automatic weapon: the burst ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stoppage {
+    /// The round it happened with (its place since the last reset, from 1).
+    pub round: u32,
+    /// What happened.
+    pub kind: StoppageKind,
+    /// When in the step that reports it, ns after the step's start.
+    pub offset_ns: u64,
 }
 
 impl std::fmt::Display for ModelRefusal {
@@ -159,6 +192,7 @@ impl std::fmt::Display for ModelRefusal {
                 f,
                 "the launcher cannot be re-laid while a launch is under way"
             ),
+            Self::Stoppage => write!(f, "the weapon has a stoppage: reset to clear it"),
         }
     }
 }
@@ -228,6 +262,13 @@ pub trait Model: Send {
     /// executive after every step until it gives `None`; must not allocate.
     /// Models without rounds to fly keep the default.
     fn take_round_exit(&mut self) -> Option<RoundExit> {
+        None
+    }
+
+    /// A stoppage of the weapon's cycle during the last [`Model::step`]
+    /// (as [`Model::take_round_exit`]); models without a cycle keep the
+    /// default.
+    fn take_stoppage(&mut self) -> Option<Stoppage> {
         None
     }
 }

@@ -108,7 +108,7 @@ impl SalvoStudy {
 fn bm21(profile: &Profile) -> Result<&Bm21Profile> {
     match &profile.model {
         ModelProfile::Bm21(p) => Ok(p),
-        ModelProfile::Mfu(_) => invalid!("the salvo study needs a bm21 profile"),
+        _ => invalid!("the salvo study needs a bm21 profile"),
     }
 }
 

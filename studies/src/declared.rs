@@ -9,5 +9,6 @@ pub fn declared(profile: &Profile, o: &StudyOptions) -> Result<Box<dyn Study>> {
     Ok(match &profile.model {
         ModelProfile::Mfu(_) => Box::new(crate::mfu::LaunchStudy::new(o)?),
         ModelProfile::Bm21(_) => Box::new(crate::bm21::SalvoStudy::new(profile, o)?),
+        ModelProfile::Ags17(_) => Box::new(crate::ags17::BurstStudy::new(o)?),
     })
 }

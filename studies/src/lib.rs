@@ -11,6 +11,7 @@
 //!   peaks, impacts — and its plots;
 //! - [`plot`]: the figures (plotters, PNG and SVG).
 
+pub mod ags17;
 pub mod bm21;
 pub mod cueing_report;
 pub mod declared;

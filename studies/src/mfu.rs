@@ -101,7 +101,7 @@ impl LaunchStudy {
 fn mfu(profile: &Profile) -> Result<&MfuProfile> {
     match &profile.model {
         ModelProfile::Mfu(p) => Ok(p),
-        ModelProfile::Bm21(_) => invalid!("the launch study needs an mfu profile"),
+        _ => invalid!("the launch study needs an mfu profile"),
     }
 }
 

@@ -133,6 +133,23 @@ impl Intake {
                 r.set_text(&format!("{count} tick(s) dropped from {}", at(first)));
             }
             Event::RoundExit { tick, exit } => r = round_exit_record(tick, dt, &exit),
+            Event::Stoppage { tick, stoppage: st } => {
+                use rt_core::model::StoppageKind;
+                r.kind = event_kind::STOPPAGE;
+                r.tick = tick;
+                r.shot = st.round;
+                r.shots = 1;
+                r.reason = match st.kind {
+                    StoppageKind::ProjectileStuck => crate::wire::stoppage::PROJECTILE_STUCK,
+                    StoppageKind::BoltStalled => crate::wire::stoppage::BOLT_STALLED,
+                };
+                r.set_text(&format!(
+                    "stoppage with round {} at {}: {}; the burst ended (reset to clear)",
+                    st.round,
+                    format_ns_as_s(tick * dt + st.offset_ns),
+                    st.kind
+                ));
+            }
             Event::Parked { tick, report } => {
                 use rt_core::cueing::StopCause;
                 r.kind = event_kind::PARKED;

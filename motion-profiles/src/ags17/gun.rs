@@ -357,10 +357,30 @@ impl Gun {
     /// firing delay (if a round is seated). Returns the events (bits of
     /// [`event`]).
     pub fn step(&self, s: &mut GunState, h: f64, fire: bool) -> u32 {
+        let (mut events, mut left) = (0, h);
+        for _ in 0..16 {
+            if left <= 0.0 {
+                break;
+            }
+            let (e, used) = self.advance(s, left, fire);
+            events |= e;
+            left -= used;
+        }
+        events
+    }
+
+    /// [`Gun::step`] that stops early, just after an ignition or a muzzle
+    /// exit (so that the caller can change its sub-step for the shot and
+    /// see the gun as the grenade leaves): returns the events and the time
+    /// advanced (`h` unless it stopped early), s.
+    pub fn advance(&self, s: &mut GunState, h: f64, fire: bool) -> (u32, f64) {
         let bolt = &self.cycle.bolt;
         let mut events = 0;
         let mut left = h;
         for _ in 0..16 {
+            if events & (event::IGNITION | event::MUZZLE_EXIT) != 0 {
+                break;
+            }
             if left <= 0.0 {
                 break;
             }
@@ -393,6 +413,7 @@ impl Gun {
             };
             if crossed(&before, &self.cycle.guards(&trial.cycle)).is_none() {
                 *s = trial;
+                left = 0.0;
                 break;
             }
             let (mut lo, mut hi) = (0.0, left);
@@ -493,7 +514,41 @@ impl Gun {
             }
             *s = at;
         }
-        events
+        self.mount.reanchor(&mut s.mount);
+        (events, h - left.max(0.0))
+    }
+
+    /// The body's accelerations (u̇̇, θ̈) at the state, for the output.
+    pub fn body_accelerations(&self, s: &GunState) -> [f64; 6] {
+        let r = self.rates(s);
+        std::array::from_fn(|i| r.qdd[i])
+    }
+
+    /// The body's 6×6 mass matrix with the bolt closed, the round seated
+    /// and a full box (the gun at rest, for `modes`).
+    pub fn closed_mass_matrix(&self) -> nalgebra::Matrix6<f64> {
+        self.mass(
+            false,
+            Seat::Seated,
+            self.geometry.box_rounds.saturating_sub(1),
+        )
+        .fixed_view::<6, 6>(0, 0)
+        .into_owned()
+    }
+
+    /// The parameters of the automatic.
+    pub fn cycle(&self) -> &CycleParams {
+        &self.cycle
+    }
+
+    /// The mount.
+    pub fn mount(&self) -> &Mount {
+        &self.mount
+    }
+
+    /// The geometry.
+    pub fn geometry(&self) -> &GunGeometry {
+        &self.geometry
     }
 
     /// The closing bolt chambers the box's next round, if any: the round

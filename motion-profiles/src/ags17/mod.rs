@@ -11,7 +11,10 @@
 
 pub mod ballistics;
 pub mod buffer;
+pub mod calibrate;
 pub mod check;
 pub mod cycle;
 pub mod gun;
+pub mod model;
 pub mod mount;
+pub mod profile;

@@ -78,6 +78,11 @@ pub struct MountState {
     pub q: [f64; 6],
     /// (u̇, θ̇): m/s, rad/s.
     pub qd: [f64; 6],
+    /// Where each foot's horizontal springs are anchored in the ground,
+    /// from the foot's place at equilibrium (x, y), m: a lifted foot
+    /// lands where it comes down, not where it started
+    /// ([`Mount::reanchor`]).
+    pub anchor_m: [[f64; 2]; 3],
 }
 
 /// A mount could not be built.
@@ -180,11 +185,19 @@ impl Mount {
 
     /// The force of contact `j` on the body (earth axes, N, beyond its
     /// static preload), the foot's unilateral rule applied.
-    fn joint_force(&self, j: &Joint, preload: Option<f64>, s: &MountState) -> [f64; 3] {
+    fn joint_force(
+        &self,
+        j: &Joint,
+        preload: Option<f64>,
+        anchor: [f64; 2],
+        s: &MountState,
+    ) -> [f64; 3] {
         let g = jacobian(&j.at_m);
         let q = Vector6::from(s.q);
         let qd = Vector6::from(s.qd);
-        let d = g * q;
+        let mut d = g * q;
+        d[0] -= anchor[0];
+        d[1] -= anchor[1];
         let dd = g * qd;
         let mut f = [0.0; 3];
         for i in 0..3 {
@@ -205,14 +218,31 @@ impl Mount {
         let mut q = Vector6::zeros();
         for (j, foot) in self.p.feet.iter().enumerate() {
             q += Self::generalised(
-                &self.joint_force(foot, Some(self.preload_n[j]), s),
+                &self.joint_force(foot, Some(self.preload_n[j]), s.anchor_m[j], s),
                 &foot.at_m,
             );
         }
         q + Self::generalised(
-            &self.joint_force(&self.p.gunner, None, s),
+            &self.joint_force(&self.p.gunner, None, [0.0; 2], s),
             &self.p.gunner.at_m,
         )
+    }
+
+    /// Unilateral feet: a foot off the ground (carrying nothing) takes its
+    /// horizontal anchor along, so that it lands where it comes down —
+    /// springs anchored where the foot started would release, at landing,
+    /// an energy the flight never stored. Called after each sub-step.
+    pub fn reanchor(&self, s: &mut MountState) {
+        if self.p.contact != Contact::Unilateral {
+            return;
+        }
+        for (j, foot) in self.p.feet.iter().enumerate() {
+            let f = self.joint_force(foot, Some(self.preload_n[j]), s.anchor_m[j], s);
+            if self.preload_n[j] + f[2] <= 0.0 {
+                let d = jacobian(&foot.at_m) * Vector6::from(s.q);
+                s.anchor_m[j] = [d[0], d[1]];
+            }
+        }
     }
 
     /// q̈ with the extra generalised force `q_ext` (the automatic's
@@ -229,6 +259,17 @@ impl Mount {
     /// The Jacobian of a body point's displacement, `δ = G q`.
     pub fn point_jacobian(r: &[f64; 3]) -> SMatrix<f64, 3, 6> {
         jacobian(r)
+    }
+
+    /// Damping and stiffness matrices `C`, `K` of the contacts about
+    /// equilibrium (every foot loaded there, so either contact law).
+    pub fn damping_stiffness(&self) -> (Matrix6<f64>, Matrix6<f64>) {
+        let mut c = Matrix6::zeros();
+        for j in self.p.feet.iter().chain(std::iter::once(&self.p.gunner)) {
+            let g = jacobian(&j.at_m);
+            c += g.transpose() * Matrix3::from_diagonal(&Vector3::from(j.damping_n_s_per_m)) * g;
+        }
+        (c, self.k)
     }
 
     /// Kinetic plus elastic energy of the bilateral mount, J.
@@ -277,6 +318,7 @@ mod tests {
         let add = |s: &MountState, k: &(Vector6<f64>, Vector6<f64>), h: f64| MountState {
             q: (Vector6::from(s.q) + k.0 * h).into(),
             qd: (Vector6::from(s.qd) + k.1 * h).into(),
+            ..*s
         };
         let k1 = d(s);
         let k2 = d(&add(s, &k1, h / 2.0));
@@ -285,6 +327,7 @@ mod tests {
         MountState {
             q: (Vector6::from(s.q) + (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0) * (h / 6.0)).into(),
             qd: (Vector6::from(s.qd) + (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1) * (h / 6.0)).into(),
+            ..*s
         }
     }
 

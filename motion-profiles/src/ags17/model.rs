@@ -1,0 +1,361 @@
+//! The AGS-17 as a [`Model`]: the coupled gun of [`super::gun`] stepped
+//! through each tick with sub-steps chosen by phase (short while the gas
+//! acts, longer while the bolt travels, longest with the bolt closed), every
+//! event located inside them; the trigger held for as many rounds as fires
+//! have asked for.
+//!
+//! # Trigger
+//! [`Model::fire`] holds the trigger for one more round: a single `fire`
+//! is a single shot; a program of `n` fires at the same time is a burst of
+//! `n` (the profile's `burst-3`, `burst-5`, `burst-10`). The next round
+//! fires the bolt's firing delay after it closes while the trigger is
+//! held, so the rate of fire comes out of the bolt's motion.
+//! A fire that would ask for more rounds than the box (and the chamber)
+//! hold is refused (`NoRoundsLeft`); after a stoppage every fire is
+//! refused until a reset. [`Model::abort`] releases the trigger: the round
+//! in progress completes, no new one fires.
+//!
+//! # Output (REP-103, x downrange, y left, z up)
+//! Truck and launcher are both the gun body on its tripod (one rigid body
+//! in seed 003's model: body 1 includes the tripod; the ground under its
+//! feet does not move), at its centre of mass; the platform's cueing point
+//! (the gunner's shoulder) is the platform profile's lever arm. Firing
+//! phase: 0 closed, no gas; 1 the gas acts; 2 the bolt recoils; 3 it
+//! returns; 4 stopped (a stoppage, until reset).
+
+use nalgebra::DMatrix;
+
+use rt_core::cueing::geometry::{quaternion, specific_force};
+use rt_core::frame::BodyKinematics;
+use rt_core::model::{
+    LinearisedModel, Model, ModelOutput, ModelRefusal, RoundExit, Stoppage, StoppageKind,
+};
+
+use super::cycle::event;
+use super::gun::{Gun, GunState, Seat};
+use super::mount::MountError;
+use super::profile::Ags17Profile;
+
+/// Exits one step can hold (a cycle is tens of ms; the longest tick 50 ms).
+const MAX_EXITS: usize = 8;
+
+/// The complete state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Ags17State {
+    /// The gun.
+    pub gun: GunState,
+    /// Rounds the trigger is still held for (not yet ignited).
+    pub trigger: u32,
+    /// Rounds ignited since the last reset.
+    pub fired: u32,
+    /// The present round's highest chamber pressure so far, Pa.
+    pub peak_pa: f64,
+    /// A stoppage ended the burst: fires are refused until a reset.
+    pub stopped: bool,
+    /// Since the last reset: the largest buffer force (at sub-step ends), N…
+    pub peak_buffer_n: f64,
+    /// …the bolt's longest travel, m…
+    pub max_travel_m: f64,
+    /// …and how often it struck the rear stop.
+    pub rear_strikes: u32,
+}
+
+/// The AGS-17 model.
+pub struct Ags17Model {
+    gun: Gun,
+    dt_ns: u64,
+    dt_s: f64,
+    /// Sub-steps: shot, cycle, rest, s.
+    h: [f64; 3],
+    s: Ags17State,
+    exits: [Option<RoundExit>; MAX_EXITS],
+    stoppage: Option<Stoppage>,
+    names: [&'static str; 6],
+}
+
+impl Ags17Model {
+    /// Builds the model of a validated profile for ticks of `dt_ns`.
+    pub fn new(p: &Ags17Profile, dt_ns: u64) -> Result<Self, MountError> {
+        let gun = p.build_gun(false)?;
+        let us = 1e-6;
+        let mut m = Self {
+            s: Ags17State::default(),
+            gun,
+            dt_ns,
+            dt_s: dt_ns as f64 * 1e-9,
+            h: [
+                p.integration.shot_step_us * us,
+                p.integration.cycle_step_us * us,
+                p.integration.rest_step_us * us,
+            ],
+            exits: [None; MAX_EXITS],
+            stoppage: None,
+            names: [
+                "x gun body surge [m]",
+                "y gun body sway [m]",
+                "z gun body heave [m]",
+                "θx gun body roll [rad]",
+                "θy gun body pitch [rad]",
+                "θz gun body yaw [rad]",
+            ],
+        };
+        m.reset();
+        Ok(m)
+    }
+
+    /// The gun.
+    pub fn gun(&self) -> &Gun {
+        &self.gun
+    }
+
+    /// Rounds left to fire: the box's and a seated one.
+    fn rounds_left(&self) -> u32 {
+        let g = &self.s.gun;
+        g.in_box + u32::from(g.seat == Seat::Seated && !g.cycle.jammed)
+    }
+
+    fn phase(&self) -> u32 {
+        let c = &self.s.gun.cycle;
+        if self.s.stopped {
+            4
+        } else if c.gas_on {
+            1
+        } else if c.closed {
+            0
+        } else if c.returning {
+            3
+        } else {
+            2
+        }
+    }
+
+    /// The body's kinematics now.
+    fn body(&self) -> BodyKinematics {
+        let m = &self.s.gun.mount;
+        let a = self.gun.body_accelerations(&self.s.gun);
+        let (roll, pitch, yaw) = (m.q[3], m.q[4], m.q[5]);
+        let acc = [a[0], a[1], a[2]];
+        BodyKinematics {
+            position_m: [m.q[0], m.q[1], m.q[2]],
+            orientation_xyzw: quaternion(roll, pitch, yaw),
+            velocity_m_per_s: [m.qd[0], m.qd[1], m.qd[2]],
+            angular_velocity_rad_per_s: [m.qd[3], m.qd[4], m.qd[5]],
+            acceleration_m_per_s2: acc,
+            angular_acceleration_rad_per_s2: [a[3], a[4], a[5]],
+            specific_force_m_per_s2: specific_force(roll, pitch, yaw, acc),
+        }
+    }
+
+    /// The sub-step for the present phase, not past `left` (s); with the
+    /// bolt closed and the trigger held it ends on the ignition.
+    fn substep(&self, left: f64) -> f64 {
+        let c = &self.s.gun.cycle;
+        let [shot, cycle, rest] = self.h;
+        let h = if c.gas_on {
+            shot
+        } else if c.closed {
+            if self.fires() {
+                let wait = self.gun.cycle().bolt.firing_delay_s - c.closed_s;
+                if wait > 0.0 { rest.min(wait) } else { shot }
+            } else {
+                rest
+            }
+        } else {
+            cycle
+        };
+        h.min(left)
+    }
+
+    fn fires(&self) -> bool {
+        self.s.trigger > 0 && !self.s.stopped
+    }
+
+    /// The gun's state as the grenade leaves, for its round event.
+    fn exit(&self, offset_s: f64) -> RoundExit {
+        let g = &self.s.gun;
+        let geo = self.gun.geometry();
+        let q = &g.mount.q;
+        let qd = &g.mount.qd;
+        // The muzzle: the grenade's seat plus its travel along the barrel.
+        let e = [geo.elevation_rad.cos(), 0.0, geo.elevation_rad.sin()];
+        let l = self.gun.cycle().round.travel_m;
+        let r: [f64; 3] = std::array::from_fn(|i| geo.grenade_at_m[i] + l * e[i]);
+        let w = [qd[3], qd[4], qd[5]];
+        let v = [
+            qd[0] + w[1] * r[2] - w[2] * r[1],
+            qd[1] + w[2] * r[0] - w[0] * r[2],
+            qd[2] + w[0] * r[1] - w[1] * r[0],
+        ];
+        let height = r[2] + q[2] + q[3] * r[1] - q[4] * r[0];
+        let feet_z = self
+            .gun
+            .mount()
+            .params()
+            .feet
+            .iter()
+            .map(|f| f.at_m[2])
+            .fold(f64::INFINITY, f64::min);
+        RoundExit {
+            round: self.s.fired,
+            tube: 1,
+            offset_ns: (offset_s * 1e9).round().clamp(1.0, self.dt_ns as f64) as u64,
+            laid_elevation_rad: geo.elevation_rad,
+            laid_traverse_rad: 0.0,
+            // Pitch about +y lowers the muzzle; yaw about +z turns it left.
+            elevation_rad: geo.elevation_rad - q[4],
+            traverse_rad: -q[5],
+            pitch_rate_rad_s: -qd[4],
+            yaw_rate_rad_s: -qd[5],
+            tip_velocity_m_s: v,
+            height_m: (height - feet_z).max(0.0),
+            muzzle_velocity_m_s: g.cycle.gas.v,
+            peak_pressure_pa: self.s.peak_pa,
+            time_in_bore_s: g.cycle.t - g.cycle.ignited_at,
+        }
+    }
+}
+
+impl Model for Ags17Model {
+    type State = Ags17State;
+
+    fn name(&self) -> &'static str {
+        "ags17"
+    }
+
+    fn dt_ns(&self) -> u64 {
+        self.dt_ns
+    }
+
+    fn step(&mut self, out: &mut ModelOutput) {
+        self.exits = [None; MAX_EXITS];
+        self.stoppage = None;
+        let body = self.body();
+        *out = ModelOutput {
+            truck: body,
+            launcher: body,
+            shot_index: self.s.fired,
+            firing_phase: self.phase(),
+        };
+        let mut left = self.dt_s;
+        // Bounded: each pass advances by a sub-step or stops on an event
+        // (a tick holds a few of those); the bound only guards the loop.
+        for _ in 0..20_000 {
+            if left <= self.dt_s * 1e-12 {
+                break;
+            }
+            let h = self.substep(left);
+            let fire = self.fires();
+            let (ev, used) = self.gun.advance(&mut self.s.gun, h, fire);
+            left -= used;
+            if ev & event::IGNITION != 0 {
+                self.s.trigger -= 1;
+                self.s.fired += 1;
+                self.s.peak_pa = self.s.gun.cycle.gas.p;
+            }
+            let c = &self.s.gun.cycle;
+            if c.gas_on {
+                self.s.peak_pa = self.s.peak_pa.max(c.gas.p);
+            }
+            if !c.closed {
+                let f = self.gun.cycle().buffer.force(c.x, c.xd).abs();
+                self.s.peak_buffer_n = self.s.peak_buffer_n.max(f);
+                self.s.max_travel_m = self.s.max_travel_m.max(c.x);
+            }
+            if ev & event::REAR_STOP != 0 {
+                self.s.rear_strikes += 1;
+            }
+            if ev & event::MUZZLE_EXIT != 0 {
+                let e = self.exit(self.dt_s - left);
+                if let Some(slot) = self.exits.iter_mut().find(|x| x.is_none()) {
+                    *slot = Some(e);
+                }
+            }
+            if ev & (event::GRENADE_STUCK | event::STOPPAGE) != 0 && !self.s.stopped {
+                self.s.stopped = true;
+                self.s.trigger = 0;
+                self.stoppage = Some(Stoppage {
+                    round: self.s.fired,
+                    kind: if ev & event::GRENADE_STUCK != 0 {
+                        StoppageKind::ProjectileStuck
+                    } else {
+                        StoppageKind::BoltStalled
+                    },
+                    offset_ns: ((self.dt_s - left) * 1e9).round().max(1.0) as u64,
+                });
+            }
+        }
+    }
+
+    fn fire(&mut self) -> Result<(), ModelRefusal> {
+        if self.s.stopped {
+            return Err(ModelRefusal::Stoppage);
+        }
+        if self.s.trigger >= self.rounds_left() {
+            return Err(ModelRefusal::NoRoundsLeft);
+        }
+        self.s.trigger += 1;
+        Ok(())
+    }
+
+    fn abort(&mut self) {
+        self.s.trigger = 0;
+    }
+
+    fn reset(&mut self) {
+        self.s = Ags17State {
+            gun: self.gun.loaded(),
+            ..Ags17State::default()
+        };
+        self.exits = [None; MAX_EXITS];
+        self.stoppage = None;
+    }
+
+    fn take_round_exit(&mut self) -> Option<RoundExit> {
+        self.exits.iter_mut().find_map(Option::take)
+    }
+
+    fn take_stoppage(&mut self) -> Option<Stoppage> {
+        self.stoppage.take()
+    }
+
+    fn state(&self) -> Ags17State {
+        self.s
+    }
+
+    fn restore(&mut self, state: &Ags17State) {
+        self.s = *state;
+    }
+
+    fn state_is_finite(&self) -> bool {
+        let g = &self.s.gun;
+        let c = &g.cycle;
+        g.mount.q.iter().chain(&g.mount.qd).all(|v| v.is_finite())
+            && [
+                c.x,
+                c.xd,
+                c.gas.p,
+                c.gas.v,
+                c.gas.l,
+                c.gas.z,
+                c.gas.gas_kg,
+                self.s.peak_pa,
+            ]
+            .iter()
+            .all(|v| v.is_finite())
+    }
+
+    /// The gun body on its tripod and the ground with the bolt closed and
+    /// a round seated (bilateral feet: about equilibrium every foot is
+    /// loaded, so the unilateral law is the same there).
+    fn linearised(&self) -> LinearisedModel {
+        let (c, k) = self.gun.mount().damping_stiffness();
+        let m = self.gun.closed_mass_matrix();
+        let dm = |a: &nalgebra::Matrix6<f64>| DMatrix::from_fn(6, 6, |i, j| a[(i, j)]);
+        LinearisedModel {
+            coordinates: self.names.iter().map(|s| s.to_string()).collect(),
+            mass: dm(&m),
+            damping: dm(&c),
+            stiffness: dm(&k),
+        }
+    }
+}

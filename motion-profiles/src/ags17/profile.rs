@@ -1,0 +1,573 @@
+//! The `ags17` profile: its TOML tables, the checks that name the file and
+//! the key, and the gun they build. The values and their sources are in
+//! `profiles/ags17.toml`.
+
+use serde::Deserialize;
+
+use super::ballistics::{InteriorParams, PressureForm};
+use super::buffer::{BufferParams, Oil};
+use super::check::Refused;
+use super::cycle::{BoltParams, CycleParams};
+use super::gun::{Gun, GunGeometry};
+use super::mount::{Contact, Joint, Mount, MountParams};
+use crate::check::{Check, ProfileError, SimSettings};
+
+/// Most rounds the box may hold (the executive's fire table and the
+/// programs' limit: [`crate::program::MAX_PROGRAM_SHOTS`]).
+pub const MAX_BOX_ROUNDS: u32 = 40;
+
+/// `[integration]`: the sub-steps inside a tick, by phase.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Integration {
+    /// While the gas acts (the shot and its after-effect), µs.
+    pub shot_step_us: f64,
+    /// While the bolt moves with the gas gone, µs.
+    pub cycle_step_us: f64,
+    /// With the bolt closed (the gun on its tripod), µs.
+    pub rest_step_us: f64,
+}
+
+/// `[round]`: the round, the propellant and the bore.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RoundToml {
+    /// ω, kg.
+    pub charge_kg: f64,
+    /// f, J/kg.
+    pub force_j_per_kg: f64,
+    /// α, m³/kg.
+    pub covolume_m3_per_kg: f64,
+    /// δ, kg/m³.
+    pub density_kg_per_m3: f64,
+    /// χ.
+    pub chi: f64,
+    /// λ of the form function.
+    pub lambda: f64,
+    /// I_k, Pa·s.
+    pub impulse_pa_s: f64,
+    /// k.
+    pub adiabatic_exponent: f64,
+    /// m, kg.
+    pub grenade_kg: f64,
+    /// φ.
+    pub secondary_work_coefficient: f64,
+    /// Bore diameter, m.
+    pub caliber_m: f64,
+    /// Diameter of the case base the gas pushes the bolt with, m.
+    pub case_base_diameter_m: f64,
+    /// l_d, m.
+    pub travel_m: f64,
+    /// w0, m³.
+    pub chamber_m3: f64,
+    /// p0, Pa.
+    pub shot_start_pa: f64,
+    /// The primer's pressure at ignition, Pa.
+    pub ignition_pa: f64,
+    /// Pa.
+    pub ambient_pa: f64,
+    /// 1/s.
+    pub heat_loss_per_s: f64,
+    /// `"energy-balance"` or `"printed"` (eq. 7 as printed).
+    pub pressure_form: String,
+    /// J_g, kg·m².
+    pub grenade_spin_inertia_kg_m2: f64,
+    /// Rifling: travel per turn, m.
+    pub twist_m: f64,
+}
+
+/// `[buffer]`: the hydraulic buffer (eqs. 1-3, Table 2).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BufferToml {
+    /// `"steol-m"`, `"ay"` or `"petroleum"`.
+    pub oil: String,
+    /// A_t, m².
+    pub piston_area_m2: f64,
+    /// a_0, m².
+    pub groove_area_m2: f64,
+    /// a_1, m².
+    pub hole_area_m2: f64,
+    /// m.
+    pub section1_m: f64,
+    /// λ, m.
+    pub section2_m: f64,
+    /// k (recoil).
+    pub drag_recoil: f64,
+    /// k (return).
+    pub drag_return: f64,
+    /// Scale of every flow area (the study's ±5 %).
+    pub flow_area_scale: f64,
+}
+
+/// `[bolt]`: the free bolt, its spring, stops and feed.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoltToml {
+    /// m2, kg.
+    pub mass_kg: f64,
+    /// m.
+    pub stroke_m: f64,
+    /// N.
+    pub spring_preload_n: f64,
+    /// N/m.
+    pub spring_rate_n_per_m: f64,
+    /// Restitution at the rear stop.
+    pub rear_restitution: f64,
+    /// Restitution at closing.
+    pub front_restitution: f64,
+    /// N.
+    pub friction_n: f64,
+    /// Start of the feed segment, m of travel.
+    pub feed_start_m: f64,
+    /// End of the feed segment, m.
+    pub feed_end_m: f64,
+    /// The feed's resistance, N.
+    pub feed_n: f64,
+    /// Closed to the next ignition while the trigger is held, s.
+    pub firing_delay_s: f64,
+    /// Travel at which the case leaves the chamber, m.
+    pub breech_open_m: f64,
+    /// The after-effect ends at this pressure, Pa.
+    pub after_effect_end_pa: f64,
+    /// Below this closing speed the bolt stays closed, m/s.
+    pub closed_speed_m_s: f64,
+}
+
+/// `[gun]`: the body with the tripod, the barrel and the box.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GunToml {
+    /// m1 without the box's rounds, kg.
+    pub mass_kg: f64,
+    /// Principal moments at the centre of mass, kg·m².
+    pub inertia_kg_m2: [f64; 3],
+    /// Barrel elevation, degrees.
+    pub elevation_deg: f64,
+    /// The closed bolt's centre of mass from the body's, m.
+    pub bolt_at_m: [f64; 3],
+    /// The seated grenade's, m.
+    pub grenade_at_m: [f64; 3],
+    /// The box's rounds', m.
+    pub box_at_m: [f64; 3],
+    /// Rounds in a full box, the chambered one included.
+    pub box_rounds: u32,
+    /// m/s².
+    pub gravity_m_per_s2: f64,
+}
+
+/// `[tripod]`: the feet on the ground.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TripodToml {
+    /// `"unilateral"` (a foot may lift) or `"bilateral"` (linear springs).
+    pub contact: String,
+    /// The feet from the centre of mass, m.
+    pub feet_at_m: [[f64; 3]; 3],
+}
+
+/// `[ground]`: the soil under each foot.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GroundToml {
+    /// Along x and y, N/m.
+    pub horizontal_stiffness_n_per_m: f64,
+    /// Along z, N/m.
+    pub vertical_stiffness_n_per_m: f64,
+    /// N·s/m.
+    pub horizontal_damping_n_s_per_m: f64,
+    /// N·s/m.
+    pub vertical_damping_n_s_per_m: f64,
+}
+
+/// `[gunner]`: the gunner's elastic-damping connection.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GunnerToml {
+    /// Where the gunner holds the gun (the shoulder), from the centre of mass, m.
+    pub at_m: [f64; 3],
+    /// N/m along x, y, z.
+    pub stiffness_n_per_m: [f64; 3],
+    /// N·s/m along x, y, z.
+    pub damping_n_s_per_m: [f64; 3],
+}
+
+/// `[study]`: what one case of `launchsim sweep` fires.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StudyToml {
+    /// A burst of this many rounds from rest (sweepable: the burst length).
+    pub burst_rounds: u32,
+}
+
+/// A whole `ags17` profile.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ags17Profile {
+    /// Always `"ags17"`.
+    pub model: String,
+    /// One line on what it is.
+    pub description: String,
+    /// Executive settings.
+    pub sim: SimSettings,
+    /// Sub-steps.
+    pub integration: Integration,
+    /// The round.
+    pub round: RoundToml,
+    /// The buffer.
+    pub buffer: BufferToml,
+    /// The bolt.
+    pub bolt: BoltToml,
+    /// The gun body.
+    pub gun: GunToml,
+    /// The tripod.
+    pub tripod: TripodToml,
+    /// The ground.
+    pub ground: GroundToml,
+    /// The gunner.
+    pub gunner: GunnerToml,
+    /// The sweep's case.
+    pub study: StudyToml,
+    /// Bursts (`[[program]]`).
+    #[serde(default, rename = "program")]
+    pub programs: Vec<crate::program::ProgramSpec>,
+}
+
+fn disc(d: f64) -> f64 {
+    std::f64::consts::PI * 0.25 * d * d
+}
+
+impl Ags17Profile {
+    /// The oil.
+    pub fn oil(&self) -> Option<Oil> {
+        [Oil::SteolM, Oil::Ay, Oil::Petroleum]
+            .into_iter()
+            .find(|o| o.name() == self.buffer.oil)
+    }
+
+    /// The feet's contact law.
+    pub fn contact(&self) -> Option<Contact> {
+        match self.tripod.contact.as_str() {
+            "unilateral" => Some(Contact::Unilateral),
+            "bilateral" => Some(Contact::Bilateral),
+            _ => None,
+        }
+    }
+
+    fn form(&self) -> Option<PressureForm> {
+        match self.round.pressure_form.as_str() {
+            "energy-balance" => Some(PressureForm::EnergyBalance),
+            "printed" => Some(PressureForm::Printed),
+            _ => None,
+        }
+    }
+
+    /// The round's interior ballistics.
+    pub fn interior(&self) -> InteriorParams {
+        let r = &self.round;
+        InteriorParams {
+            charge_kg: r.charge_kg,
+            force_j_per_kg: r.force_j_per_kg,
+            covolume_m3_per_kg: r.covolume_m3_per_kg,
+            density_kg_per_m3: r.density_kg_per_m3,
+            chi: r.chi,
+            lambda: r.lambda,
+            impulse_pa_s: r.impulse_pa_s,
+            gamma: r.adiabatic_exponent,
+            projectile_kg: r.grenade_kg,
+            phi: r.secondary_work_coefficient,
+            bore_area_m2: disc(r.caliber_m),
+            breech_area_m2: disc(r.case_base_diameter_m),
+            travel_m: r.travel_m,
+            chamber_m3: r.chamber_m3,
+            shot_start_pa: r.shot_start_pa,
+            ambient_pa: r.ambient_pa,
+            heat_loss_per_s: r.heat_loss_per_s,
+            form: self.form().unwrap_or(PressureForm::EnergyBalance),
+        }
+    }
+
+    /// The automatic's parameters.
+    pub fn cycle(&self) -> CycleParams {
+        let (b, f) = (&self.bolt, &self.buffer);
+        CycleParams {
+            round: self.interior(),
+            buffer: BufferParams {
+                oil: self.oil().unwrap_or(Oil::SteolM),
+                piston_area_m2: f.piston_area_m2,
+                groove_area_m2: f.groove_area_m2,
+                hole_area_m2: f.hole_area_m2,
+                section1_m: f.section1_m,
+                section2_m: f.section2_m,
+                drag_recoil: f.drag_recoil,
+                drag_return: f.drag_return,
+                area_scale: f.flow_area_scale,
+            },
+            bolt: BoltParams {
+                mass_kg: b.mass_kg,
+                stroke_m: b.stroke_m,
+                spring_preload_n: b.spring_preload_n,
+                spring_rate_n_per_m: b.spring_rate_n_per_m,
+                rear_restitution: b.rear_restitution,
+                front_restitution: b.front_restitution,
+                friction_n: b.friction_n,
+                feed_m: (b.feed_start_m, b.feed_end_m),
+                feed_n: b.feed_n,
+                firing_delay_s: b.firing_delay_s,
+                breech_open_m: b.breech_open_m,
+                after_effect_end_pa: b.after_effect_end_pa,
+                closed_speed_m_s: b.closed_speed_m_s,
+            },
+            ignition_pa: self.round.ignition_pa,
+        }
+    }
+
+    /// The body on its tripod.
+    pub fn mount(&self) -> MountParams {
+        let g = &self.ground;
+        let foot = |at_m: [f64; 3]| Joint {
+            at_m,
+            stiffness_n_per_m: [
+                g.horizontal_stiffness_n_per_m,
+                g.horizontal_stiffness_n_per_m,
+                g.vertical_stiffness_n_per_m,
+            ],
+            damping_n_s_per_m: [
+                g.horizontal_damping_n_s_per_m,
+                g.horizontal_damping_n_s_per_m,
+                g.vertical_damping_n_s_per_m,
+            ],
+        };
+        let feet = self.tripod.feet_at_m;
+        MountParams {
+            mass_kg: self.gun.mass_kg,
+            inertia_kg_m2: self.gun.inertia_kg_m2,
+            feet: [foot(feet[0]), foot(feet[1]), foot(feet[2])],
+            contact: self.contact().unwrap_or(Contact::Unilateral),
+            gunner: Joint {
+                at_m: self.gunner.at_m,
+                stiffness_n_per_m: self.gunner.stiffness_n_per_m,
+                damping_n_s_per_m: self.gunner.damping_n_s_per_m,
+            },
+            gravity_m_per_s2: self.gun.gravity_m_per_s2,
+        }
+    }
+
+    /// Where the moving parts sit.
+    pub fn geometry(&self) -> GunGeometry {
+        let g = &self.gun;
+        GunGeometry {
+            elevation_rad: g.elevation_deg.to_radians(),
+            bolt_at_m: g.bolt_at_m,
+            grenade_at_m: g.grenade_at_m,
+            grenade_spin_kg_m2: self.round.grenade_spin_inertia_kg_m2,
+            twist_m: self.round.twist_m,
+            box_at_m: g.box_at_m,
+            box_rounds: g.box_rounds,
+        }
+    }
+
+    /// The gun (`fixed_body`: clamped, the automatic alone).
+    pub fn build_gun(&self, fixed_body: bool) -> Result<Gun, super::mount::MountError> {
+        Ok(Gun::new(
+            Mount::new(self.mount())?,
+            self.cycle(),
+            self.geometry(),
+            fixed_body,
+        ))
+    }
+
+    /// Everything the loader can prove before a gun is built: the ranges,
+    /// the names of the choices, the parts' own refusals mapped to their
+    /// keys, the statics of the tripod, the programs against the box.
+    pub fn validate(&self, file: &str) -> Result<(), ProfileError> {
+        let c = Check { file };
+        c.dt_ns("sim.dt_ns", self.sim.dt_ns)?;
+        let invalid = |key: &str, value: String, why: String| ProfileError::Invalid {
+            file: file.to_string(),
+            key: key.to_string(),
+            value,
+            why,
+        };
+        let dt_us = self.sim.dt_ns as f64 / 1e3;
+        for (key, v) in [
+            ("integration.shot_step_us", self.integration.shot_step_us),
+            ("integration.cycle_step_us", self.integration.cycle_step_us),
+            ("integration.rest_step_us", self.integration.rest_step_us),
+        ] {
+            if !(v.is_finite() && (0.1..=dt_us).contains(&v)) {
+                return Err(invalid(
+                    key,
+                    v.to_string(),
+                    format!("a sub-step lies in [0.1 µs, the tick ({dt_us} µs)]"),
+                ));
+            }
+            // The tick's worth of sub-steps must be bounded (the tick's cost).
+            if dt_us / v > 5000.0 {
+                return Err(invalid(
+                    key,
+                    v.to_string(),
+                    "more than 5000 sub-steps per tick".into(),
+                ));
+            }
+        }
+        if self.oil().is_none() {
+            return Err(invalid(
+                "buffer.oil",
+                format!("\"{}\"", self.buffer.oil),
+                "one of Table 2's oils: \"steol-m\", \"ay\", \"petroleum\"".into(),
+            ));
+        }
+        if self.contact().is_none() {
+            return Err(invalid(
+                "tripod.contact",
+                format!("\"{}\"", self.tripod.contact),
+                "\"unilateral\" (a foot may lift) or \"bilateral\" (linear springs)".into(),
+            ));
+        }
+        if self.form().is_none() {
+            return Err(invalid(
+                "round.pressure_form",
+                format!("\"{}\"", self.round.pressure_form),
+                "\"energy-balance\" or \"printed\"".into(),
+            ));
+        }
+        let part = |table: &str, keys: &[(&str, &str)], r: Refused| {
+            let key = keys
+                .iter()
+                .find(|(field, _)| *field == r.field)
+                .map_or(r.field, |(_, k)| k);
+            invalid(&format!("{table}.{key}"), r.value.to_string(), r.why)
+        };
+        const ROUND_KEYS: &[(&str, &str)] = &[
+            ("gamma", "adiabatic_exponent"),
+            ("projectile_kg", "grenade_kg"),
+            ("phi", "secondary_work_coefficient"),
+            ("bore_area_m2", "caliber_m"),
+            ("breech_area_m2", "case_base_diameter_m"),
+        ];
+        self.interior()
+            .check()
+            .map_err(|r| part("round", ROUND_KEYS, r))?;
+        let cycle = self.cycle();
+        cycle
+            .buffer
+            .check()
+            .map_err(|r| part("buffer", &[("area_scale", "flow_area_scale")], r))?;
+        cycle
+            .bolt
+            .check()
+            .map_err(|r| part("bolt", &[("feed_m", "feed_end_m")], r))?;
+        for (key, v) in [
+            ("round.ignition_pa", self.round.ignition_pa),
+            (
+                "round.grenade_spin_inertia_kg_m2",
+                self.round.grenade_spin_inertia_kg_m2,
+            ),
+            ("round.twist_m", self.round.twist_m),
+            ("gun.mass_kg", self.gun.mass_kg),
+            ("gun.gravity_m_per_s2", self.gun.gravity_m_per_s2),
+            (
+                "ground.horizontal_stiffness_n_per_m",
+                self.ground.horizontal_stiffness_n_per_m,
+            ),
+            (
+                "ground.vertical_stiffness_n_per_m",
+                self.ground.vertical_stiffness_n_per_m,
+            ),
+        ] {
+            c.positive(key, v)?;
+        }
+        for (i, v) in self.gun.inertia_kg_m2.iter().enumerate() {
+            c.positive(&format!("gun.inertia_kg_m2[{i}]"), *v)?;
+        }
+        for (key, v) in [
+            (
+                "ground.horizontal_damping_n_s_per_m",
+                self.ground.horizontal_damping_n_s_per_m,
+            ),
+            (
+                "ground.vertical_damping_n_s_per_m",
+                self.ground.vertical_damping_n_s_per_m,
+            ),
+        ] {
+            c.non_negative(key, v)?;
+        }
+        for i in 0..3 {
+            c.non_negative(
+                &format!("gunner.stiffness_n_per_m[{i}]"),
+                self.gunner.stiffness_n_per_m[i],
+            )?;
+            c.non_negative(
+                &format!("gunner.damping_n_s_per_m[{i}]"),
+                self.gunner.damping_n_s_per_m[i],
+            )?;
+        }
+        let finite = |key: &str, v: &[f64]| {
+            if v.iter().all(|x| x.is_finite()) {
+                Ok(())
+            } else {
+                Err(invalid(key, format!("{v:?}"), "must be finite".into()))
+            }
+        };
+        finite("gun.bolt_at_m", &self.gun.bolt_at_m)?;
+        finite("gun.grenade_at_m", &self.gun.grenade_at_m)?;
+        finite("gun.box_at_m", &self.gun.box_at_m)?;
+        finite("gunner.at_m", &self.gunner.at_m)?;
+        for (i, f) in self.tripod.feet_at_m.iter().enumerate() {
+            finite(&format!("tripod.feet_at_m[{i}]"), f)?;
+        }
+        if !(-10.0..=70.0).contains(&self.gun.elevation_deg) {
+            return Err(invalid(
+                "gun.elevation_deg",
+                self.gun.elevation_deg.to_string(),
+                "the AGS-17 lays from −10° to 70°; small-angle model about that laying".into(),
+            ));
+        }
+        if !(1..=MAX_BOX_ROUNDS).contains(&self.gun.box_rounds) {
+            return Err(invalid(
+                "gun.box_rounds",
+                self.gun.box_rounds.to_string(),
+                format!("a box holds 1 to {MAX_BOX_ROUNDS} rounds"),
+            ));
+        }
+        Mount::new(self.mount()).map_err(|e| {
+            invalid(
+                "tripod.feet_at_m",
+                format!("{:?}", self.tripod.feet_at_m),
+                e.to_string(),
+            )
+        })?;
+        if !(1..=self.gun.box_rounds).contains(&self.study.burst_rounds) {
+            return Err(invalid(
+                "study.burst_rounds",
+                self.study.burst_rounds.to_string(),
+                format!("a burst of 1 to the box's {} rounds", self.gun.box_rounds),
+            ));
+        }
+        for (i, p) in self.programs.iter().enumerate() {
+            let shots =
+                p.at.as_ref()
+                    .map_or(p.shots.unwrap_or(0) as usize, Vec::len);
+            if shots > self.gun.box_rounds as usize {
+                return Err(invalid(
+                    &format!("program[{i}].shots"),
+                    shots.to_string(),
+                    format!(
+                        "a burst longer than the box ({} rounds, gun.box_rounds)",
+                        self.gun.box_rounds
+                    ),
+                ));
+            }
+            if let Some((key, value)) = p.laying_key() {
+                return Err(invalid(
+                    &format!("program[{i}].{key}"),
+                    value.to_string(),
+                    "the ags17 model fires at its own laying (gun.elevation_deg): programs cannot lay it"
+                        .into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
