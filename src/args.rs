@@ -31,8 +31,9 @@ pub struct CommonArgs {
     /// Write every frame to this CSV file.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
-    /// Motion platform: bundled name or path to a platform TOML.
-    #[arg(long, default_value = motion_profiles::DEFAULT_PLATFORM)]
+    /// Motion platform: bundled name, path to a platform TOML, or `auto`
+    /// (the profile's station: hexapod-6dof, for ags17 hexapod-6dof-gunner).
+    #[arg(long, default_value = motion_profiles::platform::AUTO_PLATFORM)]
     pub platform: String,
     /// Engage the platform at this sim time (it starts parked).
     #[arg(long = "engage-at", value_name = "TIME")]

@@ -13,7 +13,7 @@ pub struct ReportArgs {
     #[arg(long, default_value = motion_profiles::DEFAULT_PROFILE)]
     pub profile: String,
     /// Motion platform: bundled name or path to a platform TOML.
-    #[arg(long, default_value = motion_profiles::DEFAULT_PLATFORM)]
+    #[arg(long, default_value = motion_profiles::platform::AUTO_PLATFORM)]
     pub platform: String,
     /// Directory for cueing-report.txt and cueing-report.{png,svg} (created).
     #[arg(long, default_value = ".")]

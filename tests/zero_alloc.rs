@@ -226,3 +226,58 @@ fn bm21_salvo_ticks_with_the_platform_allocate_nothing() {
         .max();
     assert_eq!(shots, Some(5));
 }
+
+#[test]
+fn an_ags17_burst_with_the_platform_allocates_nothing() {
+    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let profile = load("ags17").expect("profile");
+    let platform =
+        motion_profiles::load_platform(profile.station_platform(), 1_000_000).expect("platform");
+    let motion_profiles::ModelProfile::Ags17(p) = profile.model else {
+        panic!("the bundled ags17 profile is an AGS-17")
+    };
+    let model = motion_profiles::ags17::model::Ags17Model::new(&p, 1_000_000).expect("model");
+    let frames = Handoff::<MotionFrame>::new(8192);
+    let events = Handoff::<Event>::new(1024);
+    let (tx, rx) = command_queue(64);
+    let cueing = rt_core::cueing::Cueing::new(platform.config, 1_000_000).expect("cueing");
+    let mut exec = Executive::new(model, 4_999, Some(rx), events.clone())
+        .with_platform(cueing)
+        .expect("platform");
+    let mut sink = frames.clone();
+    tx.send(Command {
+        kind: CommandKind::Engage,
+        when: When::AtTick(0),
+        id: 1,
+    })
+    .expect("room");
+    // A burst of 10 (the trigger held for 10 rounds) at 2.5 s.
+    for k in 0..10u64 {
+        tx.send(Command {
+            kind: CommandKind::Fire,
+            when: When::AtTick(2_500),
+            id: 10 + k,
+        })
+        .expect("room");
+    }
+    let (sys0, pool0) = (system_allocations_on_rt_threads(), pool_allocations());
+    enter_rt_thread();
+    for k in 0..5_000u64 {
+        exec.tick(k as i64, 0, &mut sink);
+    }
+    leave_rt_thread();
+    assert_eq!(
+        system_allocations_on_rt_threads() - sys0,
+        0,
+        "system allocator"
+    );
+    assert_eq!(pool_allocations() - pool0, 0, "pool");
+    let shots = std::iter::from_fn(|| frames.pop())
+        .map(|f| f.shot_index)
+        .max();
+    assert_eq!(shots, Some(10));
+    let exits = std::iter::from_fn(|| events.pop())
+        .filter(|e| matches!(e, Event::RoundExit { .. }))
+        .count();
+    assert_eq!(exits, 10, "every round left the muzzle");
+}

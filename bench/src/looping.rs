@@ -29,8 +29,13 @@ pub struct LoopArgs {
     /// Fire a launch this often, so that the measured ticks include launches.
     #[arg(long, default_value = "2s")]
     pub fire_every: String,
-    /// Motion platform (engaged at the start): bundled name, path, or `none`.
-    #[arg(long, default_value = motion_profiles::DEFAULT_PLATFORM)]
+    /// Fires per launch: a burst of this many at once (the AGS-17's
+    /// trigger held for N rounds; 1 for the other models).
+    #[arg(long, default_value_t = 1)]
+    pub burst: u32,
+    /// Motion platform (engaged at the start): bundled name, path, `auto`
+    /// (the profile's station) or `none`.
+    #[arg(long, default_value = motion_profiles::platform::AUTO_PLATFORM)]
     pub platform: String,
     /// Real-time options of the loop thread.
     #[command(flatten)]
@@ -39,6 +44,7 @@ pub struct LoopArgs {
 
 struct Job {
     ticks: u64,
+    burst: u32,
     fire_every_ticks: u64,
     rt: rt_core::rt_setup::RtConfig,
     cueing: Option<rt_core::cueing::Cueing>,
@@ -53,13 +59,15 @@ impl ModelVisitor for Job {
         let mut t = self.fire_every_ticks;
         let mut id = 0;
         while t < self.ticks && self.fire_every_ticks > 0 {
-            id += 1;
-            tx.send(Command {
-                kind: CommandKind::Fire,
-                when: When::AtTick(t),
-                id,
-            })
-            .context("scheduling launches")?;
+            for _ in 0..self.burst {
+                id += 1;
+                tx.send(Command {
+                    kind: CommandKind::Fire,
+                    when: When::AtTick(t),
+                    id,
+                })
+                .context("scheduling launches")?;
+            }
             t += self.fire_every_ticks;
         }
         let mut exec = Executive::new(model, self.ticks - 1, Some(rx), events);
@@ -110,12 +118,13 @@ pub fn run(a: LoopArgs) -> Result<()> {
     let cueing = match a.platform.as_str() {
         "none" => None,
         p => Some(driver::cueing(
-            &motion_profiles::load_platform(p, dt_ns)?,
+            &motion_profiles::load_platform(profile.platform_named(p), dt_ns)?,
             dt_ns,
         )?),
     };
     let job = Job {
         ticks,
+        burst: a.burst.max(1),
         fire_every_ticks,
         rt: a.rt.config(),
         cueing,

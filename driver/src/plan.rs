@@ -164,7 +164,7 @@ pub fn plan(a: &RunRequest) -> Result<Plan> {
         }
     }
     commands.sort_by_key(|c| c.0);
-    let platform = motion_profiles::load_platform(&a.platform, dt_ns)?;
+    let platform = motion_profiles::load_platform(profile.platform_named(&a.platform), dt_ns)?;
     Ok(Plan {
         profile,
         platform,

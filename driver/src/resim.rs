@@ -168,6 +168,55 @@ fn compare_impacts(
     Ok(recorded.len())
 }
 
+/// Compares the recorded `ROUND_EXIT` events with the re-simulated exits,
+/// bit for bit in every field the record carries; a complete recording
+/// must hold every re-simulated exit. Gives how many were compared.
+fn compare_exits(
+    events: &[bridges::ros::msgs::LaunchEvent],
+    exits: &[(u64, RoundExit)],
+    complete: bool,
+) -> Result<usize> {
+    let recorded: Vec<_> = events
+        .iter()
+        .filter(|e| e.kind as u32 == event_kind::ROUND_EXIT)
+        .collect();
+    let lost: u64 = events
+        .iter()
+        .filter(|e| e.kind as u32 == event_kind::OVERFLOW)
+        .map(|e| e.count)
+        .sum();
+    if complete && (recorded.len() as u64).saturating_add(lost) < exits.len() as u64 {
+        return Err(Error::Differs(format!(
+            "resim: {} rounds left in the re-simulation but the recording has {} exits and counts {lost} items lost",
+            exits.len(),
+            recorded.len()
+        )));
+    }
+    for e in &recorded {
+        let Some((_, exit)) = exits
+            .iter()
+            .find(|(t, x)| *t == e.tick && x.round == e.shot)
+        else {
+            return Err(Error::Differs(format!(
+                "resim: round {} (exit tick {}) is recorded but did not leave in the re-simulation",
+                e.shot, e.tick
+            )));
+        };
+        let pairs = [
+            ("tube", e.tube as f64, exit.tube as f64),
+            ("elevation_rad", e.elevation_rad, exit.elevation_rad),
+            ("traverse_rad", e.traverse_rad, exit.traverse_rad),
+        ];
+        if let Some((k, a, b)) = pairs.iter().find(|(_, a, b)| a.to_bits() != b.to_bits()) {
+            return Err(Error::Differs(format!(
+                "resim: round {} (exit tick {}) differs: {k} {a} recorded vs {b} re-simulated",
+                e.shot, e.tick
+            )));
+        }
+    }
+    Ok(recorded.len())
+}
+
 /// Re-simulates the recording `rec` (read from `name`) offline from its
 /// attached profiles and its commands as they took effect, and compares
 /// every recorded frame, and every recorded impact flown again, bit for
@@ -246,16 +295,20 @@ pub fn resim(name: &str, rec: &Recording, progress: Progress<'_>) -> Result<Stri
         .map_or(rec.frames[rec.frames.len() - 1].tick + 1, |e| e.tick);
     let exits: Vec<(u64, RoundExit)> = exits.into_iter().filter(|(t, _)| *t < end).collect();
     // Runs with --no-flights say so in their metadata.
-    let flights = meta.get("flights").is_none_or(|v| v != "off");
+    // A model without a flight model (MFU, AGS-17) has exits only.
+    let flights = meta.get("flights").is_none_or(|v| v != "off")
+        && motion_profiles::flight_of(&profile).is_some();
     let impacts = compare_impacts(name, &profile, &rec.events, &exits, complete, flights)?;
+    let exits_compared = compare_exits(&rec.events, &exits, complete)?;
     let first = rec.frames[0].tick;
     let last = rec.frames[rec.frames.len() - 1].tick;
     Ok(format!(
         "resim: {} recorded frames (ticks {first} to {last}){} identical to the re-simulation; {} commands, {} dropped ranges replayed{}",
         rec.frames.len(),
-        match impacts {
-            0 => String::new(),
-            n => format!(" and {n} round impacts"),
+        match (exits_compared, impacts) {
+            (0, 0) => String::new(),
+            (n, 0) => format!(" and {n} round exits"),
+            (_, n) => format!(" and {n} round impacts"),
         },
         log.commands.len(),
         log.drops.len(),

@@ -14,10 +14,20 @@ use serde::Deserialize;
 use crate::check::{ProfileError, parse_as};
 
 /// The bundled platform profiles: (name, TOML text).
-pub const BUNDLED_PLATFORMS: &[(&str, &str)] = &[(
-    "hexapod-6dof",
-    include_str!("../platforms/hexapod-6dof.toml"),
-)];
+pub const BUNDLED_PLATFORMS: &[(&str, &str)] = &[
+    (
+        "hexapod-6dof",
+        include_str!("../platforms/hexapod-6dof.toml"),
+    ),
+    (
+        "hexapod-6dof-gunner",
+        include_str!("../platforms/hexapod-6dof-gunner.toml"),
+    ),
+];
+
+/// The `--platform` value that picks the profile's own station
+/// ([`crate::Profile::station_platform`]).
+pub const AUTO_PLATFORM: &str = "auto";
 
 /// The platform used when none is named.
 pub const DEFAULT_PLATFORM: &str = "hexapod-6dof";

@@ -63,6 +63,26 @@ impl Profile {
         }
     }
 
+    /// The bundled platform whose cueing fits the crew's station: the
+    /// truck crews' cab (`hexapod-6dof`) or the AGS-17's prone gunner on
+    /// the gun body (`hexapod-6dof-gunner`).
+    pub fn station_platform(&self) -> &'static str {
+        match &self.model {
+            ModelProfile::Ags17(_) => "hexapod-6dof-gunner",
+            _ => crate::platform::DEFAULT_PLATFORM,
+        }
+    }
+
+    /// The platform a `--platform` value names: `auto` is the profile's
+    /// station, anything else itself.
+    pub fn platform_named<'a>(&self, spec: &'a str) -> &'a str {
+        if spec == crate::platform::AUTO_PLATFORM {
+            self.station_platform()
+        } else {
+            spec
+        }
+    }
+
     /// The model's name.
     pub fn model_name(&self) -> &'static str {
         match &self.model {

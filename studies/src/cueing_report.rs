@@ -156,7 +156,7 @@ fn max_abs(v: impl Iterator<Item = f64>) -> f64 {
 pub fn run(a: &ReportRequest) -> Result<Report> {
     let profile = motion_profiles::load(&a.profile)?;
     let dt_ns = profile.dt_ns();
-    let platform = motion_profiles::load_platform(&a.platform, dt_ns)?;
+    let platform = motion_profiles::load_platform(profile.platform_named(&a.platform), dt_ns)?;
     let cfg = platform.config.clone();
     let dt = dt_ns as f64 * 1e-9;
     let fire_ns = match &a.fire_at {

@@ -359,3 +359,67 @@ impl Model for Ags17Model {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model() -> Ags17Model {
+        let crate::ModelProfile::Ags17(p) = crate::load("ags17").expect("ags17").model else {
+            panic!("not ags17")
+        };
+        Ags17Model::new(&p, 1_000_000).expect("model")
+    }
+
+    /// Steps `ticks`, calling `each(tick, model)` first; the exits' rounds.
+    fn run(m: &mut Ags17Model, ticks: u64, mut each: impl FnMut(u64, &mut Ags17Model)) -> Vec<u32> {
+        let mut out = ModelOutput::default();
+        let mut rounds = Vec::new();
+        for t in 0..ticks {
+            each(t, m);
+            m.step(&mut out);
+            while let Some(e) = m.take_round_exit() {
+                rounds.push(e.round);
+            }
+        }
+        rounds
+    }
+
+    #[test]
+    fn fires_hold_the_trigger_and_abort_releases_it_after_the_round_in_progress() {
+        let mut m = model();
+        for _ in 0..10 {
+            m.fire().expect("room in the box");
+        }
+        // Abort 50 ms in: round 1 is in its cycle; it completes, no other fires.
+        let rounds = run(&mut m, 1000, |t, m| {
+            if t == 50 {
+                m.abort()
+            }
+        });
+        assert_eq!(rounds, vec![1]);
+        assert!(m.state().gun.cycle.closed, "the bolt closed again");
+        // A single fire is a single shot.
+        let rounds = run(&mut m, 500, |t, m| {
+            if t == 0 {
+                m.fire().expect("fire");
+            }
+        });
+        assert_eq!(rounds, vec![2]);
+    }
+
+    #[test]
+    fn the_box_limits_the_trigger_and_a_reset_refills_it() {
+        let mut m = model();
+        for _ in 0..29 {
+            m.fire().expect("29 rounds");
+        }
+        assert_eq!(m.fire(), Err(ModelRefusal::NoRoundsLeft));
+        let rounds = run(&mut m, 3600, |_, _| {});
+        assert_eq!(rounds, (1..=29).collect::<Vec<u32>>());
+        assert_eq!(m.fire(), Err(ModelRefusal::NoRoundsLeft), "empty");
+        assert_eq!(m.phase(), 0);
+        m.reset();
+        assert_eq!(m.fire(), Ok(()));
+    }
+}

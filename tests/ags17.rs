@@ -1,0 +1,213 @@
+//! The AGS-17 through the command line and the recorder: bursts and single
+//! shots with the rate of fire out of the bolt, the rounds table, the box,
+//! the refusals of profiles no physics allows, a recorded burst
+//! re-simulated bit for bit with its round events.
+
+mod common;
+
+use common::*;
+
+const AGS17: &str = include_str!("../motion-profiles/profiles/ags17.toml");
+
+fn run(args: &[&str]) -> (bool, String, String) {
+    let o = launchsim().args(args).output().expect("launchsim");
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// `sim` on an edited bundled profile: its stderr, asserting a refusal
+/// naming the file.
+fn refused(name: &str, from: &str, to: &str) -> String {
+    assert!(AGS17.contains(from), "fixture {from:?}");
+    let dir = temp_dir("ags17-bad");
+    let p = dir.join(name);
+    std::fs::write(&p, AGS17.replacen(from, to, 1)).expect("write");
+    let (ok, _, err) = run(&[
+        "sim",
+        "--profile",
+        p.to_str().expect("utf8"),
+        "--duration",
+        "10ms",
+    ]);
+    assert!(!ok, "accepted: {err}");
+    assert!(err.contains(name) && !err.contains("panicked"), "{err}");
+    err
+}
+
+/// The rounds table's rows: (round, ignition s, peak MPa, muzzle m/s, cycle).
+fn rows(out: &str) -> Vec<Vec<String>> {
+    out.lines()
+        .skip_while(|l| !l.starts_with("rounds ("))
+        .skip(2)
+        .take_while(|l| l.starts_with("  ") && !l.contains(':'))
+        .map(|l| l.split_whitespace().map(str::to_string).collect())
+        .collect()
+}
+
+#[test]
+fn a_burst_of_five_prints_its_rounds_with_the_rate_of_fire_from_the_bolt() {
+    let (ok, out, err) = run(&[
+        "sim",
+        "--profile",
+        "ags17",
+        "--program-at",
+        "burst-5@0.5s",
+        "--duration",
+        "2s",
+    ]);
+    assert!(ok, "{err}");
+    let r = rows(&out);
+    assert_eq!(r.len(), 5, "{out}");
+    for (k, row) in r.iter().enumerate() {
+        assert_eq!(row[0], (k + 1).to_string());
+        let peak: f64 = row[2].parse().expect("peak");
+        let v: f64 = row[3].parse().expect("muzzle");
+        // The calibrated round: 108.6 MPa, 183 m/s (seed 003).
+        assert!(
+            (peak - 108.6).abs() < 1.0 && (v - 183.1).abs() < 2.0,
+            "{row:?}"
+        );
+        if k < 4 {
+            let cycle: f64 = row[5].parse().expect("cycle");
+            // 0.1092 s (the calibration's first cycle); later cycles move
+            // with the gun's bounce by a few per cent.
+            assert!((cycle - 0.1092).abs() < 0.006, "{row:?}");
+        } else {
+            assert_eq!(row[5], "-");
+        }
+    }
+    assert!(
+        out.contains("launches 5") && out.contains("fault frames 0"),
+        "{out}"
+    );
+
+    // A single shot is one round.
+    let (ok, out, err) = run(&[
+        "sim",
+        "--profile",
+        "ags17",
+        "--fire-at",
+        "0.1s",
+        "--duration",
+        "1s",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(rows(&out).len(), 1, "{out}");
+}
+
+#[test]
+fn the_box_runs_empty_then_launches_are_refused_naming_why() {
+    let (ok, out, err) = run(&[
+        "sim",
+        "--profile",
+        "ags17",
+        "--program-at",
+        "box@0.1s",
+        "--fire-at",
+        "4s",
+        "--duration",
+        "4.5s",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(rows(&out).len(), 29, "{out}");
+    assert!(
+        out.contains("rejected fire") && out.contains("no rounds left"),
+        "{out}"
+    );
+}
+
+#[test]
+fn profiles_no_physics_allows_are_refused_at_load() {
+    let e = refused("neg.toml", "mass_kg = 2.5 ", "mass_kg = -2.5 ");
+    assert!(e.contains("`bolt.mass_kg` = -2.5"), "{e}");
+    let e = refused("noflow.toml", "hole_area_m2 = 2.0e-6", "hole_area_m2 = 0.0");
+    assert!(e.contains("`buffer.hole_area_m2` = 0"), "{e}");
+    let e = refused("charge.toml", "charge_kg = 2.8022e-3", "charge_kg = 0.05");
+    assert!(
+        e.contains("`round.charge_kg`") && e.contains("chamber"),
+        "{e}"
+    );
+    let e = refused("long.toml", "shots = 29", "shots = 30");
+    assert!(
+        e.contains("program[3].shots") && e.contains("longer than the box"),
+        "{e}"
+    );
+    let e = refused("oil.toml", "oil = \"steol-m\"", "oil = \"water\"");
+    assert!(e.contains("buffer.oil") && e.contains("Table 2"), "{e}");
+    let e = refused(
+        "feet.toml",
+        "contact = \"unilateral\"",
+        "contact = \"glued\"",
+    );
+    assert!(e.contains("tripod.contact"), "{e}");
+}
+
+#[test]
+fn too_little_charge_is_a_named_stoppage_not_a_hang() {
+    let dir = temp_dir("ags17-weak");
+    let p = dir.join("weak.toml");
+    std::fs::write(
+        &p,
+        AGS17.replacen("charge_kg = 2.8022e-3", "charge_kg = 2.0e-4", 1),
+    )
+    .expect("write");
+    let (ok, out, err) = run(&[
+        "sim",
+        "--profile",
+        p.to_str().expect("utf8"),
+        "--program-at",
+        "burst-3@0.1s",
+        "--fire-at",
+        "0.5s",
+        "--duration",
+        "1s",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("STOPPAGE with round 1") && out.contains("did not leave the bore"),
+        "{out}"
+    );
+    assert!(out.contains("stoppage: reset to clear it"), "{out}");
+}
+
+#[test]
+fn the_gun_on_its_tripod_has_modes() {
+    let (ok, out, err) = run(&["modes", "--profile", "ags17"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("θy gun body pitch") && out.contains("z gun body heave"),
+        "{out}"
+    );
+}
+
+#[test]
+fn a_recorded_burst_resimulates_bit_for_bit_with_its_round_events() {
+    let dir = temp_dir("ags17rec");
+    let file = record_quietly(
+        &dir.join("rec"),
+        &[
+            "--profile",
+            "ags17",
+            "--duration",
+            "3s",
+            "--engage-at",
+            "0s",
+            "--program-at",
+            "burst-5@2.2s",
+        ],
+    );
+    let out = resim_ok(&file);
+    assert!(
+        out.contains("3000 recorded frames") && out.contains("and 5 round exits identical"),
+        "{out}"
+    );
+    let rec = recordings::reader::read_file(&file).expect("read");
+    let exits: Vec<_> = rec.events.iter().filter(|e| e.kind == 10).collect();
+    assert_eq!(exits.len(), 5, "{:?}", rec.events);
+    for (k, e) in exits.iter().enumerate() {
+        assert_eq!(e.shot, k as u32 + 1);
+    }
+}
