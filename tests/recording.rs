@@ -762,7 +762,7 @@ fn a_run_without_flights_resimulates_and_says_it_flew_nothing() {
     assert_eq!(kinds, [10]);
     let out = resim_ok(&file);
     assert!(
-        out.contains("1000 recorded frames (ticks 0 to 999) identical"),
+        out.contains("1000 recorded frames (ticks 0 to 999) and 1 round exits identical"),
         "{out}"
     );
 }
