@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use motion_profiles::profile::ParamValue;
 use studies::plot::PALETTE;
+use studies::study::Case;
 use studies::sweep;
 use studies::{StudyOptions, declared};
 
@@ -134,6 +135,60 @@ fn the_mfu_study_sweeps_the_pulse_shape_by_name() {
     let param = sweep::parse("launch.shape=square", &profile).expect("param");
     let e = sweep::run(&profile, study.as_ref(), &param, 1, &no_progress).expect_err("refused");
     assert!(e.to_string().contains("square"), "{e}");
+}
+
+#[test]
+fn the_ags17_burst_study_sweeps_the_oils_the_flow_area_and_the_burst() {
+    let profile = motion_profiles::load("ags17").expect("ags17");
+    let study = declared(&profile, &StudyOptions::default()).expect("study");
+    let param = sweep::parse("buffer.oil=steol-m,ay,petroleum", &profile).expect("param");
+    let cases = sweep::run(&profile, study.as_ref(), &param, 2, &no_progress).expect("run");
+    // The paper's computed cycle beneath the bundled profile's case only.
+    assert!(cases[0].paper.is_some() && cases[1].paper.is_none() && cases[2].paper.is_none());
+    let (force, cycle) = (|c: &Case| c.scores[0], |c: &Case| c.scores[1]);
+    // A lighter oil brakes less (eq. 2: the force ∝ the specific weight)…
+    assert!(force(&cases[0]) > force(&cases[1]) && force(&cases[1]) > force(&cases[2]));
+    // …and every case cycles near the calibrated 0.1092 s.
+    for c in &cases {
+        assert!((cycle(c) - 0.1092).abs() < 0.005, "{:?}", c.scores);
+        assert_eq!(
+            c.scores[4], 0.0,
+            "no rear-stop strike with the designed buffer"
+        );
+    }
+    // A wider flow area brakes less: the force falls as the area grows.
+    let param = sweep::parse("flow_area_scale=0.95,1.05", &profile).expect("param");
+    let cases = sweep::run(&profile, study.as_ref(), &param, 2, &no_progress).expect("run");
+    assert!(
+        force(&cases[0]) > 1.1 * force(&cases[1]),
+        "{:?}",
+        cases[0].scores
+    );
+    // The burst's length is the case's: one round has no cycle.
+    let param = sweep::parse("burst_rounds=1,3", &profile).expect("param");
+    let cases = sweep::run(&profile, study.as_ref(), &param, 2, &no_progress).expect("run");
+    assert!(cases[0].scores[1].is_nan() && cases[1].scores[1] > 0.1);
+    let o = sweep::write(
+        &temp("ags17"),
+        study.as_ref(),
+        &param,
+        "study.burst_rounds",
+        &cases,
+    )
+    .expect("written");
+    let svg = std::fs::read_to_string(&o.figure.svg).expect("svg");
+    assert!(svg.contains("peak buffer force"), "labels");
+    // --shots does not apply: the burst is a profile key.
+    let e = declared(
+        &profile,
+        &StudyOptions {
+            shots: Some(3),
+            flights: true,
+        },
+    )
+    .err()
+    .expect("refused");
+    assert!(e.to_string().contains("burst_rounds"), "{e}");
 }
 
 #[test]
