@@ -30,7 +30,9 @@ pub struct LoopArgs {
     #[arg(long, default_value = "2s")]
     pub fire_every: String,
     /// Fires per launch: a burst of this many at once (the AGS-17's
-    /// trigger held for N rounds; 1 for the other models).
+    /// trigger held for N rounds; 1 for the other models). The executive's
+    /// table holds 64 scheduled commands, and the AGS-17's box 29 rounds:
+    /// `--burst 10 --fire-every 1.2s --duration 3.5s` measures two bursts.
     #[arg(long, default_value_t = 1)]
     pub burst: u32,
     /// Motion platform (engaged at the start): bundled name, path, `auto`

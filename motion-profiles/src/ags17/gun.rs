@@ -124,6 +124,8 @@ pub struct Gun {
     rot: Vector6<f64>,
     /// `2π / twist`.
     kappa: f64,
+    /// Gravity along the barrel, rearwards positive, m/s².
+    g_along: f64,
     /// M⁻¹ per configuration: [rounds in the box][bolt free][seat].
     minv: Vec<[[Mat; 3]; 2]>,
 }
@@ -161,6 +163,7 @@ impl Gun {
             g_box: Mount::point_jacobian(&geometry.box_at_m),
             rot,
             kappa: 2.0 * std::f64::consts::PI / geometry.twist_m,
+            g_along: mount.params().gravity_m_per_s2 * geometry.elevation_rad.sin(),
             mount,
             cycle,
             geometry,
@@ -270,7 +273,7 @@ impl Gun {
     fn rates(&self, s: &GunState) -> Rates {
         let c = &s.cycle;
         // Gravity along the barrel (rearwards positive).
-        let g = self.mount.params().gravity_m_per_s2 * self.geometry.elevation_rad.sin();
+        let g = self.g_along;
         let mut f = Vec8::zeros();
         if !self.fixed_body {
             f.fixed_rows_mut::<6>(0)
@@ -416,8 +419,10 @@ impl Gun {
                 left = 0.0;
                 break;
             }
+            // Bisection to a picosecond (the events' times matter to far
+            // less: a bolt at 10 m/s moves 10 pm in it).
             let (mut lo, mut hi) = (0.0, left);
-            for _ in 0..48 {
+            while hi - lo > 1e-12 {
                 let mid = 0.5 * (lo + hi);
                 if crossed(&before, &self.cycle.guards(&self.rk4(s, mid).cycle)).is_some() {
                     hi = mid;

@@ -178,9 +178,14 @@ impl Mount {
     /// The generalised force of a force `f` (earth axes, N) at `r` (m from
     /// the centre of mass).
     pub fn generalised(f: &[f64; 3], r: &[f64; 3]) -> Vector6<f64> {
-        let (f, r) = (Vector3::from(*f), Vector3::from(*r));
-        let m = r.cross(&f);
-        Vector6::new(f[0], f[1], f[2], m[0], m[1], m[2])
+        Vector6::new(
+            f[0],
+            f[1],
+            f[2],
+            r[1] * f[2] - r[2] * f[1],
+            r[2] * f[0] - r[0] * f[2],
+            r[0] * f[1] - r[1] * f[0],
+        )
     }
 
     /// The force of contact `j` on the body (earth axes, N, beyond its
@@ -192,13 +197,20 @@ impl Mount {
         anchor: [f64; 2],
         s: &MountState,
     ) -> [f64; 3] {
-        let g = jacobian(&j.at_m);
-        let q = Vector6::from(s.q);
-        let qd = Vector6::from(s.qd);
-        let mut d = g * q;
+        // δ = u + θ × r and its rate (`G q` written out: this is the
+        // inner loop of every sub-step).
+        let r = &j.at_m;
+        let at = |v: &[f64; 6]| {
+            [
+                v[0] + v[4] * r[2] - v[5] * r[1],
+                v[1] + v[5] * r[0] - v[3] * r[2],
+                v[2] + v[3] * r[1] - v[4] * r[0],
+            ]
+        };
+        let mut d = at(&s.q);
+        let dd = at(&s.qd);
         d[0] -= anchor[0];
         d[1] -= anchor[1];
-        let dd = g * qd;
         let mut f = [0.0; 3];
         for i in 0..3 {
             f[i] = -j.stiffness_n_per_m[i] * d[i] - j.damping_n_s_per_m[i] * dd[i];
