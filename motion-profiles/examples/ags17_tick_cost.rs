@@ -25,7 +25,19 @@ fn main() {
             while m.take_round_exit().is_some() {}
             if us > 500.0 {
                 let c = m.state().gun.cycle;
-                eprintln!("slow {us:.0} µs: phase {} x {:.4} xd {:.3} p {:.3e} l {:.3} v {:.1} z {:.3} exited {} t {:.5} ign {:.5}", out.firing_phase, c.x, c.xd, c.gas.p, c.gas.l, c.gas.v, c.gas.z, c.gas.exited, c.t, c.ignited_at);
+                eprintln!(
+                    "slow {us:.0} µs: phase {} x {:.4} xd {:.3} p {:.3e} l {:.3} v {:.1} z {:.3} exited {} t {:.5} ign {:.5}",
+                    out.firing_phase,
+                    c.x,
+                    c.xd,
+                    c.gas.p,
+                    c.gas.l,
+                    c.gas.v,
+                    c.gas.z,
+                    c.gas.exited,
+                    c.t,
+                    c.ignited_at
+                );
             }
             if rep > 0 {
                 by_phase[out.firing_phase as usize].push(us);

@@ -18,11 +18,23 @@ fn the_profiles_sub_steps_agree_with_ten_times_finer_ones_within_half_a_percent(
         fine.integration.shot_step_us /= 10.0;
         fine.integration.cycle_step_us /= 10.0;
         fine.integration.rest_step_us /= 10.0;
-        let (a, b) = (measure(&coarse).expect("fires"), measure(&fine).expect("fires"));
+        let (a, b) = (
+            measure(&coarse).expect("fires"),
+            measure(&fine).expect("fires"),
+        );
         let rel = |x: f64, y: f64| (x / y - 1.0).abs();
-        assert!(rel(a.peak_pa, b.peak_pa) < 5e-3, "{contact}: {a:?} vs {b:?}");
-        assert!(rel(a.muzzle_m_s, b.muzzle_m_s) < 5e-3, "{contact}: {a:?} vs {b:?}");
-        assert!(rel(a.cycle_s, b.cycle_s) < 5e-3, "{contact}: {a:?} vs {b:?}");
+        assert!(
+            rel(a.peak_pa, b.peak_pa) < 5e-3,
+            "{contact}: {a:?} vs {b:?}"
+        );
+        assert!(
+            rel(a.muzzle_m_s, b.muzzle_m_s) < 5e-3,
+            "{contact}: {a:?} vs {b:?}"
+        );
+        assert!(
+            rel(a.cycle_s, b.cycle_s) < 5e-3,
+            "{contact}: {a:?} vs {b:?}"
+        );
         eprintln!(
             "{contact}: peak {:.3e}, muzzle {:.3e}, cycle {:.3e}",
             rel(a.peak_pa, b.peak_pa),

@@ -128,6 +128,11 @@ pub struct Gas {
     pub moving: bool,
     /// The grenade has left the muzzle (ξ3 = 0).
     pub exited: bool,
+    /// The powder has burnt out (located: z reached 1). Until then the
+    /// burning law runs on smoothly, so that an RK4 stage past z = 1 does
+    /// not switch the burning off inside a step — that made the burnout,
+    /// and with it the shot, depend on the step to first order.
+    pub burnt: bool,
 }
 
 /// Rates of [`Gas`]'s continuous part.
@@ -229,12 +234,12 @@ impl InteriorParams {
     /// axis (m/s², forwards positive).
     pub fn rates(&self, g: &Gas, x: f64, xd: f64, a_axis: f64) -> GasRates {
         let w = self.free_volume(g, x);
-        let zd = if g.z < 1.0 {
+        let zd = if !g.burnt {
             g.p / self.impulse_pa_s
         } else {
             0.0
         };
-        let psid = self.chi * (1.0 + 2.0 * self.lambda * g.z.clamp(0.0, 1.0)) * zd;
+        let psid = self.chi * (1.0 + 2.0 * self.lambda * g.z.max(0.0)) * zd;
         let burn = self.charge_kg * psid;
         let out = self.outflow(g, w);
         let gas_kg = burn - out;
@@ -279,7 +284,7 @@ impl InteriorParams {
     /// `g` advanced by `h` times `r`, the discrete parts kept.
     pub fn advanced(&self, g: &Gas, r: &GasRates, h: f64) -> Gas {
         Gas {
-            z: (g.z + h * r.z).min(1.0),
+            z: g.z + h * r.z,
             gas_kg: (g.gas_kg + h * r.gas_kg).max(0.0),
             p: (g.p + h * r.p).max(0.0),
             v: g.v + h * r.v,
@@ -352,6 +357,11 @@ mod tests {
         };
         let mut n = p.advanced(g, &r, h);
         n.moving |= n.p > p.shot_start_pa;
+        if n.z >= 1.0 && !n.burnt {
+            // The secant below lands on the burnout: it ends there.
+            n.z = 1.0;
+            n.burnt = true;
+        }
         n
     }
 

@@ -184,7 +184,7 @@ impl CycleParams {
             } else {
                 never
             },
-            if on && g.z < 1.0 { g.z - 1.0 } else { never },
+            if on && !g.burnt { g.z - 1.0 } else { never },
             if on && g.moving && !g.exited {
                 g.l - self.round.travel_m
             } else {

@@ -317,7 +317,7 @@ impl Gun {
         n.cycle.gas.l += h * r.qd[L];
         n.cycle.gas.v += h * r.qdd[L];
         if s.cycle.gas_on {
-            n.cycle.gas.z = (s.cycle.gas.z + h * r.z).min(1.0);
+            n.cycle.gas.z = s.cycle.gas.z + h * r.z;
             n.cycle.gas.gas_kg = (s.cycle.gas.gas_kg + h * r.gas_kg).max(0.0);
             n.cycle.gas.p = (s.cycle.gas.p + h * r.p).max(0.0);
         }
@@ -414,20 +414,50 @@ impl Gun {
             let crossed = |a: &[f64; GUARDS], b: &[f64; GUARDS]| {
                 (0..GUARDS).find(|&i| a[i] < 0.0 && b[i] >= 0.0)
             };
-            if crossed(&before, &self.cycle.guards(&trial.cycle)).is_none() {
+            let g_trial = self.cycle.guards(&trial.cycle);
+            let Some(mut which) = crossed(&before, &g_trial) else {
                 *s = trial;
                 left = 0.0;
                 break;
-            }
-            // Bisection to a picosecond (the events' times matter to far
-            // less: a bolt at 10 m/s moves 10 pm in it).
+            };
+            // The earliest crossing: Illinois (regula falsi, the stale end
+            // halved) on the guard that crossed, restarted on any other
+            // found crossed sooner, down to 10 fs (the guards are smooth in
+            // time: 3-24 RK4s where bisection took 48). Looser brackets
+            // (1 ps) left momentum errors of 1e-5 N·s at the closing impact
+            // (the momentum test).
             let (mut lo, mut hi) = (0.0, left);
-            while hi - lo > 1e-12 {
-                let mid = 0.5 * (lo + hi);
-                if crossed(&before, &self.cycle.guards(&self.rk4(s, mid).cycle)).is_some() {
-                    hi = mid;
-                } else {
-                    lo = mid;
+            let mut g_lo = before;
+            let (mut f_lo, mut f_hi) = (before[which], g_trial[which]);
+            let mut side = 0i8;
+            for _ in 0..64 {
+                if hi - lo <= 1e-14f64.max(4.0 * f64::EPSILON * hi) {
+                    break;
+                }
+                let mut t = hi - f_hi * (hi - lo) / (f_hi - f_lo);
+                if !(t > lo && t < hi) {
+                    t = 0.5 * (lo + hi);
+                }
+                let g = self.cycle.guards(&self.rk4(s, t).cycle);
+                match crossed(&before, &g) {
+                    Some(j) if j != which && g_lo[j] < 0.0 => {
+                        which = j;
+                        (hi, f_lo, f_hi, side) = (t, g_lo[j], g[j], 0);
+                    }
+                    Some(_) => {
+                        (hi, f_hi) = (t, g[which]);
+                        if side == -1 {
+                            f_lo *= 0.5;
+                        }
+                        side = -1;
+                    }
+                    None => {
+                        (lo, f_lo, g_lo) = (t, g[which], g);
+                        if side == 1 {
+                            f_hi *= 0.5;
+                        }
+                        side = 1;
+                    }
                 }
             }
             let mut at = self.rk4(s, hi);
@@ -441,6 +471,7 @@ impl Gun {
                 }
                 1 => {
                     at.cycle.gas.z = 1.0;
+                    at.cycle.gas.burnt = true;
                     events |= event::BURNOUT;
                     if !at.cycle.gas.moving {
                         // Burnt out below the shot-start pressure: the
