@@ -8,7 +8,10 @@ use std::collections::BTreeMap;
 use std::mem::{align_of, offset_of, size_of};
 use std::process::Command;
 
-use bridges::wire::{CommandRecord, EventRecord};
+use bridges::wire::{
+    COMMAND_RECORD_VERSION, CommandRecord, EVENT_RECORD_VERSION, EVENT_TEXT_LEN, EventRecord,
+    MAX_PROGRAM_SHOTS, PROGRAM_NAME_LEN,
+};
 use iceoryx2::prelude::ZeroCopySend;
 use rt_core::frame::{BodyKinematics, MotionFrame, PlatformSetpoint};
 
@@ -39,7 +42,8 @@ fn tables() -> Vec<Table> {
             program_name),
         table!(EventRecord, "launchsim_event_record_t": version, kind, seq, tick, sim_time_ns,
             wall_time_ns, sender, request_id, command_kind, reason, count, shot, shots, tube,
-            reserved, elevation_rad, traverse_rad, range_m, deviation_m, time_of_flight_s, text),
+            offset_ns, elevation_rad, traverse_rad, range_m, deviation_m, time_of_flight_s,
+            muzzle_velocity_m_s, peak_pressure_pa, time_in_bore_s, reserved, text),
     ]
 }
 
@@ -105,6 +109,15 @@ fn the_c_header_matches_the_rust_layout() {
     let out = Command::new(&exe).output().expect("run");
     assert_eq!(parse(&String::from_utf8_lossy(&out.stdout)), rust_table());
     let header = common::read(&common::root().join("bridges/include/launchsim.h"));
+    for define in [
+        format!("#define LAUNCHSIM_COMMAND_RECORD_VERSION {COMMAND_RECORD_VERSION}u\n"),
+        format!("#define LAUNCHSIM_EVENT_RECORD_VERSION {EVENT_RECORD_VERSION}u\n"),
+        format!("#define LAUNCHSIM_MAX_PROGRAM_SHOTS {MAX_PROGRAM_SHOTS}\n"),
+        format!("#define LAUNCHSIM_PROGRAM_NAME_LEN {PROGRAM_NAME_LEN}\n"),
+        format!("#define LAUNCHSIM_EVENT_TEXT_LEN {EVENT_TEXT_LEN}\n"),
+    ] {
+        assert!(header.contains(&define), "{define:?} in the header");
+    }
     // SAFETY: type_name only returns a static string.
     for name in unsafe {
         [
@@ -145,4 +158,96 @@ fn the_python_twins_match_the_rust_layout() {
     } {
         assert!(text.contains(&format!("type {name}")), "{name}: {text}");
     }
+}
+
+#[test]
+fn the_python_twin_decodes_a_round_event_field_by_field() {
+    let mut r = EventRecord {
+        kind: bridges::wire::event_kind::ROUND_IMPACT,
+        seq: 41,
+        tick: 1234,
+        sim_time_ns: 1_234_000_000,
+        wall_time_ns: -7,
+        sender: 5,
+        request_id: 6,
+        command_kind: 1,
+        reason: 9,
+        count: 11,
+        shot: 17,
+        shots: 40,
+        tube: 3,
+        offset_ns: 412_345,
+        elevation_rad: 0.71,
+        traverse_rad: -0.12,
+        range_m: 1520.5,
+        deviation_m: -3.25,
+        time_of_flight_s: 9.5,
+        muzzle_velocity_m_s: 185.5,
+        peak_pressure_pa: 2.5e8,
+        time_in_bore_s: 0.0021,
+        ..EventRecord::default()
+    };
+    r.set_text("round 17 (tube 3): é");
+    // SAFETY: EventRecord is repr(C) plain data without padding (its
+    // offsets are checked above); its bytes are all initialised.
+    let bytes = unsafe {
+        std::slice::from_raw_parts(
+            (&r as *const EventRecord).cast::<u8>(),
+            size_of::<EventRecord>(),
+        )
+    };
+    let file = common::temp_dir("layout-event").join("event.bin");
+    std::fs::write(&file, bytes).expect("write");
+    let out = common::python()
+        .arg(common::peer("layout.py"))
+        .arg("event")
+        .arg(&file)
+        .output()
+        .expect("python runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let got: Vec<(String, String)> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| {
+            let (k, v) = l.split_once(' ').unwrap_or((l, ""));
+            (k.to_string(), v.to_string())
+        })
+        .collect();
+    let f = |v: f64| v.to_bits().to_string();
+    let want: Vec<(String, String)> = [
+        ("version", r.version.to_string()),
+        ("kind", r.kind.to_string()),
+        ("seq", r.seq.to_string()),
+        ("tick", r.tick.to_string()),
+        ("sim_time_ns", r.sim_time_ns.to_string()),
+        ("wall_time_ns", r.wall_time_ns.to_string()),
+        ("sender", r.sender.to_string()),
+        ("request_id", r.request_id.to_string()),
+        ("command_kind", r.command_kind.to_string()),
+        ("reason", r.reason.to_string()),
+        ("count", r.count.to_string()),
+        ("shot", r.shot.to_string()),
+        ("shots", r.shots.to_string()),
+        ("tube", r.tube.to_string()),
+        ("offset_ns", r.offset_ns.to_string()),
+        ("elevation_rad", f(r.elevation_rad)),
+        ("traverse_rad", f(r.traverse_rad)),
+        ("range_m", f(r.range_m)),
+        ("deviation_m", f(r.deviation_m)),
+        ("time_of_flight_s", f(r.time_of_flight_s)),
+        ("muzzle_velocity_m_s", f(r.muzzle_velocity_m_s)),
+        ("peak_pressure_pa", f(r.peak_pressure_pa)),
+        ("time_in_bore_s", f(r.time_in_bore_s)),
+        ("reserved", f(0.0)),
+        ("text", r.text()),
+        ("EVENT_RECORD_VERSION", EVENT_RECORD_VERSION.to_string()),
+        ("EVENT_TEXT_LEN", EVENT_TEXT_LEN.to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    assert_eq!(got, want);
 }

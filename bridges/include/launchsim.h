@@ -7,7 +7,7 @@
  * iceoryx2 type names (announce them when opening the services):
  *   launchsim/motion   "launchsim_MotionFrame_v2"    launchsim_motion_frame_t
  *   launchsim/command  "launchsim_CommandRecord_v1"  launchsim_command_record_t
- *   launchsim/events   "launchsim_EventRecord_v2"    launchsim_event_record_t
+ *   launchsim/events   "launchsim_EventRecord_v3"    launchsim_event_record_t
  * Little-endian; SI units; frames per ROS REP-103 (see frame.rs).
  */
 #ifndef LAUNCHSIM_H
@@ -19,8 +19,8 @@
 #define LAUNCHSIM_MOTION_FRAME_TYPE_NAME "launchsim_MotionFrame_v2"
 #define LAUNCHSIM_COMMAND_RECORD_VERSION 1u
 #define LAUNCHSIM_COMMAND_RECORD_TYPE_NAME "launchsim_CommandRecord_v1"
-#define LAUNCHSIM_EVENT_RECORD_VERSION 2u
-#define LAUNCHSIM_EVENT_RECORD_TYPE_NAME "launchsim_EventRecord_v2"
+#define LAUNCHSIM_EVENT_RECORD_VERSION 3u
+#define LAUNCHSIM_EVENT_RECORD_TYPE_NAME "launchsim_EventRecord_v3"
 
 /* MotionFrame.flags */
 #define LAUNCHSIM_FLAG_LAUNCH_ACTIVE (1u << 0)
@@ -90,7 +90,7 @@
 
 #define LAUNCHSIM_MAX_PROGRAM_SHOTS 40
 #define LAUNCHSIM_PROGRAM_NAME_LEN 32
-#define LAUNCHSIM_EVENT_TEXT_LEN 128
+#define LAUNCHSIM_EVENT_TEXT_LEN 96
 
 /* One rigid body (176 bytes). */
 typedef struct {
@@ -148,9 +148,10 @@ typedef struct {
     uint8_t program_name[LAUNCHSIM_PROGRAM_NAME_LEN];
 } launchsim_command_record_t;
 
-/* An event (256 bytes). Round events: shot = round, the fields from tube on;
- * range/deviation/time of flight for ROUND_IMPACT only (deviation positive
- * right of the laid direction). */
+/* An event (256 bytes, layout version 3). Round events: shot = round, the
+ * fields from tube on; range/deviation/time of flight for ROUND_IMPACT only
+ * (deviation positive right of the laid direction); muzzle velocity, peak
+ * pressure and time in bore 0 where the model does not compute them. */
 typedef struct {
     uint32_t version;
     uint32_t kind;
@@ -166,13 +167,17 @@ typedef struct {
     uint32_t shot;
     uint32_t shots;
     uint32_t tube;
-    uint32_t reserved;
+    uint32_t offset_ns; /* round events: ns after the tick's start */
     double elevation_rad;
     double traverse_rad;
     double range_m;
     double deviation_m;
     double time_of_flight_s;
-    uint8_t text[LAUNCHSIM_EVENT_TEXT_LEN];
+    double muzzle_velocity_m_s; /* relative to the barrel at exit */
+    double peak_pressure_pa;    /* peak chamber pressure of the shot */
+    double time_in_bore_s;      /* ignition to exit */
+    double reserved;            /* zero */
+    uint8_t text[LAUNCHSIM_EVENT_TEXT_LEN]; /* NUL-padded UTF-8 */
 } launchsim_event_record_t;
 
 #endif /* LAUNCHSIM_H */

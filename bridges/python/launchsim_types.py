@@ -22,10 +22,10 @@ import iceoryx2 as iox2
 
 MOTION_FRAME_VERSION = 2
 COMMAND_RECORD_VERSION = 1
-EVENT_RECORD_VERSION = 2
+EVENT_RECORD_VERSION = 3
 MAX_PROGRAM_SHOTS = 40
 PROGRAM_NAME_LEN = 32
-EVENT_TEXT_LEN = 128
+EVENT_TEXT_LEN = 96
 
 FLAG_LAUNCH_ACTIVE = 1 << 0
 FLAG_FAULT = 1 << 1
@@ -141,18 +141,22 @@ class EventRecord(ctypes.Structure):
         ("shot", ctypes.c_uint32),
         ("shots", ctypes.c_uint32),
         ("tube", ctypes.c_uint32),
-        ("reserved", ctypes.c_uint32),
+        ("offset_ns", ctypes.c_uint32),
         ("elevation_rad", ctypes.c_double),
         ("traverse_rad", ctypes.c_double),
         ("range_m", ctypes.c_double),
         ("deviation_m", ctypes.c_double),
         ("time_of_flight_s", ctypes.c_double),
+        ("muzzle_velocity_m_s", ctypes.c_double),
+        ("peak_pressure_pa", ctypes.c_double),
+        ("time_in_bore_s", ctypes.c_double),
+        ("reserved", ctypes.c_double),
         ("text", ctypes.c_uint8 * EVENT_TEXT_LEN),
     ]
 
     @staticmethod
     def type_name() -> str:
-        return "launchsim_EventRecord_v2"
+        return "launchsim_EventRecord_v3"
 
     def text_str(self) -> str:
         raw = bytes(self.text)

@@ -40,34 +40,43 @@
 //! | 72 | `shot` | u32 | shot index within the command's program (0 for single shots) |
 //! | 76 | `shots` | u32 | shots in the command's program (1 for single shots) |
 //! | 80 | `tube` | u32 | round events: the tube (1-40); 0 otherwise |
-//! | 84 | `reserved` | u32 | zero |
+//! | 84 | `offset_ns` | u32 | round events: when in the tick the round left, ns after the tick's start (ticks are at most 50 ms); 0 otherwise |
 //! | 88 | `elevation_rad` | f64 | round events: the tube's elevation at exit, rad |
 //! | 96 | `traverse_rad` | f64 | round events: the tube's traverse at exit, rad, positive right |
 //! | 104 | `range_m` | f64 | `ROUND_IMPACT`: range along the laid direction, m |
 //! | 112 | `deviation_m` | f64 | `ROUND_IMPACT`: lateral deviation from it, m, positive right |
 //! | 120 | `time_of_flight_s` | f64 | `ROUND_IMPACT`: exit to impact, s |
-//! | 128 | `text` | u8\[128\] | human-readable description, NUL-padded UTF-8 |
+//! | 128 | `muzzle_velocity_m_s` | f64 | round events: the round's speed relative to the barrel at exit, m/s (0: not computed by the model) |
+//! | 136 | `peak_pressure_pa` | f64 | round events: peak chamber pressure of the shot, Pa (0: none) |
+//! | 144 | `time_in_bore_s` | f64 | round events: ignition to exit, s (0: not modelled) |
+//! | 152 | `reserved` | f64 | zero |
+//! | 160 | `text` | u8\[96\] | human-readable description, NUL-padded UTF-8 (truncated at a character boundary) |
 //!
 //! Round events (`ROUND_EXIT`, `ROUND_IMPACT`) carry the round's place in
-//! the salvo since the last reset in `shot`; their f64 fields are 0 in
-//! every other kind.
+//! the salvo since the last reset in `shot`; their f64 fields and
+//! `offset_ns` are 0 in every other kind.
+//!
+//! Version 3 (`launchsim_EventRecord_v3`) turned version 2's `reserved: u32`
+//! at 84 into `offset_ns`, added the three in-bore fields and a reserved f64
+//! at 128 … 159, and shortened `text` from 128 to 96 bytes; the size stays
+//! 256 bytes.
 
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Layout version of [`CommandRecord`].
 pub const COMMAND_RECORD_VERSION: u32 = 1;
 /// Layout version of [`EventRecord`].
-pub const EVENT_RECORD_VERSION: u32 = 2;
+pub const EVENT_RECORD_VERSION: u32 = 3;
 /// iceoryx2 type name of [`CommandRecord`].
 pub const COMMAND_RECORD_TYPE_NAME: &str = "launchsim_CommandRecord_v1";
 /// iceoryx2 type name of [`EventRecord`].
-pub const EVENT_RECORD_TYPE_NAME: &str = "launchsim_EventRecord_v2";
+pub const EVENT_RECORD_TYPE_NAME: &str = "launchsim_EventRecord_v3";
 /// Most shots of one program (BM-21: 40 tubes, seed README).
 pub const MAX_PROGRAM_SHOTS: usize = 40;
 /// Length of a program name, bytes.
 pub const PROGRAM_NAME_LEN: usize = 32;
 /// Length of an event's text, bytes.
-pub const EVENT_TEXT_LEN: usize = 128;
+pub const EVENT_TEXT_LEN: usize = 96;
 
 /// Values of [`CommandRecord::kind`].
 pub mod command_kind {
@@ -131,8 +140,11 @@ pub mod event_kind {
     /// `count` items were not taken by a handoff (named in `text`) since the
     /// last such event: data of a consumer (recorder, ROS 2, …) was lost.
     pub const OVERFLOW: u32 = 9;
-    /// A round left its tube during `tick`: `shot` is its place in the
-    /// salvo, `tube`, `elevation_rad`, `traverse_rad` the tube's at exit.
+    /// A round left its tube during `tick`, `offset_ns` after its start:
+    /// `shot` is its place in the salvo, `tube`, `elevation_rad`,
+    /// `traverse_rad` the tube's at exit, `muzzle_velocity_m_s`,
+    /// `peak_pressure_pa`, `time_in_bore_s` the shot's (0 where the model
+    /// does not compute them).
     pub const ROUND_EXIT: u32 = 10;
     /// That round's flight to impact, computed off the loop: as
     /// `ROUND_EXIT` plus `range_m`, `deviation_m`, `time_of_flight_s`.
@@ -271,7 +283,7 @@ impl CommandRecord {
 /// An event from the driver. See the module documentation for the layout.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, ZeroCopySend)]
-#[type_name("launchsim_EventRecord_v2")]
+#[type_name("launchsim_EventRecord_v3")]
 pub struct EventRecord {
     /// [`EVENT_RECORD_VERSION`].
     pub version: u32,
@@ -301,8 +313,8 @@ pub struct EventRecord {
     pub shots: u32,
     /// Round events: the tube, from 1.
     pub tube: u32,
-    /// Zero.
-    pub reserved: u32,
+    /// Round events: when in `tick` the round left, ns after the tick's start.
+    pub offset_ns: u32,
     /// Round events: the tube's elevation at exit, rad.
     pub elevation_rad: f64,
     /// Round events: the tube's traverse at exit, rad, positive right.
@@ -313,6 +325,15 @@ pub struct EventRecord {
     pub deviation_m: f64,
     /// `ROUND_IMPACT`: time of flight, s.
     pub time_of_flight_s: f64,
+    /// Round events: the round's speed relative to the barrel at exit, m/s
+    /// (0: the model does not compute it).
+    pub muzzle_velocity_m_s: f64,
+    /// Round events: peak chamber pressure of the shot, Pa (0: none).
+    pub peak_pressure_pa: f64,
+    /// Round events: time from ignition to exit, s (0: not modelled).
+    pub time_in_bore_s: f64,
+    /// Zero.
+    pub reserved: f64,
     /// Description, NUL-padded.
     pub text: [u8; EVENT_TEXT_LEN],
 }
@@ -334,12 +355,16 @@ impl Default for EventRecord {
             shot: 0,
             shots: 0,
             tube: 0,
-            reserved: 0,
+            offset_ns: 0,
             elevation_rad: 0.0,
             traverse_rad: 0.0,
             range_m: 0.0,
             deviation_m: 0.0,
             time_of_flight_s: 0.0,
+            muzzle_velocity_m_s: 0.0,
+            peak_pressure_pa: 0.0,
+            time_in_bore_s: 0.0,
+            reserved: 0.0,
             text: [0; EVENT_TEXT_LEN],
         }
     }
@@ -451,10 +476,18 @@ mod tests {
         assert_eq!(offset_of!(EventRecord, count), 64);
         assert_eq!(offset_of!(EventRecord, shot), 72);
         assert_eq!(offset_of!(EventRecord, tube), 80);
+        assert_eq!(offset_of!(EventRecord, offset_ns), 84);
         assert_eq!(offset_of!(EventRecord, elevation_rad), 88);
+        assert_eq!(offset_of!(EventRecord, traverse_rad), 96);
         assert_eq!(offset_of!(EventRecord, range_m), 104);
+        assert_eq!(offset_of!(EventRecord, deviation_m), 112);
         assert_eq!(offset_of!(EventRecord, time_of_flight_s), 120);
-        assert_eq!(offset_of!(EventRecord, text), 128);
+        assert_eq!(offset_of!(EventRecord, muzzle_velocity_m_s), 128);
+        assert_eq!(offset_of!(EventRecord, peak_pressure_pa), 136);
+        assert_eq!(offset_of!(EventRecord, time_in_bore_s), 144);
+        assert_eq!(offset_of!(EventRecord, reserved), 152);
+        assert_eq!(offset_of!(EventRecord, text), 160);
+        assert_eq!(EVENT_TEXT_LEN, 96);
         assert_eq!(size_of::<EventRecord>(), 256);
         assert_eq!(align_of::<EventRecord>(), 8);
         // SAFETY: type_name only returns a static string.
@@ -469,7 +502,13 @@ mod tests {
         let mut e = EventRecord::default();
         let long = "é".repeat(100); // 200 bytes
         e.set_text(&long);
-        assert_eq!(e.text(), "é".repeat(64));
+        assert_eq!(e.text(), "é".repeat(48));
+        // A two-byte character across the end is dropped whole.
+        e.set_text(&format!("{}é", "a".repeat(EVENT_TEXT_LEN - 1)));
+        assert_eq!(e.text(), "a".repeat(EVENT_TEXT_LEN - 1));
+        // What fits is kept as it is.
+        e.set_text(&"b".repeat(EVENT_TEXT_LEN));
+        assert_eq!(e.text(), "b".repeat(EVENT_TEXT_LEN));
         let mut c = CommandRecord::new(command_kind::PROGRAM, 1, 2, timing::NOW, 0);
         c.set_program_name("ripple");
         assert_eq!(c.program_name(), Ok("ripple"));

@@ -227,24 +227,25 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
         complete: bytes.len() >= 2 * MAGIC.len() && bytes.ends_with(MAGIC),
         ..Recording::default()
     };
-    let mut topics: BTreeMap<u16, (String, String, bool)> = BTreeMap::new();
-    // Which schemas are the LaunchEvent with round fields (recordings made
-    // before them hold the shorter v1 message under the same name).
-    let mut round_fields: BTreeMap<u16, bool> = BTreeMap::new();
+    let mut topics: BTreeMap<u16, (String, String, EventLayout)> = BTreeMap::new();
+    // Which LaunchEvent each schema is (recordings made before the round
+    // events, and before their in-bore fields, hold shorter messages under
+    // the same name).
+    let mut layouts: BTreeMap<u16, EventLayout> = BTreeMap::new();
     let damage = each_record(bytes, |r| {
         match r {
             Record::Schema { header, data } => {
-                round_fields.insert(
-                    header.id,
-                    String::from_utf8_lossy(&data).contains("time_of_flight_s"),
-                );
+                layouts.insert(header.id, EventLayout::of_schema(&data));
             }
             Record::Channel(c) => {
-                let v2 = round_fields.get(&c.schema_id).copied().unwrap_or(true);
-                topics.insert(c.id, (c.topic, c.message_encoding, v2));
+                let layout = layouts
+                    .get(&c.schema_id)
+                    .copied()
+                    .unwrap_or(EventLayout::V3);
+                topics.insert(c.id, (c.topic, c.message_encoding, layout));
             }
             Record::Message { header, data } => {
-                let Some((topic, enc, v2)) = topics.get(&header.channel_id) else {
+                let Some((topic, enc, layout)) = topics.get(&header.channel_id) else {
                     return Err(format!(
                         "message on unknown channel {} (sequence {})",
                         header.channel_id, header.sequence
@@ -261,10 +262,14 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                     })?;
                     rec.frames.push(f);
                 } else if topic.ends_with("/events") && enc == "cdr" {
-                    let e = if *v2 {
-                        decode_cdr::<LaunchEvent>(&data)
-                    } else {
-                        decode_cdr::<bridges::ros::msgs::LaunchEventV1>(&data).map(Into::into)
+                    let e = match layout {
+                        EventLayout::V3 => decode_cdr::<LaunchEvent>(&data),
+                        EventLayout::V2 => {
+                            decode_cdr::<bridges::ros::msgs::LaunchEventV2>(&data).map(Into::into)
+                        }
+                        EventLayout::V1 => {
+                            decode_cdr::<bridges::ros::msgs::LaunchEventV1>(&data).map(Into::into)
+                        }
                     }
                     .ok_or_else(|| format!("{topic}: an event that does not decode"))?;
                     rec.events.push(e);
@@ -285,6 +290,37 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
     }
     rec.damage = damage;
     Ok(rec)
+}
+
+/// Which `LaunchEvent` a recording's schema describes (the EventRecord
+/// layout version it was recorded from).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum EventLayout {
+    /// Before the round events: no `tube` … `time_of_flight_s`.
+    V1,
+    /// Round events without the exit offset and the in-bore values.
+    V2,
+    /// The current message.
+    V3,
+}
+
+impl EventLayout {
+    /// From a schema's text (any schema: only a LaunchEvent's is read so).
+    fn of_schema(data: &[u8]) -> Self {
+        let text = String::from_utf8_lossy(data);
+        let has = |field: &str| {
+            text.lines()
+                .map(|l| l.split('#').next().unwrap_or("").split_whitespace())
+                .any(|mut w| w.nth(1) == Some(field))
+        };
+        if has("time_in_bore_s") {
+            Self::V3
+        } else if has("time_of_flight_s") {
+            Self::V2
+        } else {
+            Self::V1
+        }
+    }
 }
 
 fn frame_of(data: &[u8]) -> Option<MotionFrame> {

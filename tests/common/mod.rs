@@ -248,8 +248,9 @@ pub fn record_quietly(rec_dir: &std::path::Path, args: &[&str]) -> std::path::Pa
 }
 
 /// A recording's round events (ROUND_EXIT 10, ROUND_IMPACT 11) as
-/// "round KIND SHOT TUBE TICK" and the f64 bits of elevation, traverse,
-/// range, deviation and time of flight — the form the Python peers write.
+/// "round KIND SHOT TUBE TICK OFFSET_NS" and the f64 bits of elevation,
+/// traverse, range, deviation, time of flight, muzzle velocity, peak
+/// pressure and time in bore — the form the Python peers write.
 pub fn round_lines(events: &[bridges::ros::msgs::LaunchEvent]) -> Vec<String> {
     events
         .iter()
@@ -261,14 +262,18 @@ pub fn round_lines(events: &[bridges::ros::msgs::LaunchEvent]) -> Vec<String> {
                 e.range_m,
                 e.deviation_m,
                 e.time_of_flight_s,
+                e.muzzle_velocity_m_s,
+                e.peak_pressure_pa,
+                e.time_in_bore_s,
             ]
             .map(|v| v.to_bits().to_string());
             format!(
-                "round {} {} {} {} {}",
+                "round {} {} {} {} {} {}",
                 e.kind,
                 e.shot,
                 e.tube,
                 e.tick,
+                e.offset_ns,
                 bits.join(" ")
             )
         })

@@ -1,9 +1,9 @@
 """An iceoryx2 subscriber of launchsim/events in Python (ctypes twin of
-EventRecord v2), woken by the event service. Writes each round event
-(ROUND_EXIT, ROUND_IMPACT) as "round KIND SHOT TUBE TICK" and the f64 bits of
-elevation, traverse, range, deviation and time of flight, one per line, to
-OUT; stops at the driver's STOPPING state event or after TIMEOUT seconds
-without an event.
+EventRecord v3), woken by the event service. Writes each round event
+(ROUND_EXIT, ROUND_IMPACT) as "round KIND SHOT TUBE TICK OFFSET_NS" and the
+f64 bits of elevation, traverse, range, deviation, time of flight, muzzle
+velocity, peak pressure and time in bore, one per line, to OUT; stops at the
+driver's STOPPING state event or after TIMEOUT seconds without an event.
 
     iox_events.py OUT TIMEOUT
 """
@@ -49,8 +49,10 @@ with open(out_path, "w") as out:
                 sys.exit(1)
             if e.kind in (t.EVENT_ROUND_EXIT, t.EVENT_ROUND_IMPACT):
                 bits = [struct.unpack("<Q", struct.pack("<d", v))[0]
-                        for v in (e.elevation_rad, e.traverse_rad, e.range_m, e.deviation_m, e.time_of_flight_s)]
-                out.write(" ".join(str(x) for x in ["round", e.kind, e.shot, e.tube, e.tick] + bits) + "\n")
+                        for v in (e.elevation_rad, e.traverse_rad, e.range_m, e.deviation_m, e.time_of_flight_s,
+                                  e.muzzle_velocity_m_s, e.peak_pressure_pa, e.time_in_bore_s)]
+                out.write(" ".join(str(x) for x in ["round", e.kind, e.shot, e.tube, e.tick, e.offset_ns] + bits)
+                          + "\n")
             if e.kind == t.EVENT_STATE and e.reason == 2:
                 stopped = True
 print(f"received {len(seqs)} events, stopped {stopped}", flush=True)

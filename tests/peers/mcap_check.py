@@ -47,12 +47,14 @@ with open(path, "rb") as f:
                                       "command_kind": m.command_kind, "request_id": m.request_id,
                                       "sender": m.sender, "text": m.text})
             if m.kind in (t.EVENT_ROUND_EXIT, t.EVENT_ROUND_IMPACT):
-                # Round events as "round KIND SHOT TUBE TICK" and the f64 bits of
-                # elevation, traverse, range, deviation, time of flight.
+                # Round events as "round KIND SHOT TUBE TICK OFFSET_NS" and the f64
+                # bits of elevation, traverse, range, deviation, time of flight,
+                # muzzle velocity, peak pressure, time in bore.
                 bits = [struct.unpack("<Q", struct.pack("<d", v))[0]
-                        for v in (m.elevation_rad, m.traverse_rad, m.range_m, m.deviation_m, m.time_of_flight_s)]
+                        for v in (m.elevation_rad, m.traverse_rad, m.range_m, m.deviation_m, m.time_of_flight_s,
+                                  m.muzzle_velocity_m_s, m.peak_pressure_pa, m.time_in_bore_s)]
                 summary.setdefault("rounds", []).append(
-                    " ".join(str(x) for x in ["round", m.kind, m.shot, m.tube, m.tick] + bits))
+                    " ".join(str(x) for x in ["round", m.kind, m.shot, m.tube, m.tick, m.offset_ns] + bits))
             continue
         if topic == "/diagnostics":
             summary["diagnostics"] += 1

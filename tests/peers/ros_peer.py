@@ -104,8 +104,10 @@ def listen(out_dir, seconds, fire_after, command_after):
                          "request_id": m.request_id, "reason": m.reason, "shots": m.shots, "text": m.text}
                     if m.kind in (10, 11):  # ROUND_EXIT, ROUND_IMPACT: as iox_events.py writes them
                         bits = [struct.unpack("<Q", struct.pack("<d", v))[0] for v in
-                                (m.elevation_rad, m.traverse_rad, m.range_m, m.deviation_m, m.time_of_flight_s)]
-                        e["round"] = " ".join(str(x) for x in ["round", m.kind, m.shot, m.tube, m.tick] + bits)
+                                (m.elevation_rad, m.traverse_rad, m.range_m, m.deviation_m, m.time_of_flight_s,
+                                 m.muzzle_velocity_m_s, m.peak_pressure_pa, m.time_in_bore_s)]
+                        e["round"] = " ".join(str(x) for x in
+                                              ["round", m.kind, m.shot, m.tube, m.tick, m.offset_ns] + bits)
                     files[name].write(json.dumps(e) + "\n")
                 else:
                     files[name].write(json.dumps({"stamp": stamp_ns(m.header), "status": [

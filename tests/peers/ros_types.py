@@ -151,11 +151,15 @@ class LaunchEvent(IdlStruct, typename="launchsim_msgs::msg::dds_::LaunchEvent_")
     shot: uint32
     shots: uint32
     tube: uint32
+    offset_ns: uint32
     elevation_rad: float64
     traverse_rad: float64
     range_m: float64
     deviation_m: float64
     time_of_flight_s: float64
+    muzzle_velocity_m_s: float64
+    peak_pressure_pa: float64
+    time_in_bore_s: float64
     text: str
 
 

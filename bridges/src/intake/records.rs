@@ -164,8 +164,13 @@ fn round_fields(tick: u64, dt_ns: u64, e: &rt_core::model::RoundExit) -> EventRe
         shot: e.round,
         shots: 1,
         tube: e.tube,
+        // Within a tick (at most 50 ms): it fits; saturates rather than wraps.
+        offset_ns: u32::try_from(e.offset_ns).unwrap_or(u32::MAX),
         elevation_rad: e.elevation_rad,
         traverse_rad: e.traverse_rad,
+        muzzle_velocity_m_s: e.muzzle_velocity_m_s,
+        peak_pressure_pa: e.peak_pressure_pa,
+        time_in_bore_s: e.time_in_bore_s,
         sim_time_ns: tick * dt_ns,
         ..EventRecord::default()
     }
@@ -203,4 +208,117 @@ pub fn round_impact_record(tick: u64, dt_ns: u64, i: &rt_core::model::RoundImpac
         i.time_of_flight_s
     ));
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wire::EVENT_TEXT_LEN;
+    use rt_core::model::{RoundExit, RoundImpact};
+
+    fn exit() -> RoundExit {
+        RoundExit {
+            round: 17,
+            tube: 3,
+            offset_ns: 412_345,
+            laid_elevation_rad: 0.7,
+            laid_traverse_rad: -0.1,
+            elevation_rad: 0.71,
+            traverse_rad: -0.12,
+            pitch_rate_rad_s: 0.3,
+            yaw_rate_rad_s: -0.2,
+            tip_velocity_m_s: [0.1, 0.2, 0.3],
+            height_m: 1.2,
+            muzzle_velocity_m_s: 185.5,
+            peak_pressure_pa: 2.5e8,
+            time_in_bore_s: 0.0021,
+        }
+    }
+
+    fn check_round_fields(r: &EventRecord, e: &RoundExit) {
+        assert_eq!((r.shot, r.shots, r.tube), (e.round, 1, e.tube));
+        assert_eq!(r.offset_ns as u64, e.offset_ns);
+        assert_eq!(r.elevation_rad.to_bits(), e.elevation_rad.to_bits());
+        assert_eq!(r.traverse_rad.to_bits(), e.traverse_rad.to_bits());
+        assert_eq!(
+            r.muzzle_velocity_m_s.to_bits(),
+            e.muzzle_velocity_m_s.to_bits()
+        );
+        assert_eq!(r.peak_pressure_pa.to_bits(), e.peak_pressure_pa.to_bits());
+        assert_eq!(r.time_in_bore_s.to_bits(), e.time_in_bore_s.to_bits());
+        assert_eq!(r.reserved, 0.0);
+    }
+
+    #[test]
+    fn a_round_exit_carries_its_offset_and_its_in_bore_values() {
+        let e = exit();
+        let r = round_exit_record(1234, 1_000_000, &e);
+        assert_eq!(r.kind, event_kind::ROUND_EXIT);
+        assert_eq!((r.tick, r.sim_time_ns), (1234, 1_234_000_000));
+        check_round_fields(&r, &e);
+        assert_eq!(
+            (r.range_m, r.deviation_m, r.time_of_flight_s),
+            (0.0, 0.0, 0.0)
+        );
+        assert!(r.text().contains("at 1.234412345s"), "{}", r.text());
+    }
+
+    #[test]
+    fn the_executive_s_round_exit_event_becomes_that_record() {
+        let (mut i, _rx, _) = super::super::fixtures::intake(16);
+        let e = exit();
+        let r = i.translate(&Event::RoundExit { tick: 77, exit: e });
+        assert_eq!(r, round_exit_record(77, 1_000_000, &e));
+        check_round_fields(&r, &e);
+    }
+
+    #[test]
+    fn a_round_impact_carries_its_exit_in_bore_values_and_its_flight() {
+        let i = RoundImpact {
+            exit: exit(),
+            range_m: 1520.5,
+            deviation_m: -3.25,
+            time_of_flight_s: 9.5,
+            apex_m: 120.0,
+        };
+        let r = round_impact_record(1234, 1_000_000, &i);
+        assert_eq!(r.kind, event_kind::ROUND_IMPACT);
+        check_round_fields(&r, &i.exit);
+        assert_eq!(
+            (r.range_m, r.deviation_m, r.time_of_flight_s),
+            (1520.5, -3.25, 9.5)
+        );
+    }
+
+    #[test]
+    fn round_texts_fit_the_record_whole_at_their_longest() {
+        // Five-digit round, a late exit in a long run, the widest angles
+        // and distances: nothing is cut off.
+        let mut e = exit();
+        e.round = 99_999;
+        e.tube = 40;
+        e.offset_ns = 49_999_999;
+        e.elevation_rad = -std::f64::consts::FRAC_PI_2;
+        e.traverse_rad = -std::f64::consts::PI;
+        let x = round_exit_record(99_999_950, 1_000_000, &e);
+        let i = RoundImpact {
+            exit: e,
+            range_m: -123_456.7,
+            deviation_m: -12_345.6,
+            time_of_flight_s: 1234.5,
+            apex_m: 0.0,
+        };
+        let y = round_impact_record(99_999_950, 1_000_000, &i);
+        for r in [x, y] {
+            let t = r.text();
+            assert!(t.len() < EVENT_TEXT_LEN, "{} bytes: {t}", t.len());
+        }
+    }
+
+    #[test]
+    fn an_offset_beyond_u32_saturates() {
+        let mut e = exit();
+        e.offset_ns = u32::MAX as u64 + 1;
+        assert_eq!(round_exit_record(1, 1, &e).offset_ns, u32::MAX);
+    }
 }

@@ -191,11 +191,15 @@ pub fn launch_event_of(e: &EventRecord) -> LaunchEvent {
         shot: e.shot,
         shots: e.shots,
         tube: e.tube,
+        offset_ns: e.offset_ns,
         elevation_rad: e.elevation_rad,
         traverse_rad: e.traverse_rad,
         range_m: e.range_m,
         deviation_m: e.deviation_m,
         time_of_flight_s: e.time_of_flight_s,
+        muzzle_velocity_m_s: e.muzzle_velocity_m_s,
+        peak_pressure_pa: e.peak_pressure_pa,
+        time_in_bore_s: e.time_in_bore_s,
         text: e.text(),
     }
 }
@@ -245,11 +249,15 @@ pub fn record_of_event(e: &LaunchEvent) -> EventRecord {
         shot: e.shot,
         shots: e.shots,
         tube: e.tube,
+        offset_ns: e.offset_ns,
         elevation_rad: e.elevation_rad,
         traverse_rad: e.traverse_rad,
         range_m: e.range_m,
         deviation_m: e.deviation_m,
         time_of_flight_s: e.time_of_flight_s,
+        muzzle_velocity_m_s: e.muzzle_velocity_m_s,
+        peak_pressure_pa: e.peak_pressure_pa,
+        time_in_bore_s: e.time_in_bore_s,
         ..EventRecord::default()
     };
     r.set_text(&e.text);
@@ -317,5 +325,65 @@ mod platform_tests {
             "{v:?}"
         );
         assert_eq!(rotate(q, [0.0, 2.0, 0.0]), [0.0, 2.0, 0.0]);
+    }
+}
+
+#[cfg(test)]
+mod event_tests {
+    use super::*;
+    use crate::wire::event_kind;
+
+    fn impact_record() -> EventRecord {
+        let mut r = EventRecord {
+            kind: event_kind::ROUND_IMPACT,
+            seq: 41,
+            tick: 1234,
+            sim_time_ns: 1_234_000_000,
+            wall_time_ns: 1_700_000_000_123_456_789,
+            sender: 5,
+            request_id: 6,
+            command_kind: crate::wire::command_kind::FIRE,
+            shot: 17,
+            shots: 1,
+            tube: 3,
+            offset_ns: 412_345,
+            elevation_rad: 0.71,
+            traverse_rad: -0.12,
+            range_m: 1520.5,
+            deviation_m: -3.25,
+            time_of_flight_s: 9.5,
+            muzzle_velocity_m_s: 185.5,
+            peak_pressure_pa: 2.5e8,
+            time_in_bore_s: 0.0021,
+            ..EventRecord::default()
+        };
+        r.set_text("round 17 (tube 3): range 1520.5 m, 3.2 m left, 9.5 s flight");
+        r
+    }
+
+    #[test]
+    fn a_round_event_s_exit_offset_and_in_bore_values_reach_the_message() {
+        let r = impact_record();
+        let m = launch_event_of(&r);
+        assert_eq!(m.offset_ns, 412_345);
+        assert_eq!(m.muzzle_velocity_m_s.to_bits(), 185.5f64.to_bits());
+        assert_eq!(m.peak_pressure_pa.to_bits(), 2.5e8f64.to_bits());
+        assert_eq!(m.time_in_bore_s.to_bits(), 0.0021f64.to_bits());
+        assert_eq!(
+            (m.range_m, m.deviation_m, m.time_of_flight_s),
+            (1520.5, -3.25, 9.5)
+        );
+        // Replay turns the message back into the same record.
+        assert_eq!(record_of_event(&m), r);
+    }
+
+    #[test]
+    fn a_round_event_message_survives_cdr() {
+        let m = launch_event_of(&impact_record());
+        let bytes = crate::ros::schema::encode(&m).expect("encodes");
+        let (back, _) =
+            cdr_encoding::from_bytes::<LaunchEvent, byteorder::LittleEndian>(&bytes[4..])
+                .expect("decodes");
+        assert_eq!(back, m);
     }
 }

@@ -286,6 +286,8 @@ pub struct LaunchEvent {
     pub shots: u32,
     /// Round events: the tube.
     pub tube: u32,
+    /// Round events: when in the tick the round left, ns after its start.
+    pub offset_ns: u32,
     /// Round events: the tube's elevation at exit, rad.
     pub elevation_rad: f64,
     /// Round events: the tube's traverse at exit, rad.
@@ -296,13 +298,92 @@ pub struct LaunchEvent {
     pub deviation_m: f64,
     /// `ROUND_IMPACT`: time of flight, s.
     pub time_of_flight_s: f64,
+    /// Round events: the round's speed relative to the barrel at exit, m/s (0: not computed).
+    pub muzzle_velocity_m_s: f64,
+    /// Round events: peak chamber pressure of the shot, Pa (0: none).
+    pub peak_pressure_pa: f64,
+    /// Round events: ignition to exit, s (0: not modelled).
+    pub time_in_bore_s: f64,
     /// Description.
     pub text: String,
 }
 impl Message for LaunchEvent {}
 
+/// `LaunchEvent` as recordings of EventRecord v2 hold it: the same fields
+/// without `offset_ns` and the in-bore values (`muzzle_velocity_m_s`,
+/// `peak_pressure_pa`, `time_in_bore_s`). For reading them (it serializes
+/// too, so that tests can make one).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LaunchEventV2 {
+    /// Stamp.
+    pub header: Header,
+    /// Sequence number.
+    pub seq: u64,
+    /// Kind.
+    pub kind: u8,
+    /// Tick.
+    pub tick: u64,
+    /// Sim time, ns.
+    pub sim_time_ns: u64,
+    /// Sender.
+    pub sender: u64,
+    /// Request id.
+    pub request_id: u64,
+    /// Command kind.
+    pub command_kind: u8,
+    /// Reason.
+    pub reason: u32,
+    /// Count.
+    pub count: u64,
+    /// Shot.
+    pub shot: u32,
+    /// Shots.
+    pub shots: u32,
+    /// Tube.
+    pub tube: u32,
+    /// Elevation at exit, rad.
+    pub elevation_rad: f64,
+    /// Traverse at exit, rad.
+    pub traverse_rad: f64,
+    /// Range, m.
+    pub range_m: f64,
+    /// Deviation, m.
+    pub deviation_m: f64,
+    /// Time of flight, s.
+    pub time_of_flight_s: f64,
+    /// Description.
+    pub text: String,
+}
+
+impl From<LaunchEventV2> for LaunchEvent {
+    fn from(e: LaunchEventV2) -> Self {
+        Self {
+            header: e.header,
+            seq: e.seq,
+            kind: e.kind,
+            tick: e.tick,
+            sim_time_ns: e.sim_time_ns,
+            sender: e.sender,
+            request_id: e.request_id,
+            command_kind: e.command_kind,
+            reason: e.reason,
+            count: e.count,
+            shot: e.shot,
+            shots: e.shots,
+            tube: e.tube,
+            elevation_rad: e.elevation_rad,
+            traverse_rad: e.traverse_rad,
+            range_m: e.range_m,
+            deviation_m: e.deviation_m,
+            time_of_flight_s: e.time_of_flight_s,
+            text: e.text,
+            ..Self::default()
+        }
+    }
+}
+
 /// `LaunchEvent` as recordings before the round events (EventRecord v1)
-/// hold it: the same fields without `tube` … `time_of_flight_s`. Read only.
+/// hold it: the same fields without `tube` … `time_in_bore_s`. Read only.
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 pub struct LaunchEventV1 {
     /// Stamp.
@@ -357,6 +438,65 @@ impl From<LaunchEventV1> for LaunchEvent {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A deserializer that only takes the field names a struct asks for.
+    struct FieldNames<'a>(&'a mut &'static [&'static str]);
+
+    impl<'de> serde::Deserializer<'de> for FieldNames<'_> {
+        type Error = serde::de::value::Error;
+        fn deserialize_any<V: serde::de::Visitor<'de>>(
+            self,
+            _: V,
+        ) -> Result<V::Value, Self::Error> {
+            Err(serde::de::Error::custom("a struct only"))
+        }
+        fn deserialize_struct<V: serde::de::Visitor<'de>>(
+            self,
+            _: &'static str,
+            fields: &'static [&'static str],
+            _: V,
+        ) -> Result<V::Value, Self::Error> {
+            *self.0 = fields;
+            Err(serde::de::Error::custom("names taken"))
+        }
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes
+            byte_buf option unit unit_struct newtype_struct seq tuple tuple_struct map enum
+            identifier ignored_any
+        }
+    }
+
+    fn serde_fields<T: for<'de> Deserialize<'de>>() -> Vec<&'static str> {
+        let mut names: &'static [&'static str] = &[];
+        assert!(T::deserialize(FieldNames(&mut names)).is_err());
+        names.to_vec()
+    }
+
+    #[test]
+    fn launch_event_has_the_fields_of_the_msg_file_in_its_order() {
+        let msg: Vec<&str> = include_str!("../../../ros2/launchsim_msgs/msg/LaunchEvent.msg")
+            .lines()
+            .map(|l| l.split('#').next().unwrap_or("").trim())
+            .filter(|l| !l.is_empty() && !l.contains('='))
+            .filter_map(|l| l.split_whitespace().nth(1))
+            .collect();
+        assert_eq!(serde_fields::<LaunchEvent>(), msg);
+        // v2: the same without the exit offset and the in-bore values.
+        let v2: Vec<&str> = msg
+            .iter()
+            .copied()
+            .filter(|f| {
+                ![
+                    "offset_ns",
+                    "muzzle_velocity_m_s",
+                    "peak_pressure_pa",
+                    "time_in_bore_s",
+                ]
+                .contains(f)
+            })
+            .collect();
+        assert_eq!(serde_fields::<LaunchEventV2>(), v2);
+    }
 
     #[test]
     fn stamps_split_into_seconds_and_nanoseconds() {

@@ -62,14 +62,22 @@ uint32 shot
 uint32 shots
 # ROUND_EXIT (a round left its tube) and ROUND_IMPACT (its flight to
 # impact, computed off the loop); 0 in other kinds. shot = the round's place
-# in the salvo. The tube (1-40); the tube's elevation and traverse at exit
-# (rad, traverse positive right); for ROUND_IMPACT the range along the laid
+# in the salvo. The tube (1-40); when in the tick the round left (ns after
+# the tick's start); the tube's elevation and traverse at exit (rad,
+# traverse positive right); for ROUND_IMPACT the range along the laid
 # direction, the deviation from it (m, positive right) and the time of
 # flight (s).
 uint32 tube
+uint32 offset_ns
 float64 elevation_rad
 float64 traverse_rad
 float64 range_m
 float64 deviation_m
 float64 time_of_flight_s
+# Round events: the round's speed relative to the barrel at exit (m/s), the
+# shot's peak chamber pressure (Pa) and the time from ignition to exit (s);
+# 0 where the model does not compute them (the BM-21's rockets).
+float64 muzzle_velocity_m_s
+float64 peak_pressure_pa
+float64 time_in_bore_s
 string text
