@@ -187,7 +187,7 @@ impl Intake {
             return Err((
                 reason::BAD_ANGLE,
                 format!(
-                    "elevation {:.2}°: the launcher is laid at {:.2}° for this command (profile programs carry their layings)",
+                    "elevation {:.2}°: laid at {:.2}° for this command (profile programs carry their layings)",
                     rad.to_degrees(),
                     laid.to_degrees()
                 ),
@@ -357,6 +357,7 @@ mod tests {
         assert_eq!(e.len(), 1);
         assert_eq!(e[0].reason, reason::BAD_ANGLE);
         assert!(e[0].text().contains("laid at 45.00°"), "{}", e[0].text());
+        assert!(e[0].text().ends_with("layings)"), "whole: {}", e[0].text());
         r.elevation_rad = 45f64.to_radians();
         assert!(submit(&mut i, &r, 0).is_empty());
         let kinds: Vec<CommandKind> = std::iter::from_fn(|| rx.pop()).map(|c| c.kind).collect();

@@ -65,8 +65,7 @@ impl Intake {
                 ..EventRecord::default()
             };
             e.set_text(&format!(
-                "{silent} more commands rejected in the last {} without an event each: \
-                 more than {}/s (burst {}) arrived",
+                "{silent} more commands rejected in {} with no event each: over {}/s (burst {})",
                 format_ns_as_s(now_ns - self.window_start_ns),
                 self.cfg.rate_per_s,
                 self.cfg.burst
@@ -134,6 +133,8 @@ mod tests {
             .collect();
         assert_eq!(flood.len(), 1);
         assert_eq!(flood[0].count + individual, s.rate_limited);
+        let text = flood[0].text();
+        assert!(text.ends_with("over 1000/s (burst 100)"), "whole: {text}");
         // Another sender is not locked out by the flood.
         let other = CommandRecord::new(command_kind::ABORT, 2, 1, timing::NOW, 0);
         assert!(submit(&mut i, &other, 2_000_000_001).is_empty());
