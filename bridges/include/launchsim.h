@@ -73,6 +73,10 @@
 #define LAUNCHSIM_PARKED_ESTOP 2u
 #define LAUNCHSIM_PARKED_WATCHDOG 3u
 #define LAUNCHSIM_PARKED_ENGAGE_REFUSED 4u
+#define LAUNCHSIM_EVENT_STOPPAGE 13u     /* an automatic weapon's cycle stopped: shot = round */
+/* EventRecord.reason (STOPPAGE) */
+#define LAUNCHSIM_STOPPAGE_PROJECTILE_STUCK 1u
+#define LAUNCHSIM_STOPPAGE_BOLT_STALLED 2u
 /* EventRecord.reason (rejections) */
 #define LAUNCHSIM_REASON_NONE 0u
 #define LAUNCHSIM_REASON_MALFORMED 1u

@@ -204,8 +204,24 @@ fn compare_exits(
         };
         let pairs = [
             ("tube", e.tube as f64, exit.tube as f64),
+            (
+                "offset_ns",
+                e.offset_ns as f64,
+                exit.offset_ns.min(u32::MAX as u64) as f64,
+            ),
             ("elevation_rad", e.elevation_rad, exit.elevation_rad),
             ("traverse_rad", e.traverse_rad, exit.traverse_rad),
+            (
+                "muzzle_velocity_m_s",
+                e.muzzle_velocity_m_s,
+                exit.muzzle_velocity_m_s,
+            ),
+            (
+                "peak_pressure_pa",
+                e.peak_pressure_pa,
+                exit.peak_pressure_pa,
+            ),
+            ("time_in_bore_s", e.time_in_bore_s, exit.time_in_bore_s),
         ];
         if let Some((k, a, b)) = pairs.iter().find(|(_, a, b)| a.to_bits() != b.to_bits()) {
             return Err(Error::Differs(format!(

@@ -144,7 +144,7 @@ impl Intake {
                     StoppageKind::BoltStalled => crate::wire::stoppage::BOLT_STALLED,
                 };
                 r.set_text(&format!(
-                    "stoppage with round {} at {}: {}; the burst ended (reset to clear)",
+                    "stoppage, round {} at {}: {}; reset to clear",
                     st.round,
                     format_ns_as_s(tick * dt + st.offset_ns),
                     st.kind

@@ -12,6 +12,7 @@ uint8 OVERFLOW=9
 uint8 ROUND_EXIT=10
 uint8 ROUND_IMPACT=11
 uint8 PARKED=12
+uint8 STOPPAGE=13
 
 # Reasons of REJECTED.
 uint32 REASON_NONE=0
@@ -36,6 +37,10 @@ uint32 PARKED_PARK=1
 uint32 PARKED_ESTOP=2
 uint32 PARKED_WATCHDOG=3
 uint32 PARKED_ENGAGE_REFUSED=4
+
+# Kinds of STOPPAGE (an automatic weapon's cycle stopped; shot = the round).
+uint32 STOPPAGE_PROJECTILE_STUCK=1
+uint32 STOPPAGE_BOLT_STALLED=2
 
 # Stamp: system clock when the driver published the event.
 std_msgs/Header header
