@@ -125,7 +125,7 @@ fn profiles_no_physics_allows_are_refused_at_load() {
     assert!(e.contains("`bolt.mass_kg` = -2.5"), "{e}");
     let e = refused("noflow.toml", "hole_area_m2 = 2.0e-6", "hole_area_m2 = 0.0");
     assert!(e.contains("`buffer.hole_area_m2` = 0"), "{e}");
-    let e = refused("charge.toml", "charge_kg = 2.8054e-3", "charge_kg = 0.05");
+    let e = refused("charge.toml", "charge_kg = 2.8087e-3", "charge_kg = 0.05");
     assert!(
         e.contains("`round.charge_kg`") && e.contains("chamber"),
         "{e}"
@@ -151,7 +151,7 @@ fn too_little_charge_is_a_named_stoppage_not_a_hang() {
     let p = dir.join("weak.toml");
     std::fs::write(
         &p,
-        AGS17.replacen("charge_kg = 2.8054e-3", "charge_kg = 2.0e-4", 1),
+        AGS17.replacen("charge_kg = 2.8087e-3", "charge_kg = 2.0e-4", 1),
     )
     .expect("write");
     let (ok, out, err) = run(&[

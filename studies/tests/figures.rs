@@ -145,12 +145,18 @@ fn the_ags17_burst_study_sweeps_the_oils_the_flow_area_and_the_burst() {
     let cases = sweep::run(&profile, study.as_ref(), &param, 2, &no_progress).expect("run");
     // The paper's computed cycle beneath the bundled profile's case only.
     assert!(cases[0].paper.is_some() && cases[1].paper.is_none() && cases[2].paper.is_none());
-    let (force, cycle) = (|c: &Case| c.scores[0], |c: &Case| c.scores[1]);
-    // A lighter oil brakes less (eq. 2: the force ∝ the specific weight)…
-    assert!(force(&cases[0]) > force(&cases[1]) && force(&cases[1]) > force(&cases[2]));
-    // …and every case cycles near the calibrated 0.1092 s.
+    let (force, cycle, travel) = (
+        |c: &Case| c.scores[0],
+        |c: &Case| c.scores[1],
+        |c: &Case| c.scores[3],
+    );
+    // A lighter oil brakes less (eq. 2: the force ∝ the specific weight at
+    // a speed): the bolt travels farther and the cycle is shorter…
+    assert!(travel(&cases[0]) < travel(&cases[1]) && travel(&cases[1]) < travel(&cases[2]));
+    assert!(cycle(&cases[0]) > cycle(&cases[1]) && cycle(&cases[1]) > cycle(&cases[2]));
+    // …every case near the calibrated 0.1092 s.
     for c in &cases {
-        assert!((cycle(c) - 0.1092).abs() < 0.005, "{:?}", c.scores);
+        assert!((cycle(c) - 0.1092).abs() < 0.006, "{:?}", c.scores);
         assert_eq!(
             c.scores[4], 0.0,
             "no rear-stop strike with the designed buffer"

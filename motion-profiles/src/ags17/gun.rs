@@ -46,9 +46,13 @@
 //! `e`: `ẋ⁺ = −e ẋ⁻` needs `Λ = −(1 + e) ẋ⁻ / (M⁻¹)_xx`, and every other
 //! velocity changes by `Λ (M⁻¹)_{·x}`: the body takes the blow.
 //!
+//! Gravity: the feet's preloads carry the loaded gun (body, closed bolt,
+//! chambered grenade, full box: [`Mount::carrying`]); a round that leaves
+//! the box, and the grenade that leaves the muzzle, take their weight off
+//! the feet as a lifting generalised force at their places.
+//!
 //! Left out (second order in the small angles and rates): the gyroscopic
-//! and Coriolis terms, the shift of the bolt's weight as it travels, the
-//! grenade's weight leaving the feet's preloads when it leaves.
+//! and Coriolis terms, the shift of the bolt's weight as it travels.
 
 use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 
@@ -126,6 +130,12 @@ pub struct Gun {
     kappa: f64,
     /// Gravity along the barrel, rearwards positive, m/s².
     g_along: f64,
+    /// The weight the feet's preloads carry that a round takes away when
+    /// it leaves the box, and the grenade when it leaves the muzzle, as
+    /// generalised (lifting) forces on the body (zero if the mount's
+    /// preloads carry the body alone).
+    lift_box: Vector6<f64>,
+    lift_grenade: Vector6<f64>,
     /// M⁻¹ per configuration: [rounds in the box][bolt free][seat].
     minv: Vec<[[Mat; 3]; 2]>,
 }
@@ -164,6 +174,8 @@ impl Gun {
             rot,
             kappa: 2.0 * std::f64::consts::PI / geometry.twist_m,
             g_along: mount.params().gravity_m_per_s2 * geometry.elevation_rad.sin(),
+            lift_box: Self::lift(&mount, cycle.round.projectile_kg, &geometry.box_at_m),
+            lift_grenade: Self::lift(&mount, cycle.round.projectile_kg, &geometry.grenade_at_m),
             mount,
             cycle,
             geometry,
@@ -183,6 +195,16 @@ impl Gun {
             })
             .collect();
         g
+    }
+
+    /// The generalised force of a mass `m` at `at` no longer weighing on a
+    /// mount whose preloads carry it.
+    fn lift(mount: &Mount, m: f64, at: &[f64; 3]) -> Vector6<f64> {
+        if mount.carries() {
+            Mount::generalised(&[0.0, 0.0, m * mount.params().gravity_m_per_s2], at)
+        } else {
+            Vector6::zeros()
+        }
     }
 
     /// The mass matrix of a configuration: the bolt free or not, where the
@@ -276,8 +298,17 @@ impl Gun {
         let g = self.g_along;
         let mut f = Vec8::zeros();
         if !self.fixed_body {
-            f.fixed_rows_mut::<6>(0)
-                .copy_from(&self.mount.forces(&s.mount));
+            // The feet and the gunner, and the weight gone since loading.
+            let gone = self
+                .geometry
+                .box_rounds
+                .saturating_sub(1)
+                .saturating_sub(s.in_box);
+            let mut q = self.mount.forces(&s.mount) + self.lift_box * f64::from(gone);
+            if s.seat == Seat::Gone {
+                q += self.lift_grenade;
+            }
+            f.fixed_rows_mut::<6>(0).copy_from(&q);
         }
         if Self::bolt_free(c) {
             // Spring, buffer, feed, friction and the gas (the inertial term

@@ -68,6 +68,11 @@ pub struct MountParams {
     pub gunner: Joint,
     /// Gravity, m/s².
     pub gravity_m_per_s2: f64,
+    /// Coulomb friction coefficient of a unilateral foot on the ground: a
+    /// loaded foot's horizontal force is at most this times its normal
+    /// force, beyond it the foot slides (bilateral feet: the paper's linear
+    /// springs, no limit).
+    pub friction_coefficient: f64,
 }
 
 /// The body's state: displacement from equilibrium and small rotations,
@@ -102,6 +107,8 @@ pub struct Mount {
     preload_n: [f64; 3],
     /// Stiffness matrix of the bilateral mount (for its energy).
     k: Matrix6<f64>,
+    /// The preloads carry masses besides the body ([`Mount::carrying`]).
+    carries: bool,
 }
 
 fn skew(r: &Vector3<f64>) -> Matrix3<f64> {
@@ -128,9 +135,22 @@ impl Mount {
             let g = jacobian(&j.at_m);
             k += g.transpose() * Matrix3::from_diagonal(&Vector3::from(j.stiffness_n_per_m)) * g;
         }
-        // Static equilibrium of the weight on the feet's vertical springs
-        // (heave, roll, pitch): the feet's z stiffnesses k_z,j at (x_j, y_j)
-        // carry m g with no moment about the centre of mass.
+        let preload_n = Self::preloads(&p, &[])?;
+        let m = p.mass_kg;
+        let [ix, iy, iz] = p.inertia_kg_m2;
+        Ok(Self {
+            p,
+            minv: Vector6::new(1.0 / m, 1.0 / m, 1.0 / m, 1.0 / ix, 1.0 / iy, 1.0 / iz),
+            preload_n,
+            k,
+            carries: false,
+        })
+    }
+
+    /// The feet's static normal forces for the body's weight and the
+    /// masses `extra` at their places (heave, roll, pitch on the feet's
+    /// vertical springs, no moment about the centre of mass left).
+    fn preloads(p: &MountParams, extra: &[(f64, [f64; 3])]) -> Result<[f64; 3], MountError> {
         let mut a = Matrix3::zeros();
         for f in &p.feet {
             let kz = f.stiffness_n_per_m[2];
@@ -139,8 +159,13 @@ impl Mount {
             let g = Vector3::new(1.0, y, -x);
             a += kz * g * g.transpose();
         }
-        let w = p.mass_kg * p.gravity_m_per_s2;
-        let sol = a.lu().solve(&Vector3::new(-w, 0.0, 0.0)).ok_or_else(|| {
+        // Gravity's generalised force (heave, roll, pitch).
+        let gr = p.gravity_m_per_s2;
+        let mut load = Vector3::new(-p.mass_kg * gr, 0.0, 0.0);
+        for (m, r) in extra {
+            load += Vector3::new(-m * gr, -m * gr * r[1], m * gr * r[0]);
+        }
+        let sol = a.lu().solve(&load).ok_or_else(|| {
             MountError::Static("the feet are in a line or have no vertical stiffness".into())
         })?;
         let mut preload_n = [0.0; 3];
@@ -155,14 +180,22 @@ impl Mount {
                 )));
             }
         }
-        let m = p.mass_kg;
-        let [ix, iy, iz] = p.inertia_kg_m2;
-        Ok(Self {
-            p,
-            minv: Vector6::new(1.0 / m, 1.0 / m, 1.0 / m, 1.0 / ix, 1.0 / iy, 1.0 / iz),
-            preload_n,
-            k,
-        })
+        Ok(preload_n)
+    }
+
+    /// The mount carrying, besides the body's own weight, the masses
+    /// `extra` (kg, at m from the body's centre of mass) at equilibrium:
+    /// the feet's preloads solved again with their weight and moment
+    /// (the gun's bolt, the chambered grenade, the box's rounds).
+    pub fn carrying(mut self, extra: &[(f64, [f64; 3])]) -> Result<Self, MountError> {
+        self.preload_n = Self::preloads(&self.p, extra)?;
+        self.carries = !extra.is_empty();
+        Ok(self)
+    }
+
+    /// Whether the preloads carry masses besides the body's.
+    pub fn carries(&self) -> bool {
+        self.carries
     }
 
     /// The static normal forces on the feet, N.
@@ -217,8 +250,16 @@ impl Mount {
         }
         if let (Contact::Unilateral, Some(n0)) = (self.p.contact, preload) {
             // The ground pushes, never pulls: a lifted foot carries nothing.
-            if n0 + f[2] <= 0.0 {
+            let normal = n0 + f[2];
+            if normal <= 0.0 {
                 return [0.0, 0.0, -n0];
+            }
+            // Nor does it hold more sideways than friction allows.
+            let limit = self.p.friction_coefficient * normal;
+            let h = f[0].hypot(f[1]);
+            if h > limit {
+                f[0] *= limit / h;
+                f[1] *= limit / h;
             }
         }
         f
@@ -250,9 +291,22 @@ impl Mount {
         }
         for (j, foot) in self.p.feet.iter().enumerate() {
             let f = self.joint_force(foot, Some(self.preload_n[j]), s.anchor_m[j], s);
-            if self.preload_n[j] + f[2] <= 0.0 {
-                let d = jacobian(&foot.at_m) * Vector6::from(s.q);
+            let d = jacobian(&foot.at_m) * Vector6::from(s.q);
+            let normal = self.preload_n[j] + f[2];
+            if normal <= 0.0 {
                 s.anchor_m[j] = [d[0], d[1]];
+                continue;
+            }
+            // A foot whose springs pull harder than friction holds slides:
+            // its anchor follows to where the springs pull with the limit
+            // (an elasto-plastic friction contact).
+            let limit = self.p.friction_coefficient * normal;
+            let k = foot.stiffness_n_per_m;
+            let stretch = [d[0] - s.anchor_m[j][0], d[1] - s.anchor_m[j][1]];
+            let spring = (k[0] * stretch[0]).hypot(k[1] * stretch[1]);
+            if spring > limit {
+                let keep = limit / spring;
+                s.anchor_m[j] = [d[0] - stretch[0] * keep, d[1] - stretch[1] * keep];
             }
         }
     }
@@ -316,6 +370,7 @@ pub(crate) mod fixtures {
                 damping_n_s_per_m: [300.0, 200.0, 250.0],
             },
             gravity_m_per_s2: 9.80665,
+            friction_coefficient: 0.6,
         }
     }
 }

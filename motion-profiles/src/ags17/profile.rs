@@ -178,6 +178,8 @@ pub struct GroundToml {
     pub horizontal_damping_n_s_per_m: f64,
     /// N·s/m.
     pub vertical_damping_n_s_per_m: f64,
+    /// Coulomb friction of a unilateral foot on the soil.
+    pub friction_coefficient: f64,
 }
 
 /// `[gunner]`: the gunner's elastic-damping connection.
@@ -350,7 +352,22 @@ impl Ags17Profile {
                 damping_n_s_per_m: self.gunner.damping_n_s_per_m,
             },
             gravity_m_per_s2: self.gun.gravity_m_per_s2,
+            friction_coefficient: self.ground.friction_coefficient,
         }
+    }
+
+    /// What the tripod carries besides the body at equilibrium, loaded:
+    /// the closed bolt, the chambered grenade and the box's other rounds.
+    pub fn carried(&self) -> [(f64, [f64; 3]); 3] {
+        let mg = self.round.grenade_kg;
+        [
+            (self.bolt.mass_kg, self.gun.bolt_at_m),
+            (mg, self.gun.grenade_at_m),
+            (
+                mg * f64::from(self.gun.box_rounds.saturating_sub(1)),
+                self.gun.box_at_m,
+            ),
+        ]
     }
 
     /// Where the moving parts sit.
@@ -370,7 +387,7 @@ impl Ags17Profile {
     /// The gun (`fixed_body`: clamped, the automatic alone).
     pub fn build_gun(&self, fixed_body: bool) -> Result<Gun, super::mount::MountError> {
         Ok(Gun::new(
-            Mount::new(self.mount())?,
+            Mount::new(self.mount())?.carrying(&self.carried())?,
             self.cycle(),
             self.geometry(),
             fixed_body,
@@ -531,13 +548,19 @@ impl Ags17Profile {
                 format!("a box holds 1 to {MAX_BOX_ROUNDS} rounds"),
             ));
         }
-        Mount::new(self.mount()).map_err(|e| {
-            invalid(
-                "tripod.feet_at_m",
-                format!("{:?}", self.tripod.feet_at_m),
-                e.to_string(),
-            )
-        })?;
+        c.non_negative(
+            "ground.friction_coefficient",
+            self.ground.friction_coefficient,
+        )?;
+        Mount::new(self.mount())
+            .and_then(|m| m.carrying(&self.carried()))
+            .map_err(|e| {
+                invalid(
+                    "tripod.feet_at_m",
+                    format!("{:?}", self.tripod.feet_at_m),
+                    e.to_string(),
+                )
+            })?;
         if !(1..=self.gun.box_rounds).contains(&self.study.burst_rounds) {
             return Err(invalid(
                 "study.burst_rounds",
