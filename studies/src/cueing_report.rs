@@ -211,11 +211,12 @@ pub fn run(a: &ReportRequest) -> Result<Report> {
     );
     let _ = writeln!(
         text,
-        "engage at 0 s, launch at {} (tick {fire_tick}), {} ticks; source: launcher weight {} at point {:?} m from the truck",
+        "engage at 0 s, launch at {} (tick {fire_tick}), {} ticks; source: launcher weight {}, cueing point {:?} m from the truck, {:?} m from the launcher",
         format_ns_as_s(fire_ns),
         ticks,
         cfg.launcher_weight,
-        cfg.point_from_truck_m
+        cfg.point_from_truck_m,
+        cfg.point_from_launcher_m
     );
     let _ = writeln!(
         text,
