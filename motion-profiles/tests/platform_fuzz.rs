@@ -13,7 +13,8 @@
 //! and parked is the park pose at rest. The gate never has to count an
 //! unproven step and never refuses a step of the engage.
 //!
-//! `LAUNCHSIM_FUZZ_CASES` (default 24) or `LAUNCHSIM_FUZZ_SECONDS` sets how
+//! `LAUNCHSIM_FUZZ_PLATFORM` the bundled platform varied (default
+//! hexapod-6dof); `LAUNCHSIM_FUZZ_CASES` (default 24) or `LAUNCHSIM_FUZZ_SECONDS` sets how
 //! many cases run (`scripts/fuzz-platform` runs it for longer and prints the
 //! figures); `LAUNCHSIM_FUZZ_SEED` the first seed. A failure prints its
 //! seed: add it to [`REGRESSIONS`].
@@ -33,11 +34,14 @@ use rt_core::frame::BodyKinematics;
 /// now never moves back or past its end).
 const REGRESSIONS: &[u64] = &[22603, 22780];
 
+/// The bundled platform the cases vary: `LAUNCHSIM_FUZZ_PLATFORM` names
+/// it (default: the default platform).
 fn bundled() -> toml::Table {
+    let name = std::env::var("LAUNCHSIM_FUZZ_PLATFORM").unwrap_or(DEFAULT_PLATFORM.into());
     let text = BUNDLED_PLATFORMS
         .iter()
-        .find(|(n, _)| *n == DEFAULT_PLATFORM)
-        .expect("bundled")
+        .find(|(n, _)| *n == name)
+        .unwrap_or_else(|| panic!("LAUNCHSIM_FUZZ_PLATFORM={name}: no such bundled platform"))
         .1;
     toml::from_str(text).expect("bundled parses")
 }
