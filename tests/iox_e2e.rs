@@ -138,6 +138,62 @@ fn a_python_subscriber_receives_the_round_events_of_a_salvo_as_recorded() {
 }
 
 #[test]
+fn an_ags17_burst_fired_by_a_client_reaches_a_python_subscriber_as_recorded() {
+    let prefix = iox_prefix("agsburst");
+    let dir = temp_dir("agsburst");
+    let out = dir.join("rounds.txt");
+    let mut py = python();
+    py.arg(peer("iox_events.py"))
+        .arg(&out)
+        .arg("8")
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut py = spawn(py);
+    let rec_dir = dir.join("rec");
+    let mut drv = spawn(driver(
+        &prefix,
+        "6s",
+        &[
+            "--profile",
+            "ags17",
+            "--record-dir",
+            rec_dir.to_str().expect("utf8"),
+        ],
+    ));
+    wait_for_driver(&prefix);
+    // A burst of 3 from the console: the trigger held for three rounds.
+    let (code, cout, err) = client(&prefix, &["fire", "--program", "burst-3"]);
+    assert_eq!(code, Some(0), "{cout}{err}");
+    assert!(cout.contains("3 shots scheduled"), "{cout}");
+    // A long burst, released by abort after about three cycles.
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let (code, cout, err) = client(&prefix, &["fire", "--program", "burst-10"]);
+    assert_eq!(code, Some(0), "{cout}{err}");
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let (code, cout, err) = client(&prefix, &["abort"]);
+    assert_eq!(code, Some(0), "{cout}{err}");
+    let (ok, dout, derr) = output(drv.take());
+    assert!(ok, "driver: {dout}{derr}");
+    let (ok, pout, perr) = output(py.take());
+    assert!(ok, "python: {pout}{perr}");
+    let got: Vec<String> = read(&out).lines().map(String::from).collect();
+    let rec = recordings::reader::read_file(&one_file(&rec_dir)).expect("read");
+    assert_eq!(got, round_lines(&rec.events));
+    // Three rounds, then the long burst cut short: fewer than ten more.
+    let exits = rec.events.iter().filter(|e| e.kind == 10).count();
+    assert!((4..13).contains(&exits), "{exits} exits: {dout}");
+    for e in rec.events.iter().filter(|e| e.kind == 10) {
+        assert!((e.muzzle_velocity_m_s - 183.1).abs() < 2.0, "{e:?}");
+        assert!(e.peak_pressure_pa > 100e6, "{e:?}");
+    }
+    // And the recording re-simulates bit for bit, every round included.
+    let r = resim_ok(&one_file(&rec_dir));
+    assert!(
+        r.contains(&format!("and {exits} round exits identical")),
+        "{r}"
+    );
+}
+
+#[test]
 fn a_client_fires_a_profile_program_at_its_own_laying() {
     let prefix = iox_prefix("laid");
     let dir = temp_dir("laid");

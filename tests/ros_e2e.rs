@@ -682,3 +682,54 @@ fn a_cyclone_dds_peer_receives_each_rounds_exit_and_impact_as_recorded() {
     let impacts: Vec<_> = rec.events.iter().filter(|e| e.kind == 11).collect();
     assert!(impacts.iter().all(|e| e.range_m > 18_500.0), "{impacts:?}");
 }
+
+#[test]
+fn a_cyclone_dds_peer_receives_an_ags17_bursts_rounds_as_recorded() {
+    assert_loopback_only_namespace();
+    let test = "ros_ags17";
+    let domain = ros_domain(test).to_string();
+    let dir = temp_dir(test);
+    let rec_dir = dir.join("rec");
+    let mut ros = cyclone_peer("ros_peer.py", &domain);
+    ros.args(["listen", dir.to_str().expect("utf8"), "6"]);
+    let mut ros = spawn(ros);
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let o = launchsim()
+        .args([
+            "run",
+            "--no-rt",
+            "--no-iceoryx",
+            "--max-late",
+            "10000",
+            "--profile",
+            "ags17",
+            "--duration",
+            "2s",
+            "--program-at",
+            "burst-5@0.3s",
+            "--fire-at",
+            "1.5s",
+        ])
+        .args(["--ros-domain-id", &domain])
+        .args(["--record-dir", rec_dir.to_str().expect("utf8")])
+        .output()
+        .expect("run");
+    let dout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{dout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (ok, rout, rerr) = output(ros.take());
+    assert!(ok, "ros peer: {rout}{rerr}");
+    let got: Vec<String> = read(&dir.join("events.jsonl"))
+        .lines()
+        .filter(|l| l.contains("\"round\": "))
+        .map(|l| field(l, "round").trim_matches('"').to_string())
+        .collect();
+    let rec = recordings::reader::read_file(&one_file(&rec_dir)).expect("read");
+    let want: Vec<String> = round_lines(&rec.events);
+    // A burst of five and a single shot: six exits, no flights.
+    assert_eq!(want.len(), 6, "{dout}");
+    assert_eq!(got, want);
+}
