@@ -121,11 +121,68 @@ fn the_box_runs_empty_then_launches_are_refused_naming_why() {
 
 #[test]
 fn profiles_no_physics_allows_are_refused_at_load() {
+    let e = refused("ign.toml", "ignition_pa = 2.0e6", "ignition_pa = 20.0e6");
+    assert!(
+        e.contains("`round.ignition_pa`") && e.contains("shot-start"),
+        "{e}"
+    );
+    let e = refused(
+        "ae.toml",
+        "after_effect_end_pa = 0.2e6",
+        "after_effect_end_pa = 0.09e6",
+    );
+    assert!(
+        e.contains("`bolt.after_effect_end_pa`") && e.contains("ambient"),
+        "{e}"
+    );
+    let e = refused("lam.toml", "lambda = -0.16666666666666666", "lambda = -0.6");
+    assert!(e.contains("`round.lambda`"), "{e}");
+    let e = refused(
+        "ef.toml",
+        "front_restitution = 0.0",
+        "front_restitution = 1.0",
+    );
+    assert!(e.contains("`bolt.front_restitution`"), "{e}");
+    let e = refused("elev.toml", "elevation_deg = 0.0", "elevation_deg = 20.0");
+    assert!(
+        e.contains("`gun.bolt_at_m`") && e.contains("barrel's axis"),
+        "{e}"
+    );
+    let e = refused("steps.toml", "shot_step_us = 40.0", "shot_step_us = 0.5");
+    assert!(
+        e.contains("`integration.shot_step_us`") && e.contains("sub-steps per tick"),
+        "{e}"
+    );
+    // A tick the sub-steps would overrun is refused when the model is built
+    // (1.5 µs sub-steps: 667 a tick at 1 kHz, 1333 at 500 Hz).
+    let dir = temp_dir("ags17-rate");
+    let p = dir.join("fine.toml");
+    std::fs::write(
+        &p,
+        AGS17.replacen("shot_step_us = 40.0", "shot_step_us = 1.5", 1),
+    )
+    .expect("write");
+    let p = p.to_str().expect("utf8");
+    let (ok, _, err) = run(&["sim", "--profile", p, "--duration", "10ms"]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = run(&[
+        "sim",
+        "--profile",
+        p,
+        "--rate-hz",
+        "500",
+        "--duration",
+        "10ms",
+    ]);
+    assert!(
+        !ok && err.contains("sub-steps of integration.shot_step_us"),
+        "{err}"
+    );
     let e = refused("neg.toml", "mass_kg = 2.5 ", "mass_kg = -2.5 ");
     assert!(e.contains("`bolt.mass_kg` = -2.5"), "{e}");
     let e = refused("noflow.toml", "hole_area_m2 = 2.0e-6", "hole_area_m2 = 0.0");
     assert!(e.contains("`buffer.hole_area_m2` = 0"), "{e}");
-    let e = refused("charge.toml", "charge_kg = 2.8087e-3", "charge_kg = 0.05");
+    let e = refused("charge.toml", "charge_kg = 2.8119e-3", "charge_kg = 0.05");
     assert!(
         e.contains("`round.charge_kg`") && e.contains("chamber"),
         "{e}"
@@ -151,7 +208,7 @@ fn too_little_charge_is_a_named_stoppage_not_a_hang() {
     let p = dir.join("weak.toml");
     std::fs::write(
         &p,
-        AGS17.replacen("charge_kg = 2.8087e-3", "charge_kg = 2.0e-4", 1),
+        AGS17.replacen("charge_kg = 2.8119e-3", "charge_kg = 2.0e-4", 1),
     )
     .expect("write");
     let (ok, out, err) = run(&[
@@ -171,6 +228,33 @@ fn too_little_charge_is_a_named_stoppage_not_a_hang() {
         "{out}"
     );
     assert!(out.contains("stoppage: reset to clear it"), "{out}");
+}
+
+#[test]
+fn a_recoil_too_short_to_feed_is_a_named_stoppage() {
+    let dir = temp_dir("ags17-short");
+    let p = dir.join("short.toml");
+    // A groove this narrow brakes the bolt before the feed's end.
+    std::fs::write(
+        &p,
+        AGS17.replacen("groove_area_m2 = 1.2866e-5", "groove_area_m2 = 1.0e-6", 1),
+    )
+    .expect("write");
+    let (ok, out, err) = run(&[
+        "sim",
+        "--profile",
+        p.to_str().expect("utf8"),
+        "--program-at",
+        "burst-3@0.1s",
+        "--duration",
+        "1s",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("STOPPAGE with round 1") && out.contains("short recoil"),
+        "{out}"
+    );
+    assert_eq!(rows(&out).len(), 1, "one round fired: {out}");
 }
 
 #[test]

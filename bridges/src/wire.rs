@@ -164,6 +164,8 @@ pub mod stoppage {
     pub const PROJECTILE_STUCK: u32 = 1;
     /// The returning bolt stalled before it closed.
     pub const BOLT_STALLED: u32 = 2;
+    /// The recoil was too short to feed the next round.
+    pub const SHORT_RECOIL: u32 = 3;
 }
 
 /// Values of [`EventRecord::reason`] for rejections.

@@ -30,9 +30,9 @@ pub enum BuildError {
     /// MFU.
     #[error(transparent)]
     Mfu(#[from] mfu::MfuBuildError),
-    /// AGS-17: the tripod cannot carry the gun.
+    /// AGS-17.
     #[error(transparent)]
-    Ags17(#[from] ags17::mount::MountError),
+    Ags17(#[from] ags17::model::Ags17BuildError),
 }
 
 /// Builds the profile's model for ticks of `dt_ns` and hands it to `visitor`.

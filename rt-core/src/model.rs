@@ -158,6 +158,8 @@ pub enum StoppageKind {
     ProjectileStuck,
     /// The returning bolt stalled before it closed.
     BoltStalled,
+    /// The bolt's recoil was too short to feed the next round.
+    ShortRecoil,
 }
 
 impl std::fmt::Display for StoppageKind {
@@ -165,6 +167,7 @@ impl std::fmt::Display for StoppageKind {
         f.write_str(match self {
             Self::ProjectileStuck => "the projectile did not leave the bore",
             Self::BoltStalled => "the bolt did not return to battery",
+            Self::ShortRecoil => "a short recoil: no round fed",
         })
     }
 }

@@ -9,9 +9,10 @@
 //! (`flow_area_scale=0.95:1.05:0.01`), the ground
 //! (`vertical_stiffness_n_per_m=…`), the burst (`burst_rounds=3,5,10`).
 //!
-//! The paper's computed cycle and rate (0.1092 s, 549 rds/min) show
-//! beneath the bundled profile's case (they are what it was calibrated
-//! to); its bounce limits are limits, not values, and are in the labels.
+//! The paper's computed first cycle (0.1092 s, 549 rds/min), muzzle
+//! velocity and peak pressure show beneath the bundled profile's case
+//! (they are what it was calibrated to); its bounce limits are limits, not
+//! values, and are in the labels.
 
 use motion_profiles::ags17::model::Ags17Model;
 use motion_profiles::ags17::profile::Ags17Profile;
@@ -72,6 +73,7 @@ impl BurstStudy {
                 "m/s",
             ),
             Quantity::new("peak_pressure_mpa", "first round's peak pressure", "MPa"),
+            Quantity::new("first_cycle_s", "first cycle, round 1 to 2", "s"),
         ];
         Ok(Self {
             quantities,
@@ -161,11 +163,13 @@ impl Study for BurstStudy {
             bounce(|e| e.traverse_rad - e.laid_traverse_rad),
             first.muzzle_velocity_m_s,
             first.peak_pressure_pa / 1e6,
+            exits.get(1).map_or(f64::NAN, |(t, _)| t - exits[0].0),
         ])
     }
 
-    /// The paper's computed cycle and rate, and the first round's figures,
-    /// beneath the case of the bundled profile (their calibration).
+    /// The paper's computed first cycle and the first round's figures
+    /// beneath the case of the bundled profile (their calibration; its
+    /// cycle is one cycle, not a burst's mean).
     fn paper(&self, profile: &Profile) -> Option<Vec<f64>> {
         let p = ags17(profile).ok()?;
         let mut same = self.bundled.clone();
@@ -175,6 +179,6 @@ impl Study for BurstStudy {
         }
         let (pk, v, t) = motion_profiles::ags17::calibrate::PAPER_COMPUTED;
         let nan = f64::NAN;
-        Some(vec![nan, t, 60.0 / t, nan, nan, nan, nan, v, pk / 1e6])
+        Some(vec![nan, nan, nan, nan, nan, nan, nan, v, pk / 1e6, t])
     }
 }

@@ -162,14 +162,16 @@ fn the_ags17_burst_study_sweeps_the_oils_the_flow_area_and_the_burst() {
             "no rear-stop strike with the designed buffer"
         );
     }
-    // A wider flow area brakes less: the force falls as the area grows.
+    // A wider flow area brakes less: the bolt runs farther and sooner.
     let param = sweep::parse("flow_area_scale=0.95,1.05", &profile).expect("param");
     let cases = sweep::run(&profile, study.as_ref(), &param, 2, &no_progress).expect("run");
     assert!(
-        force(&cases[0]) > 1.1 * force(&cases[1]),
+        travel(&cases[0]) < travel(&cases[1]),
         "{:?}",
         cases[0].scores
     );
+    assert!(cycle(&cases[0]) > cycle(&cases[1]), "{:?}", cases[0].scores);
+    assert!(force(&cases[0]) > 0.0 && force(&cases[1]) > 0.0);
     // The burst's length is the case's: one round has no cycle.
     let param = sweep::parse("burst_rounds=1,3", &profile).expect("param");
     let cases = sweep::run(&profile, study.as_ref(), &param, 2, &no_progress).expect("run");

@@ -142,6 +142,7 @@ impl Intake {
                 r.reason = match st.kind {
                     StoppageKind::ProjectileStuck => crate::wire::stoppage::PROJECTILE_STUCK,
                     StoppageKind::BoltStalled => crate::wire::stoppage::BOLT_STALLED,
+                    StoppageKind::ShortRecoil => crate::wire::stoppage::SHORT_RECOIL,
                 };
                 r.set_text(&format!(
                     "stoppage, round {} at {}: {}; reset to clear",

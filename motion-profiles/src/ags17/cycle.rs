@@ -89,6 +89,9 @@ pub struct CycleState {
     pub returning: bool,
     /// A stoppage or a stuck grenade ended the automatic's work.
     pub jammed: bool,
+    /// The bolt's longest travel since the last ignition, m (a recoil
+    /// short of the feed feeds no round).
+    pub travel_m: f64,
 }
 
 /// What happened in a step (bits).
@@ -113,6 +116,9 @@ pub mod event {
     pub const GRENADE_STUCK: u32 = 1 << 7;
     /// The returning bolt stalled before closing: a stoppage, the burst ends.
     pub const STOPPAGE: u32 = 1 << 8;
+    /// The bolt closed from a recoil too short to feed the next round: a
+    /// stoppage, the burst ends.
+    pub const SHORT_RECOIL: u32 = 1 << 9;
 }
 
 /// How many event functions [`CycleParams::guards`] gives.
@@ -258,7 +264,7 @@ pub(crate) mod fixtures {
                 rear_restitution: 0.3,
                 front_restitution: 0.0,
                 friction_n: 5.0,
-                feed_m: (0.02, 0.07),
+                feed_m: (0.01, 0.03),
                 feed_n: 40.0,
                 firing_delay_s: 0.002,
                 breech_open_m: 0.05,

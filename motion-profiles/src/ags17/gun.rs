@@ -136,6 +136,8 @@ pub struct Gun {
     /// preloads carry the body alone).
     lift_box: Vector6<f64>,
     lift_grenade: Vector6<f64>,
+    /// The muzzle jet's generalised force per pascal, `−S G_gᵀ e`.
+    thrust: Vector6<f64>,
     /// M⁻¹ per configuration: [rounds in the box][bolt free][seat].
     minv: Vec<[[Mat; 3]; 2]>,
 }
@@ -176,6 +178,10 @@ impl Gun {
             g_along: mount.params().gravity_m_per_s2 * geometry.elevation_rad.sin(),
             lift_box: Self::lift(&mount, cycle.round.projectile_kg, &geometry.box_at_m),
             lift_grenade: Self::lift(&mount, cycle.round.projectile_kg, &geometry.grenade_at_m),
+            thrust: Mount::generalised(
+                &(e * -cycle.round.bore_area_m2).into(),
+                &geometry.grenade_at_m,
+            ),
             mount,
             cycle,
             geometry,
@@ -323,9 +329,25 @@ impl Gun {
         if s.seat == Seat::Moving {
             f[L] = c.gas.p * self.cycle.round.bore_area_m2 - self.cycle.round.projectile_kg * g;
         }
+        if !self.fixed_body && c.gas_on && s.seat == Seat::Gone {
+            // After the exit the gas leaves through the muzzle: the body
+            // is pushed back by p S (the jet), the bolt by p S_b, the
+            // chamber's shoulders forward by p (S_b − S).
+            let q = self.thrust * c.gas.p;
+            for i in 0..6 {
+                f[i] += q[i];
+            }
+        }
         let mut qdd = self.minv(s) * f;
-        // At the front stop the bolt cannot go further forwards.
-        if Self::bolt_free(c) && c.x <= 0.0 && c.xd <= 0.0 && qdd[X] < 0.0 {
+        // At a stop, pressed into it, the bolt rides with the body: the
+        // configuration with the bolt locked (its forces internal).
+        let pressed = (c.x <= 0.0 && c.xd <= 0.0 && qdd[X] < 0.0)
+            || (c.x >= self.cycle.bolt.stroke_m && c.xd >= 0.0 && qdd[X] > 0.0);
+        if Self::bolt_free(c) && pressed {
+            let n = (s.in_box as usize).min(self.minv.len() - 1);
+            let mut fl = f;
+            fl[X] = 0.0;
+            qdd = self.minv[n][0][seat_index(s.seat)] * fl;
             qdd[X] = 0.0;
         }
         Rates {
@@ -373,17 +395,44 @@ impl Gun {
 
     /// An impact on the bolt: `ẋ⁺ = −e ẋ⁻`, the body taking the blow.
     fn impact(&self, s: &mut GunState, restitution: f64) {
+        self.impulse(s, X, restitution);
+    }
+
+    /// An impact on coordinate `k` (the bolt `X` or the grenade `L`) with
+    /// restitution: its velocity reversed times `e`, the body taking the
+    /// blow through `M⁻¹` (momentum kept).
+    fn impulse(&self, s: &mut GunState, k: usize, restitution: f64) {
         let minv = *self.minv(s);
-        let xd = s.cycle.xd;
-        let lambda = -(1.0 + restitution) * xd / minv[(X, X)];
-        let dv = minv.column(X) * lambda;
+        let v = Self::velocities(s)[k];
+        let lambda = -(1.0 + restitution) * v / minv[(k, k)];
+        let dv = minv.column(k) * lambda;
         for i in 0..6 {
             s.mount.qd[i] += dv[i];
         }
-        s.cycle.xd += dv[X];
+        if Self::bolt_free(&s.cycle) {
+            s.cycle.xd += dv[X];
+        }
         if s.seat == Seat::Moving {
             s.cycle.gas.v += dv[L];
         }
+    }
+
+    /// A named failure: the grenade (if moving) and the bolt brought to
+    /// rest against the body by plastic impulses (momentum kept), the gas
+    /// ended, the automatic jammed.
+    fn jam(&self, s: &mut GunState) {
+        if s.seat == Seat::Moving {
+            self.impulse(s, L, 0.0);
+            s.cycle.gas.v = 0.0;
+        }
+        if Self::bolt_free(&s.cycle) {
+            self.impulse(s, X, 0.0);
+            s.cycle.xd = 0.0;
+        }
+        s.cycle.gas_on = false;
+        s.cycle.gas.moving = false;
+        s.seat = Seat::Seated;
+        s.cycle.jammed = true;
     }
 
     /// Advances `s` by one sub-step `h`, landing on every event inside it;
@@ -436,6 +485,7 @@ impl Gun {
                 s.cycle.gas_on = true;
                 s.cycle.closed = false;
                 s.cycle.ignited_at = s.cycle.t;
+                s.cycle.travel_m = 0.0;
                 s.cycle.returning = false;
                 events |= event::IGNITION;
                 continue;
@@ -507,8 +557,7 @@ impl Gun {
                     if !at.cycle.gas.moving {
                         // Burnt out below the shot-start pressure: the
                         // grenade will not move.
-                        at.cycle.gas_on = false;
-                        at.cycle.jammed = true;
+                        self.jam(&mut at);
                         events |= event::GRENADE_STUCK;
                     }
                 }
@@ -540,8 +589,20 @@ impl Gun {
                         at.cycle.closed = true;
                         at.cycle.closed_s = 0.0;
                         at.cycle.gas = Default::default();
+                        at.cycle.gas_on = false;
                         events |= event::CLOSED;
-                        self.chamber(&mut at);
+                        if at.cycle.travel_m < bolt.feed_m.1 {
+                            // A short recoil: the bolt did not travel past
+                            // the feed, no round was fed; a stoppage.
+                            at.cycle.jammed = true;
+                            at.seat = Seat::Gone;
+                            events |= event::SHORT_RECOIL;
+                        } else {
+                            self.chamber(&mut at);
+                        }
+                    } else {
+                        // It rebounds: rearwards again, a recoil.
+                        at.cycle.returning = false;
                     }
                 }
                 8 => {
@@ -552,11 +613,7 @@ impl Gun {
                 }
                 9 => {
                     // The grenade stopped in the bore.
-                    at.cycle.gas.v = 0.0;
-                    at.cycle.gas.moving = false;
-                    at.cycle.gas_on = false;
-                    at.seat = Seat::Seated;
-                    at.cycle.jammed = true;
+                    self.jam(&mut at);
                     events |= event::GRENADE_STUCK;
                 }
                 10 => {
@@ -567,13 +624,11 @@ impl Gun {
                     events |= event::STOPPAGE;
                 }
                 11 => {
-                    // The gas vents through the open breech; the grenade
-                    // stays in the bore.
-                    at.cycle.gas_on = false;
-                    at.cycle.gas.moving = false;
-                    at.cycle.gas.v = 0.0;
-                    at.seat = Seat::Seated;
-                    at.cycle.jammed = true;
+                    // The breech opened before the grenade left: the gas
+                    // vents through it, the case is torn from the chamber;
+                    // a stoppage with the grenade stopped in the bore
+                    // (`assumed:` by the torn case and the driving band).
+                    self.jam(&mut at);
                     events |= event::GRENADE_STUCK;
                 }
                 // The feed's ends: only land on them.
@@ -581,14 +636,9 @@ impl Gun {
             }
             *s = at;
         }
+        s.cycle.travel_m = s.cycle.travel_m.max(s.cycle.x);
         self.mount.reanchor(&mut s.mount);
         (events, h - left.max(0.0))
-    }
-
-    /// The body's accelerations (u̇̇, θ̈) at the state, for the output.
-    pub fn body_accelerations(&self, s: &GunState) -> [f64; 6] {
-        let r = self.rates(s);
-        std::array::from_fn(|i| r.qdd[i])
     }
 
     /// The body's 6×6 mass matrix with the bolt closed, the round seated
@@ -868,7 +918,8 @@ mod tests {
     #[test]
     fn the_automatics_forces_are_internal_axial_momentum_is_conserved() {
         // No axial force from the ground or the gunner: level barrel, feet
-        // and gunner without x stiffness or damping.
+        // and gunner without x stiffness or damping; the only external
+        // axial force is the muzzle jet's after the exit.
         let mut mp = mount_params(Contact::Bilateral);
         for f in &mut mp.feet {
             f.stiffness_n_per_m[0] = 0.0;
@@ -881,8 +932,18 @@ mod tests {
         let g = Gun::new(Mount::new(mp).expect("mount"), cp, geometry(0.0), false);
         let mut s = g.loaded();
         let mut before = g.axial_momentum(&s);
-        let (mut worst, mut seen, mut lost) = (0.0f64, 0u32, 0.0);
+        let (mut worst, mut seen, mut lost, mut jet) = (0.0f64, 0u32, 0.0, 0.0);
+        let area = cp.round.bore_area_m2;
+        // The muzzle jet's pressure on the body after the exit, Pa.
+        let jet_pa = |s: &GunState| {
+            if s.cycle.gas_on && s.seat == Seat::Gone {
+                s.cycle.gas.p
+            } else {
+                0.0
+            }
+        };
         for k in 0..100_000 {
+            let p0 = jet_pa(&s);
             let e = g.step(&mut s, 2e-6, k == 0);
             seen |= e;
             let now = g.axial_momentum(&s);
@@ -891,18 +952,24 @@ mod tests {
                 // velocity: relative plus the barrel's).
                 lost = before - now;
             } else {
-                worst = worst.max((now - before).abs());
+                // After the exit the jet pushes the gun back by p S.
+                let thrust = -0.5 * (p0 + jet_pa(&s)) * area * 2e-6;
+                jet += thrust;
+                worst = worst.max((now - before - thrust).abs());
             }
             before = now;
         }
+        // The after-effect: a few N·s, a few per cent of the grenade's.
+        assert!(jet < -0.5 && jet > -0.15 * lost, "the jet {jet} N·s");
         assert!(
             seen & event::REAR_STOP != 0 && seen & event::CLOSED != 0,
             "{seen:b}"
         );
         assert!(lost > 50.0 && lost < 80.0, "the grenade carried {lost} N·s");
         // Per sub-step (impacts and the next round's chambering included)
-        // the momentum moves by at most rounding.
-        assert!(worst < 1e-9 * lost, "{worst}");
+        // the momentum moves by the jet's impulse (the trapezoid's error
+        // where the after-effect ends inside a step) and rounding.
+        assert!(worst < 1e-5 * lost, "{worst}");
     }
 
     #[test]

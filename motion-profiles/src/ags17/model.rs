@@ -16,6 +16,10 @@
 //! in progress completes, no new one fires.
 //!
 //! # Output (REP-103, x downrange, y left, z up)
+//! Accelerations are each tick's mean (velocity change over the tick that
+//! ended at the frame's time): the bolt's rear-stop and closing blows are
+//! velocity jumps and reach the cue only so.
+//!
 //! Truck and launcher are both the gun body on its tripod (one rigid body
 //! in seed 003's model: body 1 includes the tripod; the ground under its
 //! feet does not move), at its centre of mass; the platform's cueing point
@@ -34,10 +38,31 @@ use rt_core::model::{
 use super::cycle::event;
 use super::gun::{Gun, GunState, Seat};
 use super::mount::MountError;
-use super::profile::Ags17Profile;
+use super::profile::{Ags17Profile, MAX_SUBSTEPS_PER_TICK};
 
 /// Exits one step can hold (a cycle is tens of ms; the longest tick 50 ms).
 const MAX_EXITS: usize = 8;
+
+
+/// The model cannot be built.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum Ags17BuildError {
+    /// The tripod cannot carry the gun.
+    #[error(transparent)]
+    Mount(#[from] MountError),
+    /// At this tick a sub-step would be repeated too often.
+    #[error(
+        "a tick of {dt_ns} ns holds {substeps:.0} sub-steps of {key} (at most {MAX_SUBSTEPS_PER_TICK}): a longer sub-step or a shorter tick"
+    )]
+    SubSteps {
+        /// The tick, ns.
+        dt_ns: u64,
+        /// The `[integration]` key.
+        key: &'static str,
+        /// Sub-steps per tick.
+        substeps: f64,
+    },
+}
 
 /// The complete state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -58,6 +83,9 @@ pub struct Ags17State {
     pub max_travel_m: f64,
     /// …and how often it struck the rear stop.
     pub rear_strikes: u32,
+    /// The body's velocities at the last tick, for the tick's mean
+    /// acceleration.
+    pub last_qd: [f64; 6],
 }
 
 /// The AGS-17 model.
@@ -75,7 +103,21 @@ pub struct Ags17Model {
 
 impl Ags17Model {
     /// Builds the model of a validated profile for ticks of `dt_ns`.
-    pub fn new(p: &Ags17Profile, dt_ns: u64) -> Result<Self, MountError> {
+    pub fn new(p: &Ags17Profile, dt_ns: u64) -> Result<Self, Ags17BuildError> {
+        for (key, us) in [
+            ("integration.shot_step_us", p.integration.shot_step_us),
+            ("integration.cycle_step_us", p.integration.cycle_step_us),
+            ("integration.rest_step_us", p.integration.rest_step_us),
+        ] {
+            let substeps = dt_ns as f64 / (us * 1e3);
+            if substeps > MAX_SUBSTEPS_PER_TICK {
+                return Err(Ags17BuildError::SubSteps {
+                    dt_ns,
+                    key,
+                    substeps,
+                });
+            }
+        }
         let gun = p.build_gun(false)?;
         let us = 1e-6;
         let mut m = Self {
@@ -129,10 +171,14 @@ impl Ags17Model {
         }
     }
 
-    /// The body's kinematics now.
+    /// The body's kinematics now; the accelerations are the means over
+    /// the tick that ended now (the change of velocity over it, the
+    /// impacts' jumps included): a sample of the equations of motion would
+    /// miss the bolt's blows, which are velocity jumps, and catch the
+    /// shot's millisecond peaks by chance.
     fn body(&self) -> BodyKinematics {
         let m = &self.s.gun.mount;
-        let a = self.gun.body_accelerations(&self.s.gun);
+        let a: [f64; 6] = std::array::from_fn(|i| (m.qd[i] - self.s.last_qd[i]) / self.dt_s);
         let (roll, pitch, yaw) = (m.q[3], m.q[4], m.q[5]);
         let acc = [a[0], a[1], a[2]];
         BodyKinematics {
@@ -230,6 +276,7 @@ impl Model for Ags17Model {
         self.exits = [None; MAX_EXITS];
         self.stoppage = None;
         let body = self.body();
+        self.s.last_qd = self.s.gun.mount.qd;
         *out = ModelOutput {
             truck: body,
             launcher: body,
@@ -237,9 +284,10 @@ impl Model for Ags17Model {
             firing_phase: self.phase(),
         };
         let mut left = self.dt_s;
-        // Bounded: each pass advances by a sub-step or stops on an event
-        // (a tick holds a few of those); the bound only guards the loop.
-        for _ in 0..20_000 {
+        // Bounded: each pass advances by a sub-step (at most
+        // MAX_SUBSTEPS_PER_TICK of them) or stops on an ignition or an exit
+        // (a few a tick); the bound only guards the loop.
+        for _ in 0..(4 * MAX_SUBSTEPS_PER_TICK as usize) {
             if left <= self.dt_s * 1e-12 {
                 break;
             }
@@ -248,7 +296,7 @@ impl Model for Ags17Model {
             let (ev, used) = self.gun.advance(&mut self.s.gun, h, fire);
             left -= used;
             if ev & event::IGNITION != 0 {
-                self.s.trigger -= 1;
+                self.s.trigger = self.s.trigger.saturating_sub(1);
                 self.s.fired += 1;
                 self.s.peak_pa = self.s.gun.cycle.gas.p;
             }
@@ -270,13 +318,17 @@ impl Model for Ags17Model {
                     *slot = Some(e);
                 }
             }
-            if ev & (event::GRENADE_STUCK | event::STOPPAGE) != 0 && !self.s.stopped {
+            if ev & (event::GRENADE_STUCK | event::STOPPAGE | event::SHORT_RECOIL) != 0
+                && !self.s.stopped
+            {
                 self.s.stopped = true;
                 self.s.trigger = 0;
                 self.stoppage = Some(Stoppage {
                     round: self.s.fired,
                     kind: if ev & event::GRENADE_STUCK != 0 {
                         StoppageKind::ProjectileStuck
+                    } else if ev & event::SHORT_RECOIL != 0 {
+                        StoppageKind::ShortRecoil
                     } else {
                         StoppageKind::BoltStalled
                     },

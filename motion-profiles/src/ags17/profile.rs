@@ -16,6 +16,10 @@ use crate::check::{Check, ProfileError, SimSettings};
 /// programs' limit: [`crate::program::MAX_PROGRAM_SHOTS`]).
 pub const MAX_BOX_ROUNDS: u32 = 40;
 
+/// Most sub-steps of one phase in a tick (the tick's cost bound: ~1000
+/// RK4 steps are a few hundred µs).
+pub const MAX_SUBSTEPS_PER_TICK: f64 = 1000.0;
+
 /// `[integration]`: the sub-steps inside a tick, by phase.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -420,11 +424,12 @@ impl Ags17Profile {
                 ));
             }
             // The tick's worth of sub-steps must be bounded (the tick's cost).
-            if dt_us / v > 5000.0 {
+            let most = MAX_SUBSTEPS_PER_TICK;
+            if dt_us / v > most {
                 return Err(invalid(
                     key,
                     v.to_string(),
-                    "more than 5000 sub-steps per tick".into(),
+                    format!("more than {most} sub-steps per tick of sim.dt_ns"),
                 ));
             }
         }
@@ -561,6 +566,62 @@ impl Ags17Profile {
                     e.to_string(),
                 )
             })?;
+        let r = &self.round;
+        let bad = |key: &str, v: f64, why: &str| Err(invalid(key, v.to_string(), why.into()));
+        if !(r.ignition_pa > r.ambient_pa && r.ignition_pa < r.shot_start_pa) {
+            return bad(
+                "round.ignition_pa",
+                r.ignition_pa,
+                "the primer's pressure lies between the ambient and the shot-start pressure (else the shot never starts, or starts at ignition)",
+            );
+        }
+        if !(self.bolt.after_effect_end_pa > r.ambient_pa
+            && self.bolt.after_effect_end_pa < r.shot_start_pa)
+        {
+            return bad(
+                "bolt.after_effect_end_pa",
+                self.bolt.after_effect_end_pa,
+                "the after-effect ends between the ambient and the shot-start pressure (at or below the ambient it never ends)",
+            );
+        }
+        if 1.0 + 2.0 * r.lambda < 0.0 {
+            return bad(
+                "round.lambda",
+                r.lambda,
+                "the burnt fraction χ z (1 + λ z) must not fall while burning: 1 + 2λ ≥ 0",
+            );
+        }
+        if self.bolt.front_restitution >= 1.0 {
+            return bad(
+                "bolt.front_restitution",
+                self.bolt.front_restitution,
+                "below 1: an elastic closing would rebound for ever and never close",
+            );
+        }
+        // The bolt and the grenade move along one barrel axis.
+        let e = [
+            self.gun.elevation_deg.to_radians().cos(),
+            0.0,
+            self.gun.elevation_deg.to_radians().sin(),
+        ];
+        let d: [f64; 3] = std::array::from_fn(|i| self.gun.bolt_at_m[i] - self.gun.grenade_at_m[i]);
+        let off = [
+            d[1] * e[2] - d[2] * e[1],
+            d[2] * e[0] - d[0] * e[2],
+            d[0] * e[1] - d[1] * e[0],
+        ];
+        let off = (off[0] * off[0] + off[1] * off[1] + off[2] * off[2]).sqrt();
+        if off > 1e-3 {
+            return Err(invalid(
+                "gun.bolt_at_m",
+                format!("{:?}", self.gun.bolt_at_m),
+                format!(
+                    "the bolt and the grenade (gun.grenade_at_m) lie on the barrel's axis at gun.elevation_deg = {}°: {:.1} mm off it",
+                    self.gun.elevation_deg,
+                    off * 1e3
+                ),
+            ));
+        }
         if !(1..=self.gun.box_rounds).contains(&self.study.burst_rounds) {
             return Err(invalid(
                 "study.burst_rounds",

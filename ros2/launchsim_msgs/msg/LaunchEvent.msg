@@ -41,6 +41,7 @@ uint32 PARKED_ENGAGE_REFUSED=4
 # Kinds of STOPPAGE (an automatic weapon's cycle stopped; shot = the round).
 uint32 STOPPAGE_PROJECTILE_STUCK=1
 uint32 STOPPAGE_BOLT_STALLED=2
+uint32 STOPPAGE_SHORT_RECOIL=3
 
 # Stamp: system clock when the driver published the event.
 std_msgs/Header header
