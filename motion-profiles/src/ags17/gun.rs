@@ -511,6 +511,7 @@ impl Gun {
             let mut g_lo = before;
             let (mut f_lo, mut f_hi) = (before[which], g_trial[which]);
             let mut side = 0i8;
+            let scale = before[which].abs().max(g_trial[which].abs());
             for _ in 0..64 {
                 if hi - lo <= 1e-14f64.max(4.0 * f64::EPSILON * hi) {
                     break;
@@ -527,6 +528,11 @@ impl Gun {
                     }
                     Some(_) => {
                         (hi, f_hi) = (t, g[which]);
+                        // Landed on the crossing's side within rounding of
+                        // the guard's scale: done.
+                        if f_hi <= 1e-13 * scale {
+                            break;
+                        }
                         if side == -1 {
                             f_lo *= 0.5;
                         }
