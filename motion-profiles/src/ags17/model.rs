@@ -43,7 +43,6 @@ use super::profile::{Ags17Profile, MAX_SUBSTEPS_PER_TICK};
 /// Exits one step can hold (a cycle is tens of ms; the longest tick 50 ms).
 const MAX_EXITS: usize = 8;
 
-
 /// The model cannot be built.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum Ags17BuildError {
