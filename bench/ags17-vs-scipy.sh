@@ -11,8 +11,8 @@
 # mrad), the wall times of one run (median) and their ratios. Exits 1 if a
 # peak pressure, muzzle velocity or cycle differs by more than 1 % (or the
 # bursts differ in rounds). launchsim's ignition is its exit (1 ns
-# resolution) less the time in bore; its peak pressure is sampled at its
-# sub-step ends (40 µs: up to ~0.2 % low), the twin's is the maximum.
+# resolution) less the time in bore; its peak pressure is located (ṗ = 0),
+# the twin's is the maximum of its dense output.
 #   bench/ags17-vs-scipy.sh [RUST_RUNS [SCIPY_RUNS]]     (defaults 20, 3)
 set -euo pipefail
 cd "$(dirname "$0")/.."

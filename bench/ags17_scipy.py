@@ -801,7 +801,7 @@ def peak_pressure(sols, t0, t1):
     """The largest p between ignition and exit: the solver's step ends give
     the step holding the peak; the dense output is sampled on 1000 points
     over the steps either side of it, then on 1000 around its maximum
-    (Rust samples p at its sub-step ends)."""
+    (Rust locates the peak as an event: ṗ = 0)."""
     best = (-math.inf, None, 0.0, 0.0)
     for ts, ps, f in sols:
         i = int(np.argmax(ps))

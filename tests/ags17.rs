@@ -148,7 +148,7 @@ fn profiles_no_physics_allows_are_refused_at_load() {
         e.contains("`gun.bolt_at_m`") && e.contains("barrel's axis"),
         "{e}"
     );
-    let e = refused("steps.toml", "shot_step_us = 40.0", "shot_step_us = 0.5");
+    let e = refused("steps.toml", "shot_step_us = 100.0", "shot_step_us = 0.5");
     assert!(
         e.contains("`integration.shot_step_us`") && e.contains("sub-steps per tick"),
         "{e}"
@@ -159,7 +159,7 @@ fn profiles_no_physics_allows_are_refused_at_load() {
     let p = dir.join("fine.toml");
     std::fs::write(
         &p,
-        AGS17.replacen("shot_step_us = 40.0", "shot_step_us = 1.5", 1),
+        AGS17.replacen("shot_step_us = 100.0", "shot_step_us = 1.5", 1),
     )
     .expect("write");
     let p = p.to_str().expect("utf8");
@@ -182,7 +182,7 @@ fn profiles_no_physics_allows_are_refused_at_load() {
     assert!(e.contains("`bolt.mass_kg` = -2.5"), "{e}");
     let e = refused("noflow.toml", "hole_area_m2 = 2.0e-6", "hole_area_m2 = 0.0");
     assert!(e.contains("`buffer.hole_area_m2` = 0"), "{e}");
-    let e = refused("charge.toml", "charge_kg = 2.8119e-3", "charge_kg = 0.05");
+    let e = refused("charge.toml", "charge_kg = 2.8115e-3", "charge_kg = 0.05");
     assert!(
         e.contains("`round.charge_kg`") && e.contains("chamber"),
         "{e}"
@@ -208,7 +208,7 @@ fn too_little_charge_is_a_named_stoppage_not_a_hang() {
     let p = dir.join("weak.toml");
     std::fs::write(
         &p,
-        AGS17.replacen("charge_kg = 2.8119e-3", "charge_kg = 2.0e-4", 1),
+        AGS17.replacen("charge_kg = 2.8115e-3", "charge_kg = 2.0e-4", 1),
     )
     .expect("write");
     let (ok, out, err) = run(&[
@@ -237,7 +237,7 @@ fn a_recoil_too_short_to_feed_is_a_named_stoppage() {
     // A groove this narrow brakes the bolt before the feed's end.
     std::fs::write(
         &p,
-        AGS17.replacen("groove_area_m2 = 1.2866e-5", "groove_area_m2 = 1.0e-6", 1),
+        AGS17.replacen("groove_area_m2 = 1.2867e-5", "groove_area_m2 = 1.0e-6", 1),
     )
     .expect("write");
     let (ok, out, err) = run(&[

@@ -133,6 +133,8 @@ pub struct Gas {
     /// not switch the burning off inside a step — that made the burnout,
     /// and with it the shot, depend on the step to first order.
     pub burnt: bool,
+    /// The pressure has passed its peak (located: ṗ reached 0).
+    pub peaked: bool,
 }
 
 /// Rates of [`Gas`]'s continuous part.

@@ -84,7 +84,7 @@ fn residual(p: &Ags17Profile, u: &[f64; 3], target: (f64, f64, f64)) -> Option<[
 }
 
 /// Newton's method on the logarithms of the unknowns against those of the
-/// figures, the Jacobian by forward differences (1 %: the peak is sampled at the sub-steps, so finer differences see its rounding): the unknowns that give
+/// figures, the Jacobian by forward differences (1 %, above the events' rounding): the unknowns that give
 /// `target` from the profile's as a start, and the largest relative error
 /// left. `None` if a trial does not fire.
 pub fn fit(p: &Ags17Profile, target: (f64, f64, f64)) -> Option<([f64; 3], f64)> {

@@ -119,10 +119,12 @@ pub mod event {
     /// The bolt closed from a recoil too short to feed the next round: a
     /// stoppage, the burst ends.
     pub const SHORT_RECOIL: u32 = 1 << 9;
+    /// The chamber pressure peaked.
+    pub const PEAK: u32 = 1 << 10;
 }
 
 /// How many event functions [`CycleParams::guards`] gives.
-pub(super) const GUARDS: usize = 12;
+pub(super) const GUARDS: usize = 13;
 
 /// The cycle's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -178,7 +180,7 @@ impl CycleParams {
     /// after-effect, rear stop, closing, the feed's two ends on the return
     /// stroke and the bolt's velocity turning (where forces jump), the
     /// grenade stopping in the bore, the returning bolt stalling, the
-    /// breech opening with the grenade in the bore.
+    /// breech opening with the grenade in the bore, the pressure's peak.
     pub(super) fn guards(&self, s: &CycleState) -> [f64; GUARDS] {
         let g = &s.gas;
         let on = s.gas_on;
@@ -226,6 +228,13 @@ impl CycleParams {
             // The breech opens with the grenade still in the bore.
             if on && !g.exited {
                 s.x - b.breech_open_m
+            } else {
+                never
+            },
+            // The chamber pressure peaks (ṗ falls to 0), for the round's
+            // peak pressure exactly, not as sampled.
+            if on && !g.peaked {
+                -self.round.rates(g, s.x, s.xd, 0.0).p
             } else {
                 never
             },

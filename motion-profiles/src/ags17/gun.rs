@@ -452,16 +452,17 @@ impl Gun {
         events
     }
 
-    /// [`Gun::step`] that stops early, just after an ignition or a muzzle
-    /// exit (so that the caller can change its sub-step for the shot and
-    /// see the gun as the grenade leaves): returns the events and the time
+    /// [`Gun::step`] that stops early, just after an ignition, the
+    /// pressure's peak or a muzzle exit (so that the caller can change its
+    /// sub-step for the shot and see the gun at the peak and as the grenade
+    /// leaves): returns the events and the time
     /// advanced (`h` unless it stopped early), s.
     pub fn advance(&self, s: &mut GunState, h: f64, fire: bool) -> (u32, f64) {
         let bolt = &self.cycle.bolt;
         let mut events = 0;
         let mut left = h;
         for _ in 0..16 {
-            if events & (event::IGNITION | event::MUZZLE_EXIT) != 0 {
+            if events & (event::IGNITION | event::MUZZLE_EXIT | event::PEAK) != 0 {
                 break;
             }
             if left <= 0.0 {
@@ -636,6 +637,10 @@ impl Gun {
                     // (`assumed:` by the torn case and the driving band).
                     self.jam(&mut at);
                     events |= event::GRENADE_STUCK;
+                }
+                12 => {
+                    at.cycle.gas.peaked = true;
+                    events |= event::PEAK;
                 }
                 // The feed's ends: only land on them.
                 _ => {}
