@@ -40,8 +40,9 @@ use super::gun::{Gun, GunState, Seat};
 use super::mount::MountError;
 use super::profile::{Ags17Profile, MAX_SUBSTEPS_PER_TICK};
 
-/// Exits one step can hold (a cycle is tens of ms; the longest tick 50 ms).
-const MAX_EXITS: usize = 8;
+/// Exits one step can hold: a cycle lasts at least the firing delay, and a
+/// tick that could hold more rounds is refused at build.
+const MAX_EXITS: usize = 32;
 
 /// The model cannot be built.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -49,6 +50,16 @@ pub enum Ags17BuildError {
     /// The tripod cannot carry the gun.
     #[error(transparent)]
     Mount(#[from] MountError),
+    /// A tick could hold more rounds than its step reports.
+    #[error(
+        "a tick of {dt_ns} ns could hold more than {MAX_EXITS} rounds (bolt.firing_delay_s = {delay_s} s is the shortest cycle)"
+    )]
+    RoundsPerTick {
+        /// The tick, ns.
+        dt_ns: u64,
+        /// The firing delay, s.
+        delay_s: f64,
+    },
     /// At this tick a sub-step would be repeated too often.
     #[error(
         "a tick of {dt_ns} ns holds {substeps:.0} sub-steps of {key} (at most {MAX_SUBSTEPS_PER_TICK}): a longer sub-step or a shorter tick"
@@ -116,6 +127,10 @@ impl Ags17Model {
                     substeps,
                 });
             }
+        }
+        let delay_s = p.bolt.firing_delay_s;
+        if dt_ns as f64 * 1e-9 > delay_s * MAX_EXITS as f64 {
+            return Err(Ags17BuildError::RoundsPerTick { dt_ns, delay_s });
         }
         let gun = p.build_gun(false)?;
         let us = 1e-6;
