@@ -300,26 +300,7 @@ fn a_recorded_burst_resimulates_bit_for_bit_with_its_round_events() {
         assert!(e.offset_ns > 0 && e.offset_ns <= 1_000_000, "{e:?}");
     }
     // One bit of the third round's recorded muzzle velocity: resim names it.
-    let bits = exits[2].muzzle_velocity_m_s.to_le_bytes();
-    let tampered = dir.join("tampered.mcap");
-    let mut hits = 0;
-    recordings::reader::copy(&file, &tampered, |topic, d| {
-        if topic.ends_with("/events")
-            && let Some(i) = d.windows(8).position(|w| w == bits)
-        {
-            d[i] ^= 1;
-            hits += 1;
-        }
-    })
-    .expect("copy");
-    assert_eq!(hits, 1);
-    let o = launchsim()
-        .arg("resim")
-        .arg(&tampered)
-        .output()
-        .expect("resim");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    let err = resim_tampered(&file, exits[2].muzzle_velocity_m_s);
     assert!(
         err.contains("round 3") && err.contains("muzzle_velocity_m_s"),
         "{err}"

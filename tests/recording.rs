@@ -656,26 +656,7 @@ fn a_recorded_bm21_salvo_resimulates_bit_for_bit() {
     }
 
     // One bit of the second round's recorded range: resim names it.
-    let bits = impacts[1].range_m.to_le_bytes();
-    let tampered = dir.join("tampered.mcap");
-    let mut hits = 0;
-    recordings::reader::copy(&file, &tampered, |topic, d| {
-        if topic.ends_with("/events")
-            && let Some(i) = d.windows(8).position(|w| w == bits)
-        {
-            d[i] ^= 1;
-            hits += 1;
-        }
-    })
-    .expect("copy");
-    assert_eq!(hits, 1);
-    let o = launchsim()
-        .arg("resim")
-        .arg(&tampered)
-        .output()
-        .expect("resim");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    let err = resim_tampered(&file, impacts[1].range_m);
     assert!(
         err.contains("round 2 (exit tick 820) differs: range_m"),
         "{err}"

@@ -630,10 +630,19 @@ fn platform_setpoints_reach_a_ros_2_peer_and_engage_park_estop_work_through_serv
     assert!(stdout.contains("e-stop"), "{stdout}");
 }
 
-#[test]
-fn a_cyclone_dds_peer_receives_each_rounds_exit_and_impact_as_recorded() {
+/// A driver run (`launchsim run … ARGS`, recording) with a Cyclone DDS peer
+/// listening to `~/events`: the round lines the peer decoded, the
+/// recording's own, the driver's stdout and the recording.
+fn rounds_over_ros(
+    test: &str,
+    args: &[&str],
+) -> (
+    Vec<String>,
+    Vec<String>,
+    String,
+    recordings::reader::Recording,
+) {
     assert_loopback_only_namespace();
-    let test = "ros_rounds";
     let domain = ros_domain(test).to_string();
     let dir = temp_dir(test);
     let rec_dir = dir.join("rec");
@@ -642,24 +651,13 @@ fn a_cyclone_dds_peer_receives_each_rounds_exit_and_impact_as_recorded() {
     let mut ros = spawn(ros);
     std::thread::sleep(std::time::Duration::from_millis(800));
     let o = launchsim()
-        .args([
-            "run",
-            "--no-rt",
-            "--no-iceoryx",
-            "--max-late",
-            "10000",
-            "--profile",
-            "bm21",
-            "--duration",
-            "2.5s",
-            "--program-at",
-            "five-far@0.2s",
-        ])
+        .args(["run", "--no-rt", "--no-iceoryx", "--max-late", "10000"])
+        .args(args)
         .args(["--ros-domain-id", &domain])
         .args(["--record-dir", rec_dir.to_str().expect("utf8")])
         .output()
         .expect("run");
-    let dout = String::from_utf8_lossy(&o.stdout);
+    let dout = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(
         o.status.success(),
         "{dout}{}",
@@ -675,6 +673,22 @@ fn a_cyclone_dds_peer_receives_each_rounds_exit_and_impact_as_recorded() {
         .collect();
     let rec = recordings::reader::read_file(&one_file(&rec_dir)).expect("read");
     let want: Vec<String> = round_lines(&rec.events);
+    (got, want, dout, rec)
+}
+
+#[test]
+fn a_cyclone_dds_peer_receives_each_rounds_exit_and_impact_as_recorded() {
+    let (got, want, dout, rec) = rounds_over_ros(
+        "ros_rounds",
+        &[
+            "--profile",
+            "bm21",
+            "--duration",
+            "2.5s",
+            "--program-at",
+            "five-far@0.2s",
+        ],
+    );
     // Five shots (0.2-2.2 s) leave in the run: five exits, five impacts.
     assert_eq!(want.len(), 10, "{dout}");
     assert_eq!(got, want);
@@ -685,22 +699,9 @@ fn a_cyclone_dds_peer_receives_each_rounds_exit_and_impact_as_recorded() {
 
 #[test]
 fn a_cyclone_dds_peer_receives_an_ags17_bursts_rounds_as_recorded() {
-    assert_loopback_only_namespace();
-    let test = "ros_ags17";
-    let domain = ros_domain(test).to_string();
-    let dir = temp_dir(test);
-    let rec_dir = dir.join("rec");
-    let mut ros = cyclone_peer("ros_peer.py", &domain);
-    ros.args(["listen", dir.to_str().expect("utf8"), "6"]);
-    let mut ros = spawn(ros);
-    std::thread::sleep(std::time::Duration::from_millis(800));
-    let o = launchsim()
-        .args([
-            "run",
-            "--no-rt",
-            "--no-iceoryx",
-            "--max-late",
-            "10000",
+    let (got, want, dout, _) = rounds_over_ros(
+        "ros_ags17",
+        &[
             "--profile",
             "ags17",
             "--duration",
@@ -709,26 +710,8 @@ fn a_cyclone_dds_peer_receives_an_ags17_bursts_rounds_as_recorded() {
             "burst-5@0.3s",
             "--fire-at",
             "1.5s",
-        ])
-        .args(["--ros-domain-id", &domain])
-        .args(["--record-dir", rec_dir.to_str().expect("utf8")])
-        .output()
-        .expect("run");
-    let dout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{dout}{}",
-        String::from_utf8_lossy(&o.stderr)
+        ],
     );
-    let (ok, rout, rerr) = output(ros.take());
-    assert!(ok, "ros peer: {rout}{rerr}");
-    let got: Vec<String> = read(&dir.join("events.jsonl"))
-        .lines()
-        .filter(|l| l.contains("\"round\": "))
-        .map(|l| field(l, "round").trim_matches('"').to_string())
-        .collect();
-    let rec = recordings::reader::read_file(&one_file(&rec_dir)).expect("read");
-    let want: Vec<String> = round_lines(&rec.events);
     // A burst of five and a single shot: six exits, no flights.
     assert_eq!(want.len(), 6, "{dout}");
     assert_eq!(got, want);

@@ -94,6 +94,22 @@ impl ModelVisitor for Resim<'_> {
     }
 }
 
+/// The recorded events of one kind.
+fn of_kind(
+    events: &[bridges::ros::msgs::LaunchEvent],
+    kind: u32,
+) -> Vec<&bridges::ros::msgs::LaunchEvent> {
+    events.iter().filter(|e| e.kind as u32 == kind).collect()
+}
+
+/// The items a recording's OVERFLOW events count as lost.
+fn lost_items(events: &[bridges::ros::msgs::LaunchEvent]) -> u64 {
+    of_kind(events, event_kind::OVERFLOW)
+        .iter()
+        .map(|e| e.count)
+        .sum()
+}
+
 /// Compares the recorded `ROUND_IMPACT` events with the re-simulated
 /// rounds flown again; gives how many were compared.
 fn compare_impacts(
@@ -104,18 +120,11 @@ fn compare_impacts(
     complete: bool,
     flights: bool,
 ) -> Result<usize> {
-    let recorded: Vec<_> = events
-        .iter()
-        .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT)
-        .collect();
+    let recorded = of_kind(events, event_kind::ROUND_IMPACT);
     // A complete recording of a run that flew its rounds holds every
     // impact, less the items its OVERFLOW events say were lost (an exit or
     // an impact among them), and never one twice.
-    let lost: u64 = events
-        .iter()
-        .filter(|e| e.kind as u32 == event_kind::OVERFLOW)
-        .map(|e| e.count)
-        .sum();
+    let lost = lost_items(events);
     if complete && flights && (recorded.len() as u64).saturating_add(lost) < exits.len() as u64 {
         return Err(Error::Differs(format!(
             "resim: {} rounds left their tubes in the re-simulation but the recording has {} impacts and counts {lost} items lost",
@@ -176,15 +185,8 @@ fn compare_exits(
     exits: &[(u64, RoundExit)],
     complete: bool,
 ) -> Result<usize> {
-    let recorded: Vec<_> = events
-        .iter()
-        .filter(|e| e.kind as u32 == event_kind::ROUND_EXIT)
-        .collect();
-    let lost: u64 = events
-        .iter()
-        .filter(|e| e.kind as u32 == event_kind::OVERFLOW)
-        .map(|e| e.count)
-        .sum();
+    let recorded = of_kind(events, event_kind::ROUND_EXIT);
+    let lost = lost_items(events);
     if complete && (recorded.len() as u64).saturating_add(lost) < exits.len() as u64 {
         return Err(Error::Differs(format!(
             "resim: {} rounds left in the re-simulation but the recording has {} exits and counts {lost} items lost",

@@ -291,3 +291,30 @@ pub fn resim_ok(file: &std::path::Path) -> String {
     );
     out
 }
+
+/// `launchsim resim` of a copy of `file` with one bit flipped in the one
+/// event holding the f64 `value`, asserting the copy found it once and
+/// resim failed (exit 1): its stderr.
+pub fn resim_tampered(file: &std::path::Path, value: f64) -> String {
+    let bits = value.to_le_bytes();
+    let tampered = file.with_extension("tampered.mcap");
+    let mut hits = 0;
+    recordings::reader::copy(file, &tampered, |topic, d| {
+        if topic.ends_with("/events")
+            && let Some(i) = d.windows(8).position(|w| w == bits)
+        {
+            d[i] ^= 1;
+            hits += 1;
+        }
+    })
+    .expect("copy");
+    assert_eq!(hits, 1, "the value is in one event");
+    let o = launchsim()
+        .arg("resim")
+        .arg(&tampered)
+        .output()
+        .expect("resim");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    err
+}
