@@ -202,26 +202,31 @@ fn profiles_no_physics_allows_are_refused_at_load() {
     assert!(e.contains("tripod.contact"), "{e}");
 }
 
+/// `sim` of the bundled profile with `from` replaced by `to`, then `args`.
+fn sim_edited(name: &str, from: &str, to: &str, args: &[&str]) -> (bool, String, String) {
+    assert!(AGS17.contains(from), "fixture {from:?}");
+    let p = temp_dir("ags17-edited").join(name);
+    std::fs::write(&p, AGS17.replacen(from, to, 1)).expect("write");
+    let mut all = vec!["sim", "--profile", p.to_str().expect("utf8")];
+    all.extend_from_slice(args);
+    run(&all)
+}
+
 #[test]
 fn too_little_charge_is_a_named_stoppage_not_a_hang() {
-    let dir = temp_dir("ags17-weak");
-    let p = dir.join("weak.toml");
-    std::fs::write(
-        &p,
-        AGS17.replacen("charge_kg = 2.8115e-3", "charge_kg = 2.0e-4", 1),
-    )
-    .expect("write");
-    let (ok, out, err) = run(&[
-        "sim",
-        "--profile",
-        p.to_str().expect("utf8"),
-        "--program-at",
-        "burst-3@0.1s",
-        "--fire-at",
-        "0.5s",
-        "--duration",
-        "1s",
-    ]);
+    let (ok, out, err) = sim_edited(
+        "weak.toml",
+        "charge_kg = 2.8115e-3",
+        "charge_kg = 2.0e-4",
+        &[
+            "--program-at",
+            "burst-3@0.1s",
+            "--fire-at",
+            "0.5s",
+            "--duration",
+            "1s",
+        ],
+    );
     assert!(ok, "{err}");
     assert!(
         out.contains("STOPPAGE with round 1") && out.contains("did not leave the bore"),
@@ -232,23 +237,13 @@ fn too_little_charge_is_a_named_stoppage_not_a_hang() {
 
 #[test]
 fn a_recoil_too_short_to_feed_is_a_named_stoppage() {
-    let dir = temp_dir("ags17-short");
-    let p = dir.join("short.toml");
     // A groove this narrow brakes the bolt before the feed's end.
-    std::fs::write(
-        &p,
-        AGS17.replacen("groove_area_m2 = 1.2867e-5", "groove_area_m2 = 1.0e-6", 1),
-    )
-    .expect("write");
-    let (ok, out, err) = run(&[
-        "sim",
-        "--profile",
-        p.to_str().expect("utf8"),
-        "--program-at",
-        "burst-3@0.1s",
-        "--duration",
-        "1s",
-    ]);
+    let (ok, out, err) = sim_edited(
+        "short.toml",
+        "groove_area_m2 = 1.2867e-5",
+        "groove_area_m2 = 1.0e-6",
+        &["--program-at", "burst-3@0.1s", "--duration", "1s"],
+    );
     assert!(ok, "{err}");
     assert!(
         out.contains("STOPPAGE with round 1") && out.contains("short recoil"),
