@@ -144,6 +144,8 @@ struct CueingToml {
     onset_s: f64,
     input_limit_m_s2: f64,
     input_limit_deg_s2: f64,
+    #[serde(default)]
+    prefilter_hz: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -358,6 +360,7 @@ pub fn platform_from_text(
         onset_s: f.cueing.onset_s,
         input_limit_m_s2: f.cueing.input_limit_m_s2,
         input_limit_rad_s2: f.cueing.input_limit_deg_s2.to_radians(),
+        prefilter_rad_s: f.cueing.prefilter_hz.map(|hz| hz * std::f64::consts::TAU),
     };
     config
         .validate(dt_ns as f64 * 1e-9)

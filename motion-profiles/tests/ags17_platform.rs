@@ -33,6 +33,7 @@ fn drive(rounds: u32, fire_tick: u64, commands: &[(u64, PlatformCommand)], ticks
     let mut pr = Promises::new(&c);
     let mut out = ModelOutput::default();
     let mut peak = 0.0f64;
+    let mut limited = 0;
     for k in 0..ticks {
         for (_, cmd) in commands.iter().filter(|(t, _)| *t == k) {
             pr.command(&mut c, k, *cmd).expect("promise");
@@ -50,8 +51,14 @@ fn drive(rounds: u32, fire_tick: u64, commands: &[(u64, PlatformCommand)], ticks
         pr.tick(&mut c, k)
             .unwrap_or_else(|e| panic!("tick {k}: {e}"));
         peak = peak.max(sp.acceleration_m_per_s2[2].abs());
+        if k > fire_tick && c.state() == rt_core::cueing::PlatformState::Active && sp.limits != 0 {
+            limited += 1;
+        }
     }
     assert_eq!(out.shot_index, rounds, "the burst fired");
+    // Low-passed (cueing.prefilter_hz), the cue is the filters', not the
+    // gate's: no limit acts while the burst is cued.
+    assert_eq!(limited, 0, "ticks the gate limited during the burst");
     peak
 }
 

@@ -138,3 +138,23 @@ fn a_cueing_stage_built_for_another_tick_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn a_prefilter_outside_the_ticks_band_is_refused() {
+    let e = load_edited(
+        "input_limit_deg_s2 = 5000.0",
+        "input_limit_deg_s2 = 5000.0\nprefilter_hz = 0.0",
+    );
+    assert!(e.contains("cueing.prefilter_hz"), "{e}");
+    let e = load_edited(
+        "input_limit_deg_s2 = 5000.0",
+        "input_limit_deg_s2 = 5000.0\nprefilter_hz = 200.0",
+    );
+    assert!(
+        e.contains("cueing.prefilter_hz") && e.contains("200"),
+        "{e}"
+    );
+    // The gunner's platform has one and loads.
+    let p = load_platform("hexapod-6dof-gunner", DT).expect("loads");
+    assert!(p.config.prefilter_rad_s.is_some());
+}

@@ -85,6 +85,12 @@ pub struct PlatformConfig {
     pub input_limit_m_s2: f64,
     /// Scaled angular acceleration is clipped to this, rad/s².
     pub input_limit_rad_s2: f64,
+    /// A second-order low-pass (ζ 0.707, unit gain) at this angular
+    /// frequency on every scaled, clipped input before the washout, rad/s;
+    /// `None`: none. For impulsive motion (an automatic weapon's blows):
+    /// the platform renders the band below it instead of the gate's jerk
+    /// limit cutting a millisecond spike.
+    pub prefilter_rad_s: Option<f64>,
 }
 
 /// A platform profile that cannot be used: the key and what is wrong.

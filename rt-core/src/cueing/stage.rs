@@ -127,6 +127,8 @@ pub struct Cueing {
     trans: [Lti; 3],
     rot: [Lti; 3],
     tilt_lp: [Lti; 2],
+    /// The inputs' low-pass (`cueing.prefilter_hz`), per DOF.
+    pre: Option<[Lti; 6]>,
     tilt: [f64; 2],
     tilt_rate: [f64; 2],
     warm: bool,
@@ -168,6 +170,14 @@ impl Cueing {
         ];
         let lp = Lti::low_pass_2(cfg.tilt.omega, cfg.tilt.zeta, dt)
             .ok_or_else(|| err("tilt.omega_rad_s", "invalid low-pass"))?;
+        let pre = match cfg.prefilter_rad_s {
+            None => None,
+            Some(w) => {
+                let f = Lti::low_pass_2(w, std::f64::consts::FRAC_1_SQRT_2, dt)
+                    .ok_or_else(|| err("cueing.prefilter_hz", "invalid low-pass"))?;
+                Some([f; 6])
+            }
+        };
         let park = cfg.park_pose();
         Ok(Self {
             bounds,
@@ -181,6 +191,7 @@ impl Cueing {
             trans,
             rot,
             tilt_lp: [lp, lp],
+            pre,
             tilt: [0.0; 2],
             tilt_rate: [0.0; 2],
             warm: false,
@@ -496,19 +507,35 @@ impl Cueing {
             (tl.scale * f[1]).clamp(-ul, ul),
             (tl.scale * f[0]).clamp(-ul, ul),
         ];
+        // Scaled and clipped, then (if the profile asks) low-passed.
+        let mut w = [0.0; 6];
+        for i in 0..3 {
+            w[i] = (self.cfg.scale_translation[i] * u_t[i]).clamp(-ul, ul);
+            w[i + 3] = (self.cfg.scale_rotation[i] * al[i]).clamp(-ur, ur);
+        }
         if !self.warm {
+            if let Some(pre) = self.pre.as_mut() {
+                for (f, u) in pre.iter_mut().zip(w) {
+                    f.settle(u);
+                }
+            }
             for i in 0..3 {
-                self.trans[i].settle((self.cfg.scale_translation[i] * u_t[i]).clamp(-ul, ul));
-                self.rot[i].settle((self.cfg.scale_rotation[i] * al[i]).clamp(-ur, ur));
+                self.trans[i].settle(w[i]);
+                self.rot[i].settle(w[i + 3]);
             }
             for (lp, u) in self.tilt_lp.iter_mut().zip(tilt_in) {
                 lp.settle(u);
             }
             self.warm = true;
         }
+        if let Some(pre) = self.pre.as_mut() {
+            for (f, u) in pre.iter_mut().zip(w.iter_mut()) {
+                *u = f.step(*u).p * f.low_pass_gain();
+            }
+        }
         for i in 0..3 {
-            cue[i] = self.trans[i].step((self.cfg.scale_translation[i] * u_t[i]).clamp(-ul, ul));
-            cue[i + 3] = self.rot[i].step((self.cfg.scale_rotation[i] * al[i]).clamp(-ur, ur));
+            cue[i] = self.trans[i].step(w[i]);
+            cue[i + 3] = self.rot[i].step(w[i + 3]);
         }
         // Tilt: roll = asin(f_y/g), pitch = −asin(f_x/g) (REP-103: a nose-up
         // pitch is negative about +y and puts gravity along +x).
@@ -551,6 +578,7 @@ impl Cueing {
             .iter()
             .chain(&self.rot)
             .chain(&self.tilt_lp)
+            .chain(self.pre.iter().flatten())
             .all(Lti::is_finite)
             && self
                 .tilt

@@ -353,6 +353,12 @@ impl PlatformConfig {
             5e5,
             "°/s²",
         )?;
+        if let Some(w) = self.prefilter_rad_s {
+            // At least ten ticks a period: the discretised filter is the
+            // continuous one's.
+            let hz = w / std::f64::consts::TAU;
+            within("cueing.prefilter_hz", hz, 0.1, 0.1 / dt_s, " Hz")?;
+        }
         for i in 0..6 {
             let (scale, hp) = if i < 3 {
                 (self.scale_translation[i], &self.translation_hp[i])
