@@ -181,18 +181,22 @@ fn ticks_publishing_on_iceoryx2_and_the_handoffs_allocate_nothing() {
     assert_eq!(last, Some(9_999));
 }
 
-#[test]
-fn bm21_salvo_ticks_with_the_platform_allocate_nothing() {
-    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    let motion_profiles::ModelProfile::Bm21(p) = load("bm21").expect("profile").model else {
-        panic!("the bundled bm21 profile is a BM-21")
-    };
-    let model = motion_profiles::bm21::model::Bm21Model::new(p.params(1_000_000));
+/// 5000 ticks of `model` through `cueing`, engaged at tick 0 and firing at
+/// `fires` (tick each), asserting that no tick allocates: the frames and
+/// the events.
+fn five_seconds_allocate_nothing<M: rt_core::Model + 'static>(
+    model: M,
+    cueing: rt_core::cueing::Cueing,
+    fires: &[u64],
+) -> (
+    std::sync::Arc<Handoff<MotionFrame>>,
+    std::sync::Arc<Handoff<Event>>,
+) {
     let frames = Handoff::<MotionFrame>::new(8192);
     let events = Handoff::<Event>::new(1024);
     let (tx, rx) = command_queue(64);
     let mut exec = Executive::new(model, 4_999, Some(rx), events.clone())
-        .with_platform(common::default_cueing())
+        .with_platform(cueing)
         .expect("platform");
     let mut sink = frames.clone();
     tx.send(Command {
@@ -201,11 +205,11 @@ fn bm21_salvo_ticks_with_the_platform_allocate_nothing() {
         id: 1,
     })
     .expect("room");
-    for k in 0..5u64 {
+    for (k, t) in fires.iter().enumerate() {
         tx.send(Command {
             kind: CommandKind::Fire,
-            when: When::AtTick(2_500 + 500 * k),
-            id: 10 + k,
+            when: When::AtTick(*t),
+            id: 10 + k as u64,
         })
         .expect("room");
     }
@@ -221,6 +225,18 @@ fn bm21_salvo_ticks_with_the_platform_allocate_nothing() {
         "system allocator"
     );
     assert_eq!(pool_allocations() - pool0, 0, "pool");
+    (frames, events)
+}
+
+#[test]
+fn bm21_salvo_ticks_with_the_platform_allocate_nothing() {
+    let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let motion_profiles::ModelProfile::Bm21(p) = load("bm21").expect("profile").model else {
+        panic!("the bundled bm21 profile is a BM-21")
+    };
+    let model = motion_profiles::bm21::model::Bm21Model::new(p.params(1_000_000));
+    let fires: Vec<u64> = (0..5u64).map(|k| 2_500 + 500 * k).collect();
+    let (frames, _) = five_seconds_allocate_nothing(model, common::default_cueing(), &fires);
     let shots = std::iter::from_fn(|| frames.pop())
         .map(|f| f.shot_index)
         .max();
@@ -237,41 +253,9 @@ fn an_ags17_burst_with_the_platform_allocates_nothing() {
         panic!("the bundled ags17 profile is an AGS-17")
     };
     let model = motion_profiles::ags17::model::Ags17Model::new(&p, 1_000_000).expect("model");
-    let frames = Handoff::<MotionFrame>::new(8192);
-    let events = Handoff::<Event>::new(1024);
-    let (tx, rx) = command_queue(64);
     let cueing = rt_core::cueing::Cueing::new(platform.config, 1_000_000).expect("cueing");
-    let mut exec = Executive::new(model, 4_999, Some(rx), events.clone())
-        .with_platform(cueing)
-        .expect("platform");
-    let mut sink = frames.clone();
-    tx.send(Command {
-        kind: CommandKind::Engage,
-        when: When::AtTick(0),
-        id: 1,
-    })
-    .expect("room");
     // A burst of 10 (the trigger held for 10 rounds) at 2.5 s.
-    for k in 0..10u64 {
-        tx.send(Command {
-            kind: CommandKind::Fire,
-            when: When::AtTick(2_500),
-            id: 10 + k,
-        })
-        .expect("room");
-    }
-    let (sys0, pool0) = (system_allocations_on_rt_threads(), pool_allocations());
-    enter_rt_thread();
-    for k in 0..5_000u64 {
-        exec.tick(k as i64, 0, &mut sink);
-    }
-    leave_rt_thread();
-    assert_eq!(
-        system_allocations_on_rt_threads() - sys0,
-        0,
-        "system allocator"
-    );
-    assert_eq!(pool_allocations() - pool0, 0, "pool");
+    let (frames, events) = five_seconds_allocate_nothing(model, cueing, &[2_500; 10]);
     let shots = std::iter::from_fn(|| frames.pop())
         .map(|f| f.shot_index)
         .max();
