@@ -256,8 +256,11 @@ impl Mount {
             }
             // Nor does it hold more sideways than friction allows.
             let limit = self.p.friction_coefficient * normal;
-            let h = f[0].hypot(f[1]);
-            if h > limit {
+            // Squares compared first: `hypot` was 17 % of a burst's model
+            // time (perf, BENCHMARKS.md) and a foot rarely slides.
+            let h2 = f[0] * f[0] + f[1] * f[1];
+            if h2 > limit * limit {
+                let h = h2.sqrt();
                 f[0] *= limit / h;
                 f[1] *= limit / h;
             }
@@ -303,9 +306,10 @@ impl Mount {
             let limit = self.p.friction_coefficient * normal;
             let k = foot.stiffness_n_per_m;
             let stretch = [d[0] - s.anchor_m[j][0], d[1] - s.anchor_m[j][1]];
-            let spring = (k[0] * stretch[0]).hypot(k[1] * stretch[1]);
-            if spring > limit {
-                let keep = limit / spring;
+            let (sx, sy) = (k[0] * stretch[0], k[1] * stretch[1]);
+            let spring2 = sx * sx + sy * sy;
+            if spring2 > limit * limit {
+                let keep = limit / spring2.sqrt();
                 s.anchor_m[j] = [d[0] - stretch[0] * keep, d[1] - stretch[1] * keep];
             }
         }
