@@ -235,6 +235,40 @@ fn every_verb_has_help() {
 }
 
 #[test]
+fn bench_tick_times_identical_offline_runs_and_refuses_a_single_one() {
+    let o = launchsim(&[
+        "bench",
+        "tick",
+        "--profile",
+        "ags17",
+        "--burst",
+        "2",
+        "--fire-every",
+        "100ms",
+        "--duration",
+        "300ms",
+        "--reps",
+        "3",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("least of 3 runs  n=300 "), "{out}");
+    assert!(out.contains("every run        n=900 "), "{out}");
+    assert!(
+        out.lines()
+            .any(|l| l.starts_with("RESULT tick_least_us p50=") && l.ends_with("reps=3 ticks=300")),
+        "{out}"
+    );
+    let o = launchsim(&["bench", "tick", "--reps", "1"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o).1.contains("--reps 1: at least 2 runs"),
+        "{}",
+        text(&o).1
+    );
+}
+
+#[test]
 fn a_ros_distro_mismatch_is_refused_before_any_dds_starts() {
     let o = Command::new(env!("CARGO_BIN_EXE_launchsim"))
         .args([

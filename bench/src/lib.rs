@@ -17,6 +17,7 @@ pub mod bm21;
 pub mod cueing;
 pub mod looping;
 pub mod record;
+pub mod tick;
 pub mod transport;
 
 use anyhow::Result;
@@ -35,6 +36,9 @@ pub struct BenchArgs {
 pub enum BenchWhat {
     /// Wake-up latency and tick compute time of the paced loop.
     Loop(crate::looping::LoopArgs),
+    /// A tick's cost apart from the machine: `loop`'s work run offline N
+    /// times, each tick's least time.
+    Tick(crate::tick::TickArgs),
     /// Flood a running driver with malformed and out-of-range commands (iceoryx2).
     Flood(crate::transport::FloodArgs),
     /// Tick-to-subscriber latency of the motion stream, in this (other) process.
@@ -55,6 +59,7 @@ pub enum BenchWhat {
 pub fn run(a: BenchArgs) -> Result<()> {
     match a.what {
         BenchWhat::Loop(a) => crate::looping::run(a),
+        BenchWhat::Tick(a) => crate::tick::run(a),
         BenchWhat::Flood(a) => crate::transport::flood(a),
         BenchWhat::IoxLatency(a) => crate::transport::iox_latency(a),
         BenchWhat::IoxBarePub(a) => crate::transport::iox_bare_pub(a),

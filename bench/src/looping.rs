@@ -6,7 +6,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use motion_profiles::ModelVisitor;
-use rt_core::command::{Command, CommandKind, Event, Handoff, When, command_queue};
+use rt_core::command::{Command, CommandKind, CommandSender, Event, Handoff, When, command_queue};
 use rt_core::executive::{Executive, NullSink};
 use rt_core::pacing::{self, OverrunPolicy};
 use rt_core::time::{NS_PER_S, parse_duration_ns};
@@ -45,43 +45,61 @@ pub struct LoopArgs {
 }
 
 struct Job {
-    ticks: u64,
-    burst: u32,
-    fire_every_ticks: u64,
+    launches: Launches,
     rt: rt_core::rt_setup::RtConfig,
     cueing: Option<rt_core::cueing::Cueing>,
+}
+
+/// The launches a loop bench schedules: a burst of `burst` fires every
+/// `fire_every_ticks` over `ticks` ticks.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Launches {
+    pub ticks: u64,
+    pub burst: u32,
+    pub fire_every_ticks: u64,
+}
+
+/// An executive for `model` with `launches` scheduled and the platform
+/// (if any) engaged at tick 0; the sender must outlive the run.
+pub(crate) fn executive<M: Model>(
+    model: M,
+    launches: Launches,
+    cueing: Option<rt_core::cueing::Cueing>,
+) -> Result<(Executive<M>, CommandSender)> {
+    let events = Handoff::<Event>::new(1024);
+    let (tx, rx) = command_queue(1024);
+    let mut t = launches.fire_every_ticks;
+    let mut id = 0;
+    while t < launches.ticks && launches.fire_every_ticks > 0 {
+        for _ in 0..launches.burst {
+            id += 1;
+            tx.send(Command {
+                kind: CommandKind::Fire,
+                when: When::AtTick(t),
+                id,
+            })
+            .context("scheduling launches")?;
+        }
+        t += launches.fire_every_ticks;
+    }
+    let mut exec = Executive::new(model, launches.ticks - 1, Some(rx), events);
+    if let Some(c) = cueing {
+        exec = exec.with_platform(c)?;
+        tx.send(Command {
+            kind: CommandKind::Engage,
+            when: When::AtTick(0),
+            id: 0,
+        })
+        .context("engage")?;
+    }
+    Ok((exec, tx))
 }
 
 impl ModelVisitor for Job {
     type Output = Result<(LoopStats, rt_core::rt_setup::RtReport)>;
 
     fn visit<M: Model + 'static>(self, model: M) -> Self::Output {
-        let events = Handoff::<Event>::new(1024);
-        let (tx, rx) = command_queue(1024);
-        let mut t = self.fire_every_ticks;
-        let mut id = 0;
-        while t < self.ticks && self.fire_every_ticks > 0 {
-            for _ in 0..self.burst {
-                id += 1;
-                tx.send(Command {
-                    kind: CommandKind::Fire,
-                    when: When::AtTick(t),
-                    id,
-                })
-                .context("scheduling launches")?;
-            }
-            t += self.fire_every_ticks;
-        }
-        let mut exec = Executive::new(model, self.ticks - 1, Some(rx), events);
-        if let Some(c) = self.cueing {
-            exec = exec.with_platform(c)?;
-            tx.send(Command {
-                kind: CommandKind::Engage,
-                when: When::AtTick(0),
-                id: 0,
-            })
-            .context("engage")?;
-        }
+        let (mut exec, tx) = executive(model, self.launches, self.cueing)?;
         driver::signal::install_stop_signal();
         let rt = self.rt;
         let h = std::thread::Builder::new()
@@ -97,37 +115,65 @@ impl ModelVisitor for Job {
                 );
                 (exec.stats().clone(), r)
             })?;
-        h.join()
-            .map_err(|_| anyhow::anyhow!("loop thread panicked"))
+        let r = h
+            .join()
+            .map_err(|_| anyhow::anyhow!("loop thread panicked"));
+        drop(tx);
+        r
     }
 }
 
-/// `launchsim bench loop`.
-pub fn run(a: LoopArgs) -> Result<()> {
-    if a.rate_hz == 0 || NS_PER_S % a.rate_hz != 0 {
-        bail!(
-            "--rate-hz {}: 1 s must divide into whole-ns ticks",
-            a.rate_hz
-        );
+/// The profile, the launches and the platform a loop bench's arguments name.
+pub(crate) fn setup(
+    profile: &str,
+    duration: &str,
+    rate_hz: u64,
+    fire_every: &str,
+    burst: u32,
+    platform: &str,
+) -> Result<(
+    motion_profiles::Profile,
+    Launches,
+    Option<rt_core::cueing::Cueing>,
+    u64,
+)> {
+    if rate_hz == 0 || NS_PER_S % rate_hz != 0 {
+        bail!("--rate-hz {rate_hz}: 1 s must divide into whole-ns ticks");
     }
-    let dt_ns = NS_PER_S / a.rate_hz;
-    let profile = motion_profiles::load(&a.profile)?;
-    let ticks = parse_duration_ns(&a.duration).context("--duration")? / dt_ns;
+    let dt_ns = NS_PER_S / rate_hz;
+    let profile = motion_profiles::load(profile)?;
+    let ticks = parse_duration_ns(duration).context("--duration")? / dt_ns;
     if ticks == 0 {
-        bail!("--duration {}: shorter than one tick", a.duration);
+        bail!("--duration {duration}: shorter than one tick");
     }
-    let fire_every_ticks = parse_duration_ns(&a.fire_every).context("--fire-every")? / dt_ns;
-    let cueing = match a.platform.as_str() {
+    let fire_every_ticks = parse_duration_ns(fire_every).context("--fire-every")? / dt_ns;
+    let cueing = match platform {
         "none" => None,
         p => Some(driver::cueing(
             &motion_profiles::load_platform(profile.platform_named(p), dt_ns)?,
             dt_ns,
         )?),
     };
-    let job = Job {
+    let launches = Launches {
         ticks,
-        burst: a.burst.max(1),
+        burst: burst.max(1),
         fire_every_ticks,
+    };
+    Ok((profile, launches, cueing, dt_ns))
+}
+
+/// `launchsim bench loop`.
+pub fn run(a: LoopArgs) -> Result<()> {
+    let (profile, launches, cueing, dt_ns) = setup(
+        &a.profile,
+        &a.duration,
+        a.rate_hz,
+        &a.fire_every,
+        a.burst,
+        &a.platform,
+    )?;
+    let job = Job {
+        launches,
         rt: a.rt.config(),
         cueing,
     };
