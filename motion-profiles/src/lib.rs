@@ -9,6 +9,7 @@ pub mod platform;
 pub mod profile;
 pub mod program;
 pub mod pulse;
+pub mod ww4;
 
 pub use platform::{BUNDLED_PLATFORMS, DEFAULT_PLATFORM, PlatformProfile, load_platform};
 pub use profile::{BUNDLED, DEFAULT_PROFILE, ModelProfile, Profile, ProfileError, load};

@@ -1,0 +1,7 @@
+//! The WW-4 launcher of 70 mm unguided rockets in the ZSMU-70 module on an
+//! armoured vehicle (seed 004, issue 15), being built: so far the launcher
+//! in the vertical plane from one Lagrangian ([`launcher`]: platform on two
+//! mounts, guide on its elastic joint, the rocket moving on it, both
+//! readings of the thrust). NOTES.md (issue 15) says where it stands.
+
+pub mod launcher;
