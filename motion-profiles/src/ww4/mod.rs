@@ -2,6 +2,13 @@
 //! armoured vehicle (seed 004, issue 15), being built: so far the launcher
 //! in the vertical plane from one Lagrangian ([`launcher`]: platform on two
 //! mounts, guide on its elastic joint, the rocket moving on it, both
-//! readings of the thrust). NOTES.md (issue 15) says where it stands.
+//! readings of the thrust), the mounts' servos and control law
+//! ([`isolation`]), the rocket's motor, detent and exit ([`rocket`]) and
+//! the carrier's motion at the mounts ([`carrier`]: standing, harmonic, an
+//! ISO 8608 road through a half-car). NOTES.md (issue 15) says where it
+//! stands.
 
+pub mod carrier;
+pub mod isolation;
 pub mod launcher;
+pub mod rocket;
