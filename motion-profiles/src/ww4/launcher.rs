@@ -183,6 +183,9 @@ pub struct Rider {
     pub thrust_n: f64,
     /// The motor's roll moment `M_p`, N·m.
     pub roll_moment_n_m: f64,
+    /// Held by its detent: rigid with the guide at its `ξ` (its thrust
+    /// still acts, through the detent), `ξ` and `φ` not free.
+    pub held: bool,
 }
 
 /// The mounts' lower ends (carrier plus stroke) and their rates.
@@ -315,6 +318,11 @@ impl Launcher {
         }
     }
 
+    /// Whether the rocket's own coordinates are free (a rider, released).
+    fn free(rider: Option<&Rider>) -> bool {
+        rider.is_some_and(|r| !r.held)
+    }
+
     /// The rider's place: (along, across).
     fn rider_at(q: &Vec5, r: &Rider) -> [f64; 2] {
         [q[XI], r.across_m]
@@ -340,9 +348,15 @@ impl Launcher {
             );
             pitch += r.pitch_inertia_kg_m2;
             m[(PHI, PHI)] += r.roll_inertia_kg_m2;
-        } else {
-            m[(XI, XI)] = 1.0;
-            m[(PHI, PHI)] = 1.0;
+        }
+        if !Self::free(rider) {
+            for k in [XI, PHI] {
+                for j in 0..N {
+                    m[(k, j)] = 0.0;
+                    m[(j, k)] = 0.0;
+                }
+                m[(k, k)] = 1.0;
+            }
         }
         for (i, j) in [(A, A), (A, B), (B, A), (B, B)] {
             m[(i, j)] += pitch;
@@ -378,6 +392,10 @@ impl Launcher {
                 2.0 * qd[XI] * alphad,
             );
             project(r.mass_kg, &Self::jacobian(&f, p, true), c_p);
+        }
+        if !Self::free(rider) {
+            h[XI] = 0.0;
+            h[PHI] = 0.0;
         }
         h
     }
@@ -449,6 +467,9 @@ impl Launcher {
         if let Some(r) = rider {
             out[XI] += r.thrust_n;
             out[PHI] += r.roll_moment_n_m;
+            // Held, the thrust reaches the launcher through the detent in
+            // the rocket reading (the exhaust pushes the rigid pair); in
+            // the guide reading it is internal to the pair.
             if self.p.thrust == ThrustReaction::Rocket {
                 let f = self.frame(q);
                 let j = Self::jacobian(&f, Self::rider_at(q, r), true);
@@ -472,12 +493,12 @@ impl Launcher {
     ) -> Option<Vec5> {
         let m = self.mass_matrix(q, guide, rider);
         let rhs = self.forces(q, qd, guide, rider, base) - self.velocity_terms(q, qd, guide, rider);
-        let mut qdd = m.cholesky()?.solve(&rhs);
-        if rider.is_none() {
-            qdd[XI] = 0.0;
-            qdd[PHI] = 0.0;
+        let mut rhs = rhs;
+        if !Self::free(rider) {
+            rhs[XI] = 0.0;
+            rhs[PHI] = 0.0;
         }
-        Some(qdd)
+        m.cholesky().map(|c| c.solve(&rhs))
     }
 
     /// Kinetic plus potential energy (gravity, the springs with their
@@ -492,7 +513,7 @@ impl Launcher {
     ) -> f64 {
         let m = self.mass_matrix(q, guide, rider);
         let mut t = 0.5 * (qd.transpose() * m * qd)[0];
-        if rider.is_none() {
+        if !Self::free(rider) {
             t -= 0.5 * (qd[XI] * qd[XI] + qd[PHI] * qd[PHI]);
         }
         let f = self.frame(q);
@@ -562,6 +583,7 @@ pub(crate) mod tests {
             across_m: -0.12,
             thrust_n,
             roll_moment_n_m: 0.6,
+            held: false,
         }
     }
 
@@ -742,6 +764,51 @@ pub(crate) mod tests {
         let loaded = bare.with(10.0, [0.5, 0.0], 1.0);
         assert!(loaded.inertia_kg_m2 > bare.inertia_kg_m2 + 1.0);
         assert!((loaded.mass_kg - bare.mass_kg - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_held_rocket_is_part_of_the_guide_and_its_thrust_loads_the_launcher_through_the_detent() {
+        let (l, g) = launcher(ThrustReaction::Rocket);
+        let held = Rider {
+            held: true,
+            ..rider(0.0)
+        };
+        let folded = g.with(
+            held.mass_kg,
+            [-0.3, held.across_m],
+            held.pitch_inertia_kg_m2,
+        );
+        let mut q = Vec5::from([0.001, -0.002, 0.003, -0.3, 0.0]);
+        let qd = Vec5::from([0.01, 0.2, -0.1, 0.0, 0.0]);
+        let b = Base::default();
+        let a = l
+            .accelerations(&q, &qd, &g, Some(&held), &b)
+            .expect("M > 0");
+        let mut q0 = q;
+        q0[XI] = 0.0;
+        let f = l.accelerations(&q0, &qd, &folded, None, &b).expect("M > 0");
+        assert!((a - f).amax() < 1e-9 * f.amax(), "{a} vs {f}");
+        assert_eq!((a[XI], a[PHI]), (0.0, 0.0));
+        q[XI] = -0.3;
+        let pushing = Rider {
+            thrust_n: 1000.0,
+            ..held
+        };
+        let p = l
+            .accelerations(&q, &qd, &g, Some(&pushing), &b)
+            .expect("M > 0");
+        assert!((p[Y] - a[Y]).abs() > 0.1, "{p} vs {a}");
+        let (lg, _) = launcher(ThrustReaction::Guide);
+        let pg = lg
+            .accelerations(&q, &qd, &g, Some(&pushing), &b)
+            .expect("M > 0");
+        let ag = lg
+            .accelerations(&q, &qd, &g, Some(&held), &b)
+            .expect("M > 0");
+        assert!(
+            (pg - ag).amax() < 1e-12,
+            "internal to the pair: {pg} vs {ag}"
+        );
     }
 
     #[test]

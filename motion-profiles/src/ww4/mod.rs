@@ -12,3 +12,4 @@ pub mod carrier;
 pub mod isolation;
 pub mod launcher;
 pub mod rocket;
+pub mod system;

@@ -132,6 +132,7 @@ impl RocketParams {
             across_m,
             thrust_n: thrust,
             roll_moment_n_m: roll_arm_m * thrust,
+            held: false,
         }
     }
 
