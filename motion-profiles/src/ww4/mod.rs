@@ -12,4 +12,5 @@ pub mod carrier;
 pub mod isolation;
 pub mod launcher;
 pub mod rocket;
+pub mod stability;
 pub mod system;

@@ -261,6 +261,13 @@ impl System {
         }
     }
 
+    /// The state's rates: `q̇`, `q̈` and the strokes' rates (for the
+    /// stability check's linearisation).
+    pub fn state_rates(&self, s: &SysState) -> (Vec5, Vec5, [f64; 2]) {
+        let r = self.rates(s);
+        (r.qd, r.qdd, r.ud)
+    }
+
     fn advanced(s: &SysState, r: &Rates, h: f64) -> SysState {
         let mut n = *s;
         n.q += r.qd * h;
@@ -473,4 +480,4 @@ impl System {
 
 #[cfg(test)]
 #[path = "system_tests.rs"]
-mod tests;
+pub(crate) mod tests;

@@ -1,0 +1,140 @@
+//! Whether the mounts' control loop is stable with given gains: the system
+//! linearised about its rest (the pack full, and empty: the two ends of a
+//! salvo), the servos' lag included, its eigenvalues computed. Used at
+//! load and for every gain or mode command before it is accepted (off the
+//! tick: it allocates).
+//!
+//! With an ideal servo the loop is the mounts stiffened and damped by
+//! `1 − k_s2`: unstable for `k_s2 ≥ 1`. A lagging servo turns the same
+//! displacement feedback into a phase lag at the mounts' frequency, which
+//! lowers the bound; the eigenvalues say where.
+
+use nalgebra::DMatrix;
+
+use super::isolation::{Gains, IsolationMode};
+use super::launcher::{A, B, Y};
+use super::system::{SysState, System};
+
+/// The least damping a mode must keep: its eigenvalue's real part below
+/// `−MARGIN` 1/s (`assumed:`: a mode that decays slower than e-fold in 10 s
+/// is not a vibro-isolation).
+pub const MARGIN_PER_S: f64 = 0.1;
+
+/// The least-damped mode of the loop: (real part 1/s, frequency Hz).
+pub fn least_damped(sys: &System, s: &SysState) -> (f64, f64) {
+    let lagging = sys.params().servo.time_constant_s > 0.0;
+    let coords = [Y, A, B];
+    let n = 6 + if lagging { 2 } else { 0 };
+    let pack = |x: &[f64], base: &SysState| {
+        let mut s = *base;
+        for (k, &c) in coords.iter().enumerate() {
+            s.q[c] = x[k];
+            s.qd[c] = x[3 + k];
+        }
+        if lagging {
+            s.u = [x[6], x[7]];
+        }
+        s
+    };
+    let rates = |x: &[f64]| -> Vec<f64> {
+        let (qd, qdd, ud) = sys.state_rates(&pack(x, s));
+        let mut r: Vec<f64> = coords.iter().map(|&c| qd[c]).collect();
+        r.extend(coords.iter().map(|&c| qdd[c]));
+        if lagging {
+            r.extend(ud);
+        }
+        r
+    };
+    let x0 = vec![0.0; n];
+    let scale = [1e-6, 1e-6, 1e-6, 1e-5, 1e-5, 1e-5, 1e-6, 1e-6];
+    let mut jac = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let (mut hi, mut lo) = (x0.clone(), x0.clone());
+        hi[j] += scale[j];
+        lo[j] -= scale[j];
+        let (rh, rl) = (rates(&hi), rates(&lo));
+        for i in 0..n {
+            jac[(i, j)] = (rh[i] - rl[i]) / (2.0 * scale[j]);
+        }
+    }
+    jac.complex_eigenvalues()
+        .iter()
+        .map(|l| (l.re, l.im.abs() / std::f64::consts::TAU))
+        .fold(
+            (f64::NEG_INFINITY, 0.0),
+            |a, b| if b.0 > a.0 { b } else { a },
+        )
+}
+
+/// `Ok` if the loop with `gains` in `mode` is stable with the pack full
+/// and empty; else the reason, naming the gains and the growing mode.
+pub fn check(sys: &System, mode: IsolationMode, gains: [Gains; 2]) -> Result<(), String> {
+    if mode != IsolationMode::Active {
+        // The servos hold still: passive mounts, stable by their positive
+        // stiffness and damping (the profile's checks).
+        return Ok(());
+    }
+    for (what, loaded) in [("full", u32::MAX), ("empty", 0)] {
+        let mut s = sys.at_rest();
+        s.mode = mode;
+        s.gains = gains;
+        s.loaded &= loaded;
+        let (re, hz) = least_damped(sys, &s);
+        if re >= -MARGIN_PER_S {
+            return Err(format!(
+                "gains k_s1 {}/{}, k_s2 {}/{} (front/rear) make the mounts' loop unstable with the pack {what}: \
+                 a mode at {hz:.1} Hz {} at {re:.2} 1/s (needs below −{MARGIN_PER_S}; the servo's lag {} s)",
+                gains[0].carrier,
+                gains[1].carrier,
+                gains[0].platform,
+                gains[1].platform,
+                if re > 0.0 { "grows" } else { "barely decays" },
+                sys.params().servo.time_constant_s
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ww4::launcher::ThrustReaction;
+    use crate::ww4::system::tests::params;
+
+    fn gains(k2: f64) -> [Gains; 2] {
+        [Gains {
+            carrier: -1.0,
+            platform: k2,
+        }; 2]
+    }
+
+    #[test]
+    fn the_ideal_servo_is_stable_below_one_and_unstable_above() {
+        let sys =
+            System::new(params(ThrustReaction::Guide, IsolationMode::Active)).expect("stands");
+        assert!(check(&sys, IsolationMode::Active, gains(-2.0)).is_ok());
+        assert!(check(&sys, IsolationMode::Active, gains(0.9)).is_ok());
+        let e = check(&sys, IsolationMode::Active, gains(1.2)).expect_err("unstable");
+        assert!(e.contains("k_s2 1.2/1.2") && e.contains("unstable"), "{e}");
+        // Passive and faulted modes are not the loop's.
+        assert!(check(&sys, IsolationMode::Passive, gains(5.0)).is_ok());
+    }
+
+    #[test]
+    fn a_lagging_servo_lowers_the_bound() {
+        let mut p = params(ThrustReaction::Guide, IsolationMode::Active);
+        p.servo.time_constant_s = 0.02;
+        let sys = System::new(p).expect("stands");
+        // Stable with the ideal servo, unstable with a 20 ms lag.
+        let e = check(&sys, IsolationMode::Active, gains(-8.0)).expect_err("lag");
+        assert!(e.contains("the servo's lag 0.02 s"), "{e}");
+        assert!(check(&sys, IsolationMode::Active, gains(-0.5)).is_ok());
+        let ideal =
+            System::new(params(ThrustReaction::Guide, IsolationMode::Active)).expect("stands");
+        assert!(check(&ideal, IsolationMode::Active, gains(-8.0)).is_ok());
+        // The passive mounts' modes decay (the linearisation's sanity).
+        let (re, hz) = least_damped(&ideal, &ideal.at_rest());
+        assert!(re < 0.0 && hz > 1.0, "{re} {hz}");
+    }
+}
