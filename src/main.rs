@@ -136,6 +136,7 @@ fn main() -> ExitCode {
                         motion_profiles::ModelProfile::Mfu(m) => m.description,
                         motion_profiles::ModelProfile::Bm21(m) => m.description,
                         motion_profiles::ModelProfile::Ags17(m) => m.description,
+                        motion_profiles::ModelProfile::Ww4(m) => m.description,
                     })
                 },
             );

@@ -24,9 +24,9 @@ pub fn print(a: ModesArgs) -> Result<()> {
         }
         match &mut profile.model {
             ModelProfile::Mfu(p) => p.geometry.attack_angle_deg = deg,
-            ModelProfile::Bm21(_) | ModelProfile::Ags17(_) => {
+            ModelProfile::Bm21(_) | ModelProfile::Ags17(_) | ModelProfile::Ww4(_) => {
                 bail!(
-                    "--attack-angle-deg applies to the MFU; the BM-21's elevation is launcher.elevation_deg, the AGS-17's gun.elevation_deg in its profile"
+                    "--attack-angle-deg applies to the MFU; the BM-21's elevation is launcher.elevation_deg, the AGS-17's gun.elevation_deg, the WW-4's guide.elevation_deg in its profile"
                 )
             }
         }
@@ -36,6 +36,12 @@ pub fn print(a: ModesArgs) -> Result<()> {
         ModelProfile::Mfu(_) => "attack angle",
         ModelProfile::Bm21(_) => "launcher elevation",
         ModelProfile::Ags17(_) => "barrel elevation (gun body on tripod and ground, bolt closed)",
+        ModelProfile::Ww4(p) => match p.isolation.mode {
+            motion_profiles::ww4::profile::IsolationModeName::Active => {
+                "guide elevation (pack full, active mounts)"
+            }
+            _ => "guide elevation (pack full, passive mounts)",
+        },
     };
     let lin = motion_profiles::linearised(&profile)?;
     let modes = rt_core::modal::modes(&lin)?;

@@ -34,6 +34,9 @@ pub enum BuildError {
     /// AGS-17.
     #[error(transparent)]
     Ags17(#[from] ags17::model::Ags17BuildError),
+    /// WW-4.
+    #[error("ww4: {0}")]
+    Ww4(String),
 }
 
 /// Builds the profile's model for ticks of `dt_ns` and hands it to `visitor`.
@@ -46,6 +49,7 @@ pub fn build<V: ModelVisitor>(
         ModelProfile::Mfu(p) => Ok(visitor.visit(mfu::MfuModel::new(p, dt_ns)?)),
         ModelProfile::Bm21(p) => Ok(visitor.visit(bm21::model::Bm21Model::new(p.params(dt_ns)))),
         ModelProfile::Ags17(p) => Ok(visitor.visit(ags17::model::Ags17Model::new(p, dt_ns)?)),
+        ModelProfile::Ww4(p) => Ok(visitor.visit(p.build(dt_ns).map_err(BuildError::Ww4)?)),
     }
 }
 
@@ -76,7 +80,8 @@ pub const FLIGHT_STEP_S: f64 = 1e-3;
 /// (BM-21: the 9M22U of seed 001); `None` for the others.
 pub fn flight_of(profile: &Profile) -> Option<RoundFlight> {
     match &profile.model {
-        ModelProfile::Mfu(_) | ModelProfile::Ags17(_) => None,
+        // The WW-4's rockets are not flown yet (issue 15, NOTES.md).
+        ModelProfile::Mfu(_) | ModelProfile::Ags17(_) | ModelProfile::Ww4(_) => None,
         ModelProfile::Bm21(p) => {
             let rocket = p.rocket_params();
             Some(std::sync::Arc::new(move |e: &rt_core::model::RoundExit| {

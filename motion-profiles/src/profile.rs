@@ -14,6 +14,7 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ("mfu", include_str!("../profiles/mfu.toml")),
     ("bm21", include_str!("../profiles/bm21.toml")),
     ("ags17", include_str!("../profiles/ags17.toml")),
+    ("ww4", include_str!("../profiles/ww4.toml")),
 ];
 
 /// The name of the default profile.
@@ -29,6 +30,8 @@ pub enum ModelProfile {
     Bm21(crate::bm21::profile::Bm21Profile),
     /// Seed 003's AGS-17 on its tripod.
     Ags17(crate::ags17::profile::Ags17Profile),
+    /// Seed 004's WW-4 module.
+    Ww4(crate::ww4::profile::Ww4Profile),
 }
 
 /// A loaded, validated profile.
@@ -51,6 +54,7 @@ impl Profile {
             ModelProfile::Mfu(p) => p.sim.dt_ns,
             ModelProfile::Bm21(p) => p.sim.dt_ns,
             ModelProfile::Ags17(p) => p.sim.dt_ns,
+            ModelProfile::Ww4(p) => p.sim.dt_ns,
         }
     }
 
@@ -60,6 +64,7 @@ impl Profile {
             ModelProfile::Mfu(p) => p.geometry.attack_angle_deg,
             ModelProfile::Bm21(p) => p.launcher.elevation_deg,
             ModelProfile::Ags17(p) => p.gun.elevation_deg,
+            ModelProfile::Ww4(p) => p.guide.elevation_deg,
         }
     }
 
@@ -89,6 +94,7 @@ impl Profile {
             ModelProfile::Mfu(_) => "mfu",
             ModelProfile::Bm21(_) => "bm21",
             ModelProfile::Ags17(_) => "ags17",
+            ModelProfile::Ww4(_) => "ww4",
         }
     }
 }
@@ -290,6 +296,13 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
             let programs =
                 crate::program::resolve_all(file, &p.programs, (p.gun.elevation_deg, 0.0), &[])?;
             (ModelProfile::Ags17(p), programs)
+        }
+        "ww4" => {
+            let p: crate::ww4::profile::Ww4Profile = parse_as(file, text)?;
+            p.validate(file)?;
+            let programs =
+                crate::program::resolve_all(file, &p.programs, (p.guide.elevation_deg, 0.0), &[])?;
+            (ModelProfile::Ww4(p), programs)
         }
         other => {
             return Err(ProfileError::UnknownModel {

@@ -94,6 +94,7 @@ fn every_bundled_model_passes_the_model_conformance_suite() {
             ModelProfile::Ags17(p) => conformance(name, || {
                 motion_profiles::ags17::model::Ags17Model::new(p, DT_NS).expect("ags17")
             }),
+            ModelProfile::Ww4(p) => conformance(name, || p.build(DT_NS).expect("ww4")),
         }
     }
 }

@@ -11,6 +11,8 @@
 pub mod carrier;
 pub mod isolation;
 pub mod launcher;
+pub mod model;
+pub mod profile;
 pub mod rocket;
 pub mod stability;
 pub mod system;

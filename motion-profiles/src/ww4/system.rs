@@ -261,6 +261,12 @@ impl System {
         }
     }
 
+    /// The launcher's mass matrix at rest with the pack full.
+    pub fn rest_mass_matrix(&self) -> super::launcher::Mat5 {
+        let g = self.guide(u32::MAX, None);
+        self.launcher.mass_matrix(&Vec5::zeros(), &g, None)
+    }
+
     /// The state's rates: `q̇`, `q̈` and the strokes' rates (for the
     /// stability check's linearisation).
     pub fn state_rates(&self, s: &SysState) -> (Vec5, Vec5, [f64; 2]) {

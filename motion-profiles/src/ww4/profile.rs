@@ -1,0 +1,542 @@
+//! The `ww4` profile: its TOML tables, the checks that name the file and
+//! the key, and the system they build. The values and their sources are
+//! in `profiles/ww4.toml`.
+
+use serde::Deserialize;
+
+use super::carrier::{CarrierInput, HalfCar, RoadTable, iso8608_gd0_m3};
+use super::isolation::{Gains, IsolationMode, ServoParams};
+use super::launcher::{LauncherParams, MountParams, ThrustReaction};
+use super::model::Ww4Model;
+use super::rocket::RocketParams;
+use super::stability;
+use super::system::{MAX_TUBES, System, Ww4Params};
+use crate::check::{Check, ProfileError, SimSettings};
+
+/// `[integration]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Integration {
+    /// The sub-step, µs.
+    pub step_us: f64,
+}
+
+/// `[platform]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformToml {
+    /// `m_w`, kg.
+    pub mass_kg: f64,
+    /// `I_w`, kg·m².
+    pub pitch_inertia_kg_m2: f64,
+    /// The guide's pivot from the platform's centre of mass (forward, up), m.
+    pub pivot_m: [f64; 2],
+}
+
+/// `[mounts]`: front and rear.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MountsToml {
+    /// Places ahead of the platform's centre of mass, m.
+    pub x_m: [f64; 2],
+    /// `k_w11`, `k_w12`, N/m.
+    pub stiffness_n_per_m: [f64; 2],
+    /// `c_w11`, `c_w12`, N·s/m.
+    pub damping_n_s_per_m: [f64; 2],
+    /// The elements' travel either way from static, m.
+    pub travel_m: f64,
+    /// Their places ahead of the carrier's centre of mass, m.
+    pub on_carrier_m: [f64; 2],
+}
+
+/// `[guide]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GuideToml {
+    /// `m_v` (the empty tubes), kg.
+    pub mass_kg: f64,
+    /// `I_v` about its centre of mass, kg·m².
+    pub pitch_inertia_kg_m2: f64,
+    /// Its centre of mass from the pivot (along, across), m.
+    pub cg_m: [f64; 2],
+    /// `k_w31`, N·m/rad.
+    pub joint_stiffness_n_m_per_rad: f64,
+    /// `c_w31`, N·m·s/rad.
+    pub joint_damping_n_m_s_per_rad: f64,
+    /// Laid elevation, degrees.
+    pub elevation_deg: f64,
+    /// The pivot's height above the ground, m.
+    pub pivot_height_m: f64,
+}
+
+/// `[rocket]`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RocketToml {
+    /// kg.
+    pub mass_kg: f64,
+    /// kg.
+    pub propellant_kg: f64,
+    /// s.
+    pub burn_time_s: f64,
+    /// s.
+    pub thrust_rise_s: f64,
+    /// m/s.
+    pub exhaust_velocity_m_s: f64,
+    /// m.
+    pub diameter_m: f64,
+    /// m.
+    pub length_m: f64,
+    /// rev/s.
+    pub spin_at_burnout_rev_s: f64,
+    /// N.
+    pub detent_n: f64,
+    /// m.
+    pub travel_m: f64,
+    /// The centre of mass at rest, from the pivot along the guide, m.
+    pub rest_along_m: f64,
+    /// `"rocket"` or `"guide"` (the printed equations' reading).
+    pub thrust_reaction: String,
+}
+
+/// `[pack]`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PackToml {
+    /// Each tube's offset across the guide, in firing order, m.
+    pub tubes_across_m: Vec<f64>,
+    /// The fire control's least interval between ignitions, s.
+    pub salvo_interval_s: f64,
+}
+
+/// `[isolation]`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct IsolationToml {
+    /// `"passive"`, `"active"` or `"off-faulted"`.
+    pub mode: IsolationModeName,
+    /// `k_s11`, `k_s12` (front, rear).
+    pub carrier_gain: [f64; 2],
+    /// `k_s21`, `k_s22` (front, rear).
+    pub platform_gain: [f64; 2],
+    /// The servo's lag, s (0: ideal).
+    pub servo_time_constant_s: f64,
+    /// Its stroke either way, m.
+    pub servo_stroke_m: f64,
+    /// Its rate limit, m/s.
+    pub servo_rate_m_s: f64,
+}
+
+/// A mode's name in the TOML.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum IsolationModeName {
+    /// Passive.
+    Passive,
+    /// Active.
+    Active,
+    /// The servos stuck.
+    OffFaulted,
+}
+
+/// `[carrier]`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CarrierToml {
+    /// `"standing"`, `"harmonic"` or `"road"`.
+    pub input: String,
+    /// Harmonic: heave amplitude, m.
+    pub heave_m: f64,
+    /// Harmonic: pitch amplitude, rad.
+    pub pitch_rad: f64,
+    /// Harmonic: Hz.
+    pub frequency_hz: f64,
+    /// Harmonic: the pitch's phase after the heave's, degrees.
+    pub pitch_phase_deg: f64,
+    /// Road: ISO 8608 class, `"A"` … `"H"`.
+    pub road_class: String,
+    /// Road: speed, m/s.
+    pub speed_m_s: f64,
+    /// Road: the generator's seed.
+    pub road_seed: u64,
+    /// Road: its period, m.
+    pub road_length_m: f64,
+    /// The vehicle: sprung mass, kg.
+    pub vehicle_mass_kg: f64,
+    /// Pitch inertia, kg·m².
+    pub vehicle_pitch_inertia_kg_m2: f64,
+    /// Axles from its centre of mass (front, rear), m.
+    pub axle_m: [f64; 2],
+    /// Suspension per axle, N/m.
+    pub suspension_stiffness_n_per_m: [f64; 2],
+    /// Suspension per axle, N·s/m.
+    pub suspension_damping_n_s_per_m: [f64; 2],
+}
+
+/// The `ww4` profile.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ww4Profile {
+    /// Always `"ww4"`.
+    pub model: String,
+    /// One line on what it is.
+    pub description: String,
+    /// Executive settings.
+    pub sim: SimSettings,
+    /// The sub-step.
+    pub integration: Integration,
+    /// The platform.
+    pub platform: PlatformToml,
+    /// Its mounts.
+    pub mounts: MountsToml,
+    /// The guide.
+    pub guide: GuideToml,
+    /// The rocket.
+    pub rocket: RocketToml,
+    /// The pack.
+    pub pack: PackToml,
+    /// The vibro-isolation.
+    pub isolation: IsolationToml,
+    /// The carrier.
+    pub carrier: CarrierToml,
+    /// Salvos (`[[program]]`).
+    #[serde(default, rename = "program")]
+    pub programs: Vec<crate::program::ProgramSpec>,
+}
+
+impl From<IsolationModeName> for IsolationMode {
+    fn from(m: IsolationModeName) -> Self {
+        match m {
+            IsolationModeName::Passive => Self::Passive,
+            IsolationModeName::Active => Self::Active,
+            IsolationModeName::OffFaulted => Self::OffFaulted,
+        }
+    }
+}
+
+impl Ww4Profile {
+    fn thrust(&self) -> Option<ThrustReaction> {
+        match self.rocket.thrust_reaction.as_str() {
+            "rocket" => Some(ThrustReaction::Rocket),
+            "guide" => Some(ThrustReaction::Guide),
+            _ => None,
+        }
+    }
+
+    /// The gains of the profile.
+    pub fn gains(&self) -> [Gains; 2] {
+        let i = &self.isolation;
+        std::array::from_fn(|k| Gains {
+            carrier: i.carrier_gain[k],
+            platform: i.platform_gain[k],
+        })
+    }
+
+    fn carrier_input(&self, dt_s: f64) -> Option<CarrierInput> {
+        let c = &self.carrier;
+        Some(match c.input.as_str() {
+            "standing" => CarrierInput::Standing,
+            "harmonic" => CarrierInput::Harmonic {
+                heave_m: c.heave_m,
+                pitch_rad: c.pitch_rad,
+                frequency_hz: c.frequency_hz,
+                pitch_phase_rad: c.pitch_phase_deg.to_radians(),
+            },
+            "road" => {
+                let mut chars = c.road_class.chars();
+                let class = chars.next().filter(|_| chars.next().is_none())?;
+                let car = HalfCar {
+                    mass_kg: c.vehicle_mass_kg,
+                    pitch_inertia_kg_m2: c.vehicle_pitch_inertia_kg_m2,
+                    axle_m: c.axle_m,
+                    stiffness_n_per_m: c.suspension_stiffness_n_per_m,
+                    damping_n_s_per_m: c.suspension_damping_n_s_per_m,
+                };
+                CarrierInput::Road(Box::new(RoadTable::new(
+                    iso8608_gd0_m3(class)?,
+                    c.road_length_m,
+                    c.road_seed,
+                    c.speed_m_s,
+                    &car,
+                    dt_s,
+                )))
+            }
+            _ => return None,
+        })
+    }
+
+    /// The system's parameters (the profile validated).
+    pub fn params(&self, dt_ns: u64) -> Option<Ww4Params> {
+        let (pl, m, g, r, i) = (
+            &self.platform,
+            &self.mounts,
+            &self.guide,
+            &self.rocket,
+            &self.isolation,
+        );
+        let mut across = [0.0; MAX_TUBES];
+        let tubes = self.pack.tubes_across_m.len().min(MAX_TUBES);
+        across[..tubes].copy_from_slice(&self.pack.tubes_across_m[..tubes]);
+        Some(Ww4Params {
+            launcher: LauncherParams {
+                platform_kg: pl.mass_kg,
+                platform_inertia_kg_m2: pl.pitch_inertia_kg_m2,
+                mounts: std::array::from_fn(|k| MountParams {
+                    x_m: m.x_m[k],
+                    stiffness_n_per_m: m.stiffness_n_per_m[k],
+                    damping_n_s_per_m: m.damping_n_s_per_m[k],
+                }),
+                pivot_m: pl.pivot_m,
+                guide_kg: g.mass_kg,
+                guide_inertia_kg_m2: g.pitch_inertia_kg_m2,
+                guide_cg_m: g.cg_m,
+                joint_stiffness_n_m_per_rad: g.joint_stiffness_n_m_per_rad,
+                joint_damping_n_m_s_per_rad: g.joint_damping_n_m_s_per_rad,
+                elevation_rad: g.elevation_deg.to_radians(),
+                gravity_m_per_s2: 9.80665,
+                thrust: self.thrust()?,
+            },
+            rocket: RocketParams {
+                mass_kg: r.mass_kg,
+                propellant_kg: r.propellant_kg,
+                burn_time_s: r.burn_time_s,
+                rise_s: r.thrust_rise_s,
+                exhaust_velocity_m_s: r.exhaust_velocity_m_s,
+                diameter_m: r.diameter_m,
+                length_m: r.length_m,
+                spin_at_burnout_rev_s: r.spin_at_burnout_rev_s,
+                detent_n: r.detent_n,
+                travel_m: r.travel_m,
+            },
+            servo: ServoParams {
+                time_constant_s: i.servo_time_constant_s,
+                stroke_m: i.servo_stroke_m,
+                rate_m_s: i.servo_rate_m_s,
+            },
+            gains: self.gains(),
+            mode: i.mode.into(),
+            carrier: self.carrier_input(dt_ns as f64 * 1e-9)?,
+            mounts_on_carrier_m: m.on_carrier_m,
+            rest_along_m: r.rest_along_m,
+            tubes_across_m: across,
+            tubes,
+        })
+    }
+
+    /// The model for ticks of `dt_ns` (the profile validated).
+    pub fn build(&self, dt_ns: u64) -> Result<Ww4Model, String> {
+        let p = self
+            .params(dt_ns)
+            .ok_or_else(|| "the profile was not validated".to_string())?;
+        let sys = System::new(p)?;
+        Ok(Ww4Model::new(
+            sys,
+            dt_ns,
+            (self.integration.step_us * 1e-6).min(dt_ns as f64 * 1e-9),
+            self.pack.salvo_interval_s,
+            self.guide.pivot_height_m,
+        ))
+    }
+
+    /// Refuses, naming the file and the key, what the model cannot run.
+    pub fn validate(&self, file: &str) -> Result<(), ProfileError> {
+        let c = Check { file };
+        c.dt_ns("sim.dt_ns", self.sim.dt_ns)?;
+        let invalid = |key: &str, value: String, why: &str| ProfileError::Invalid {
+            file: file.to_string(),
+            key: key.to_string(),
+            value,
+            why: why.to_string(),
+        };
+        let dt_us = self.sim.dt_ns as f64 / 1e3;
+        c.range("integration.step_us", self.integration.step_us, 1.0, dt_us)?;
+        let (pl, m, g, r, i) = (
+            &self.platform,
+            &self.mounts,
+            &self.guide,
+            &self.rocket,
+            &self.isolation,
+        );
+        for (key, v) in [
+            ("platform.mass_kg", pl.mass_kg),
+            ("platform.pitch_inertia_kg_m2", pl.pitch_inertia_kg_m2),
+            ("mounts.stiffness_n_per_m[0]", m.stiffness_n_per_m[0]),
+            ("mounts.stiffness_n_per_m[1]", m.stiffness_n_per_m[1]),
+            ("mounts.travel_m", m.travel_m),
+            ("guide.mass_kg", g.mass_kg),
+            ("guide.pitch_inertia_kg_m2", g.pitch_inertia_kg_m2),
+            (
+                "guide.joint_stiffness_n_m_per_rad",
+                g.joint_stiffness_n_m_per_rad,
+            ),
+            ("rocket.mass_kg", r.mass_kg),
+            ("rocket.propellant_kg", r.propellant_kg),
+            ("rocket.burn_time_s", r.burn_time_s),
+            ("rocket.thrust_rise_s", r.thrust_rise_s),
+            ("rocket.exhaust_velocity_m_s", r.exhaust_velocity_m_s),
+            ("rocket.diameter_m", r.diameter_m),
+            ("rocket.length_m", r.length_m),
+            ("rocket.travel_m", r.travel_m),
+        ] {
+            c.positive(key, v)?;
+        }
+        for (key, v) in [
+            ("mounts.damping_n_s_per_m[0]", m.damping_n_s_per_m[0]),
+            ("mounts.damping_n_s_per_m[1]", m.damping_n_s_per_m[1]),
+            (
+                "guide.joint_damping_n_m_s_per_rad",
+                g.joint_damping_n_m_s_per_rad,
+            ),
+            ("rocket.detent_n", r.detent_n),
+            ("rocket.spin_at_burnout_rev_s", r.spin_at_burnout_rev_s),
+            ("pack.salvo_interval_s", self.pack.salvo_interval_s),
+            ("isolation.servo_time_constant_s", i.servo_time_constant_s),
+            ("guide.pivot_height_m", g.pivot_height_m),
+        ] {
+            c.non_negative(key, v)?;
+        }
+        c.ranges(&[
+            ("guide.elevation_deg", g.elevation_deg, -10.0, 60.0),
+            ("mounts.x_m[0]", m.x_m[0], -5.0, 5.0),
+            ("mounts.x_m[1]", m.x_m[1], -5.0, 5.0),
+            ("rocket.rest_along_m", r.rest_along_m, -5.0, 5.0),
+        ])?;
+        if r.propellant_kg >= r.mass_kg {
+            return Err(invalid(
+                "rocket.propellant_kg",
+                r.propellant_kg.to_string(),
+                "must be less than rocket.mass_kg (the case and warhead remain)",
+            ));
+        }
+        if r.thrust_rise_s >= r.burn_time_s {
+            return Err(invalid(
+                "rocket.thrust_rise_s",
+                r.thrust_rise_s.to_string(),
+                "must be shorter than rocket.burn_time_s",
+            ));
+        }
+        if (m.x_m[0] - m.x_m[1]).abs() < 0.05 {
+            return Err(invalid(
+                "mounts.x_m",
+                format!("{:?}", m.x_m),
+                "the two mounts must stand at least 0.05 m apart (they carry the platform's pitch)",
+            ));
+        }
+        let tubes = self.pack.tubes_across_m.len();
+        if tubes == 0 || tubes > MAX_TUBES {
+            return Err(invalid(
+                "pack.tubes_across_m",
+                tubes.to_string(),
+                &format!("a pack holds 1 to {MAX_TUBES} tubes"),
+            ));
+        }
+        if self.thrust().is_none() {
+            return Err(invalid(
+                "rocket.thrust_reaction",
+                format!("\"{}\"", r.thrust_reaction),
+                "\"rocket\" (thrust on the rocket alone) or \"guide\" (the printed equations: the guide takes its reaction)",
+            ));
+        }
+        c.positive("isolation.servo_stroke_m", i.servo_stroke_m)?;
+        c.positive("isolation.servo_rate_m_s", i.servo_rate_m_s)?;
+        if i.servo_stroke_m > m.travel_m {
+            return Err(invalid(
+                "isolation.servo_stroke_m",
+                i.servo_stroke_m.to_string(),
+                &format!(
+                    "a stroke beyond the mounts' travel (mounts.travel_m = {} m) would bottom the element",
+                    m.travel_m
+                ),
+            ));
+        }
+        for (key, v) in [
+            ("isolation.carrier_gain[0]", i.carrier_gain[0]),
+            ("isolation.carrier_gain[1]", i.carrier_gain[1]),
+            ("isolation.platform_gain[0]", i.platform_gain[0]),
+            ("isolation.platform_gain[1]", i.platform_gain[1]),
+        ] {
+            c.range(key, v, -50.0, 50.0)?;
+        }
+        let car = &self.carrier;
+        match car.input.as_str() {
+            "standing" => {}
+            "harmonic" => {
+                c.ranges(&[
+                    ("carrier.heave_m", car.heave_m, 0.0, 0.2),
+                    ("carrier.pitch_rad", car.pitch_rad, 0.0, 0.2),
+                    ("carrier.frequency_hz", car.frequency_hz, 0.0, 100.0),
+                ])?;
+            }
+            "road" => {
+                if !matches!(
+                    car.road_class.as_str(),
+                    "A" | "B" | "C" | "D" | "E" | "F" | "G" | "H"
+                ) {
+                    return Err(invalid(
+                        "carrier.road_class",
+                        format!("\"{}\"", car.road_class),
+                        "an ISO 8608 class, \"A\" to \"H\"",
+                    ));
+                }
+                c.ranges(&[
+                    ("carrier.speed_m_s", car.speed_m_s, 0.5, 40.0),
+                    ("carrier.road_length_m", car.road_length_m, 50.0, 5000.0),
+                ])?;
+                for (key, v) in [
+                    ("carrier.vehicle_mass_kg", car.vehicle_mass_kg),
+                    (
+                        "carrier.vehicle_pitch_inertia_kg_m2",
+                        car.vehicle_pitch_inertia_kg_m2,
+                    ),
+                    (
+                        "carrier.suspension_stiffness_n_per_m[0]",
+                        car.suspension_stiffness_n_per_m[0],
+                    ),
+                    (
+                        "carrier.suspension_stiffness_n_per_m[1]",
+                        car.suspension_stiffness_n_per_m[1],
+                    ),
+                    (
+                        "carrier.suspension_damping_n_s_per_m[0]",
+                        car.suspension_damping_n_s_per_m[0],
+                    ),
+                    (
+                        "carrier.suspension_damping_n_s_per_m[1]",
+                        car.suspension_damping_n_s_per_m[1],
+                    ),
+                ] {
+                    c.positive(key, v)?;
+                }
+                if car.axle_m[0] <= car.axle_m[1] {
+                    return Err(invalid(
+                        "carrier.axle_m",
+                        format!("{:?}", car.axle_m),
+                        "the front axle must be ahead of the rear one",
+                    ));
+                }
+            }
+            other => {
+                return Err(invalid(
+                    "carrier.input",
+                    format!("\"{other}\""),
+                    "\"standing\", \"harmonic\" or \"road\"",
+                ));
+            }
+        }
+        // What only the built system can tell: it stands, and the loop of
+        // the profile's gains is stable (checked active whatever the
+        // starting mode: a command may switch to it).
+        let p = self
+            .params(self.sim.dt_ns)
+            .ok_or_else(|| invalid("carrier", String::new(), "could not be built"))?;
+        let sys = System::new(p).map_err(|e| invalid("mounts.x_m", format!("{:?}", m.x_m), &e))?;
+        stability::check(&sys, IsolationMode::Active, self.gains()).map_err(|e| {
+            invalid(
+                "isolation.platform_gain",
+                format!("{:?}", i.platform_gain),
+                &e,
+            )
+        })?;
+        Ok(())
+    }
+}
