@@ -80,8 +80,14 @@ pub const FLIGHT_STEP_S: f64 = 1e-3;
 /// (BM-21: the 9M22U of seed 001); `None` for the others.
 pub fn flight_of(profile: &Profile) -> Option<RoundFlight> {
     match &profile.model {
-        // The WW-4's rockets are not flown yet (issue 15, NOTES.md).
-        ModelProfile::Mfu(_) | ModelProfile::Ags17(_) | ModelProfile::Ww4(_) => None,
+        ModelProfile::Mfu(_) | ModelProfile::Ags17(_) => None,
+        ModelProfile::Ww4(p) => {
+            let rocket = p.rocket_params();
+            let arm = rocket.roll_arm_m();
+            Some(std::sync::Arc::new(move |e: &rt_core::model::RoundExit| {
+                ww4::flight::fly_round(&rocket, arm, e, FLIGHT_STEP_S)
+            }))
+        }
         ModelProfile::Bm21(p) => {
             let rocket = p.rocket_params();
             Some(std::sync::Arc::new(move |e: &rt_core::model::RoundExit| {

@@ -392,9 +392,44 @@ fn advance(p: &RocketParams, t: f64, s: &State, h: f64) -> State {
 /// # Panics
 /// If `dt_s` is not a positive finite number.
 pub fn fly(p: &RocketParams, launch: &LaunchState, dt_s: f64) -> FlightResult {
+    fly_from(
+        p,
+        launch,
+        Leaving {
+            speed_m_s: p.exit_speed_m_s(),
+            spin_rad_s: p.exit_spin_rad_s(),
+            after_ignition_s: p.exit_time_s,
+        },
+        dt_s,
+    )
+}
+
+/// How a rocket leaves its tube or guide when its launcher's model says
+/// (the WW-4's: from the rocket's own motion on the guide) rather than
+/// [`RocketParams`]' assumed laws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Leaving {
+    /// Speed along the tube relative to it, m/s.
+    pub speed_m_s: f64,
+    /// Spin, rad/s.
+    pub spin_rad_s: f64,
+    /// Time from ignition, s (the motor burns on from there).
+    pub after_ignition_s: f64,
+}
+
+/// [`fly`] from the exit `leaving` describes.
+///
+/// # Panics
+/// If `dt_s` is not a positive finite number.
+pub fn fly_from(
+    p: &RocketParams,
+    launch: &LaunchState,
+    leaving: Leaving,
+    dt_s: f64,
+) -> FlightResult {
     assert!(dt_s > 0.0 && dt_s.is_finite(), "dt_s must be > 0");
     let (phi, az) = (launch.elevation_rad, -launch.traverse_rad);
-    let v0 = p.exit_speed_m_s();
+    let v0 = leaving.speed_m_s;
     let e0 = [phi.cos() * az.cos(), phi.cos() * az.sin(), phi.sin()];
     let vel: [f64; 3] = std::array::from_fn(|k| v0 * e0[k] + launch.tip_velocity_m_s[k]);
     let speed = dot(vel, vel).sqrt();
@@ -405,14 +440,14 @@ pub fn fly(p: &RocketParams, launch: &LaunchState, dt_s: f64) -> FlightResult {
         phi,
         az,
         0.0,
-        p.exit_spin_rad_s(),
+        leaving.spin_rad_s,
         -launch.pitch_rate_rad_s,
         -launch.yaw_rate_rad_s * phi.cos(),
         0.0,
         0.0,
         launch.height_m,
     ];
-    let t0 = p.exit_time_s;
+    let t0 = leaving.after_ignition_s;
     let mut t = t0;
     let mach = |s: &State| s[0] / standard_atmosphere(s[11]).1;
     let (mut apex, mut max_mach) = (s[11], mach(&s));
@@ -467,7 +502,12 @@ impl From<&RoundExit> for LaunchState {
 /// turns the rocket away from the laid direction; that error is part of
 /// the deviation).
 pub fn fly_round(p: &RocketParams, exit: &RoundExit, dt_s: f64) -> RoundImpact {
-    let f = fly(p, &LaunchState::from(exit), dt_s);
+    impact_of(exit, &fly(p, &LaunchState::from(exit), dt_s))
+}
+
+/// The impact of `exit`'s round from its flight `f`: range along the laid
+/// direction and the deviation from it, positive to the right.
+pub fn impact_of(exit: &RoundExit, f: &FlightResult) -> RoundImpact {
     // Impact point in the earth frame (x at zero traverse, y left), from
     // the range and lateral along the exit azimuth…
     let az = -exit.traverse_rad;

@@ -9,6 +9,7 @@
 //! stands.
 
 pub mod carrier;
+pub mod flight;
 pub mod isolation;
 pub mod launcher;
 pub mod model;

@@ -265,6 +265,23 @@ impl Ww4Profile {
         })
     }
 
+    /// The rocket.
+    pub fn rocket_params(&self) -> RocketParams {
+        let r = &self.rocket;
+        RocketParams {
+            mass_kg: r.mass_kg,
+            propellant_kg: r.propellant_kg,
+            burn_time_s: r.burn_time_s,
+            rise_s: r.thrust_rise_s,
+            exhaust_velocity_m_s: r.exhaust_velocity_m_s,
+            diameter_m: r.diameter_m,
+            length_m: r.length_m,
+            spin_at_burnout_rev_s: r.spin_at_burnout_rev_s,
+            detent_n: r.detent_n,
+            travel_m: r.travel_m,
+        }
+    }
+
     /// The system's parameters (the profile validated).
     pub fn params(&self, dt_ns: u64) -> Option<Ww4Params> {
         let (pl, m, g, r, i) = (
@@ -296,18 +313,7 @@ impl Ww4Profile {
                 gravity_m_per_s2: 9.80665,
                 thrust: self.thrust()?,
             },
-            rocket: RocketParams {
-                mass_kg: r.mass_kg,
-                propellant_kg: r.propellant_kg,
-                burn_time_s: r.burn_time_s,
-                rise_s: r.thrust_rise_s,
-                exhaust_velocity_m_s: r.exhaust_velocity_m_s,
-                diameter_m: r.diameter_m,
-                length_m: r.length_m,
-                spin_at_burnout_rev_s: r.spin_at_burnout_rev_s,
-                detent_n: r.detent_n,
-                travel_m: r.travel_m,
-            },
+            rocket: self.rocket_params(),
             servo: ServoParams {
                 time_constant_s: i.servo_time_constant_s,
                 stroke_m: i.servo_stroke_m,

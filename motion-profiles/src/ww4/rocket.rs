@@ -90,13 +90,15 @@ impl RocketParams {
         )
     }
 
-    /// `κ`, m: the roll moment per newton of thrust.
-    pub fn roll_arm_m(&self) -> f64 {
-        // ∫ P / I_x dt over the burn, I_x ∝ m(t): Simpson on 2000 panels
-        // (smooth but for the rise's corner, which is a panel boundary).
+    /// `∫₀ᵗ P / I_x dt`, 1/(m·s): the spin per metre of roll arm (Simpson
+    /// on 1000 panels each side of the rise's corner, a panel boundary).
+    fn spin_per_arm(&self, t: f64) -> f64 {
         let (_, ix0) = self.inertias0();
         let f = |t: f64| self.thrust_n(t) / (ix0 * self.mass_at(t) / self.mass_kg);
-        let integral = |a: f64, b: f64| {
+        let simpson = |a: f64, b: f64| {
+            if b <= a {
+                return 0.0;
+            }
             let n = 1000;
             let h = (b - a) / n as f64;
             (0..=n)
@@ -114,9 +116,18 @@ impl RocketParams {
                 * h
                 / 3.0
         };
-        let tb = self.burn_time_s * (1.0 - 1e-12);
-        let i = integral(0.0, self.rise_s) + integral(self.rise_s, tb);
-        TAU * self.spin_at_burnout_rev_s / i
+        let t = t.min(self.burn_time_s * (1.0 - 1e-12));
+        simpson(0.0, t.min(self.rise_s)) + simpson(self.rise_s, t)
+    }
+
+    /// `κ`, m: the roll moment per newton of thrust.
+    pub fn roll_arm_m(&self) -> f64 {
+        TAU * self.spin_at_burnout_rev_s / self.spin_per_arm(self.burn_time_s)
+    }
+
+    /// The spin `t` s after ignition (no roll damping on the guide), rad/s.
+    pub fn spin_at(&self, t: f64, roll_arm_m: f64) -> f64 {
+        roll_arm_m * self.spin_per_arm(t)
     }
 
     /// The rocket on the guide `t` s after ignition, in its tube `across_m`
@@ -188,6 +199,8 @@ mod tests {
             w += rd.roll_moment_n_m / rd.roll_inertia_kg_m2 * h;
         }
         assert!((w / TAU - 20.0).abs() < 1e-3, "{} rev/s", w / TAU);
+        assert!((r.spin_at(r.burn_time_s, k) / TAU - 20.0).abs() < 1e-9);
+        assert!(r.spin_at(0.05, k) < r.spin_at(0.5, k));
     }
 
     #[test]
