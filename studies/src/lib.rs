@@ -20,6 +20,7 @@ pub mod mfu;
 pub mod plot;
 pub mod study;
 pub mod sweep;
+pub mod ww4;
 
 pub use declared::declared;
 pub use study::{Case, Quantity, Study, StudyError, StudyOptions};

@@ -369,3 +369,55 @@ fn inspect_draws_each_launch_and_the_impacts() {
     let svg = std::fs::read_to_string(&w[1].svg).expect("svg");
     assert!(svg.contains("3 rounds") && svg.contains("aim line"));
 }
+
+#[test]
+fn the_ww4_launch_study_shows_the_active_mount_the_readings_and_the_exit_angle() {
+    let profile = motion_profiles::load("ww4").expect("ww4");
+    let study = declared(&profile, &StudyOptions::default()).expect("study");
+    let run = |p: &str| {
+        let param = sweep::parse(p, &profile).expect("param");
+        sweep::run(&profile, study.as_ref(), &param, 2, &no_progress).expect("run")
+    };
+    let (peak, rms, heave, elev, rate, range) = (0, 1, 2, 3, 4, 6);
+    // Seed 004's claim: the hybrid mount lowers the guide's vibration and
+    // the platform's displacement; the paper prints no values (no row).
+    let c = run("isolation.mode=passive,active");
+    assert!(c.iter().all(|c| c.paper.is_none()));
+    for k in [peak, rms, heave] {
+        assert!(
+            c[1].scores[k] < 0.6 * c[0].scores[k],
+            "{k}: {:?} {:?}",
+            c[0].scores,
+            c[1].scores
+        );
+    }
+    // The rocket leaves the less disturbed guide nearer its laid 10°.
+    assert!((c[1].scores[elev] - 10.0).abs() < (c[0].scores[elev] - 10.0).abs());
+    // The printed reading shakes the launcher an order of magnitude more.
+    let c = run("rocket.thrust_reaction=guide,rocket");
+    assert!(
+        c[0].scores[peak] > 10.0 * c[1].scores[peak],
+        "{:?} {:?}",
+        c[0].scores,
+        c[1].scores
+    );
+    // Fig. 11: a lower exit angle, a shorter flight.
+    let c = run("guide.elevation_deg=6,8,10");
+    assert!(c[0].scores[range] < c[1].scores[range] && c[1].scores[range] < c[2].scores[range]);
+    assert!(
+        c.iter()
+            .all(|c| c.scores[rate] < 0.0 && c.scores[range] > 1000.0)
+    );
+    // Without flights, no range.
+    let dry = declared(
+        &profile,
+        &StudyOptions {
+            shots: None,
+            flights: false,
+        },
+    )
+    .expect("study");
+    let param = sweep::parse("guide.elevation_deg=10", &profile).expect("param");
+    let c = sweep::run(&profile, dry.as_ref(), &param, 1, &no_progress).expect("run");
+    assert!(c[0].scores[range].is_nan());
+}

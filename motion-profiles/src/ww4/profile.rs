@@ -115,10 +115,10 @@ pub struct PackToml {
 pub struct IsolationToml {
     /// `"passive"`, `"active"` or `"off-faulted"`.
     pub mode: IsolationModeName,
-    /// `k_s11`, `k_s12` (front, rear).
-    pub carrier_gain: [f64; 2],
-    /// `k_s21`, `k_s22` (front, rear).
-    pub platform_gain: [f64; 2],
+    /// `k_s11 = k_s12` (both devices alike; per device by command).
+    pub carrier_gain: f64,
+    /// `k_s21 = k_s22`.
+    pub platform_gain: f64,
     /// The servo's lag, s (0: ideal).
     pub servo_time_constant_s: f64,
     /// Its stroke either way, m.
@@ -226,10 +226,10 @@ impl Ww4Profile {
     /// The gains of the profile.
     pub fn gains(&self) -> [Gains; 2] {
         let i = &self.isolation;
-        std::array::from_fn(|k| Gains {
-            carrier: i.carrier_gain[k],
-            platform: i.platform_gain[k],
-        })
+        [Gains {
+            carrier: i.carrier_gain,
+            platform: i.platform_gain,
+        }; 2]
     }
 
     fn carrier_input(&self, dt_s: f64) -> Option<CarrierInput> {
@@ -455,14 +455,10 @@ impl Ww4Profile {
                 ),
             ));
         }
-        for (key, v) in [
-            ("isolation.carrier_gain[0]", i.carrier_gain[0]),
-            ("isolation.carrier_gain[1]", i.carrier_gain[1]),
-            ("isolation.platform_gain[0]", i.platform_gain[0]),
-            ("isolation.platform_gain[1]", i.platform_gain[1]),
-        ] {
-            c.range(key, v, -50.0, 50.0)?;
-        }
+        c.ranges(&[
+            ("isolation.carrier_gain", i.carrier_gain, -50.0, 50.0),
+            ("isolation.platform_gain", i.platform_gain, -50.0, 50.0),
+        ])?;
         let car = &self.carrier;
         match car.input.as_str() {
             "standing" => {}
@@ -536,13 +532,8 @@ impl Ww4Profile {
             .params(self.sim.dt_ns)
             .ok_or_else(|| invalid("carrier", String::new(), "could not be built"))?;
         let sys = System::new(p).map_err(|e| invalid("mounts.x_m", format!("{:?}", m.x_m), &e))?;
-        stability::check(&sys, IsolationMode::Active, self.gains()).map_err(|e| {
-            invalid(
-                "isolation.platform_gain",
-                format!("{:?}", i.platform_gain),
-                &e,
-            )
-        })?;
+        stability::check(&sys, IsolationMode::Active, self.gains())
+            .map_err(|e| invalid("isolation.platform_gain", i.platform_gain.to_string(), &e))?;
         Ok(())
     }
 }
