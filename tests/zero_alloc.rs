@@ -265,3 +265,34 @@ fn an_ags17_burst_with_the_platform_allocates_nothing() {
         .count();
     assert_eq!(exits, 10, "every round left the muzzle");
 }
+
+#[test]
+fn a_ww4_salvo_with_the_platform_allocates_nothing_in_either_mode() {
+    for mode in ["passive", "active"] {
+        let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+        let profile = load("ww4").expect("profile");
+        let platform = motion_profiles::load_platform(profile.station_platform(), 1_000_000)
+            .expect("platform");
+        let motion_profiles::ModelProfile::Ww4(mut p) = profile.model else {
+            panic!("the bundled ww4 profile is a WW-4")
+        };
+        p.carrier.input = "road".into();
+        p.isolation.mode = motion_profiles::ww4::profile::IsolationModeName::Passive;
+        if mode == "active" {
+            p.isolation.mode = motion_profiles::ww4::profile::IsolationModeName::Active;
+        }
+        let model = p.build(1_000_000).expect("model");
+        let cueing = rt_core::cueing::Cueing::new(platform.config, 1_000_000).expect("cueing");
+        // The pack's four rockets asked for at 2.5 s: the fire control
+        // ignites them 0.5 s apart, each flown off the tick.
+        let (frames, events) = five_seconds_allocate_nothing(model, cueing, &[2_500; 4]);
+        let shots = std::iter::from_fn(|| frames.pop())
+            .map(|f| f.shot_index)
+            .max();
+        assert_eq!(shots, Some(4), "{mode}");
+        let exits = std::iter::from_fn(|| events.pop())
+            .filter(|e| matches!(e, Event::RoundExit { .. }))
+            .count();
+        assert_eq!(exits, 4, "{mode}: every rocket left the guide");
+    }
+}

@@ -459,71 +459,70 @@ impl Ww4Profile {
             ("isolation.carrier_gain", i.carrier_gain, -50.0, 50.0),
             ("isolation.platform_gain", i.platform_gain, -50.0, 50.0),
         ])?;
+        // Every carrier's values, whichever input is chosen: a sweep or a
+        // command may choose another.
         let car = &self.carrier;
-        match car.input.as_str() {
-            "standing" => {}
-            "harmonic" => {
-                c.ranges(&[
-                    ("carrier.heave_m", car.heave_m, 0.0, 0.2),
-                    ("carrier.pitch_rad", car.pitch_rad, 0.0, 0.2),
-                    ("carrier.frequency_hz", car.frequency_hz, 0.0, 100.0),
-                ])?;
-            }
-            "road" => {
-                if !matches!(
-                    car.road_class.as_str(),
-                    "A" | "B" | "C" | "D" | "E" | "F" | "G" | "H"
-                ) {
-                    return Err(invalid(
-                        "carrier.road_class",
-                        format!("\"{}\"", car.road_class),
-                        "an ISO 8608 class, \"A\" to \"H\"",
-                    ));
-                }
-                c.ranges(&[
-                    ("carrier.speed_m_s", car.speed_m_s, 0.5, 40.0),
-                    ("carrier.road_length_m", car.road_length_m, 50.0, 5000.0),
-                ])?;
-                for (key, v) in [
-                    ("carrier.vehicle_mass_kg", car.vehicle_mass_kg),
-                    (
-                        "carrier.vehicle_pitch_inertia_kg_m2",
-                        car.vehicle_pitch_inertia_kg_m2,
-                    ),
-                    (
-                        "carrier.suspension_stiffness_n_per_m[0]",
-                        car.suspension_stiffness_n_per_m[0],
-                    ),
-                    (
-                        "carrier.suspension_stiffness_n_per_m[1]",
-                        car.suspension_stiffness_n_per_m[1],
-                    ),
-                    (
-                        "carrier.suspension_damping_n_s_per_m[0]",
-                        car.suspension_damping_n_s_per_m[0],
-                    ),
-                    (
-                        "carrier.suspension_damping_n_s_per_m[1]",
-                        car.suspension_damping_n_s_per_m[1],
-                    ),
-                ] {
-                    c.positive(key, v)?;
-                }
-                if car.axle_m[0] <= car.axle_m[1] {
-                    return Err(invalid(
-                        "carrier.axle_m",
-                        format!("{:?}", car.axle_m),
-                        "the front axle must be ahead of the rear one",
-                    ));
-                }
-            }
-            other => {
-                return Err(invalid(
-                    "carrier.input",
-                    format!("\"{other}\""),
-                    "\"standing\", \"harmonic\" or \"road\"",
-                ));
-            }
+        c.ranges(&[
+            ("carrier.heave_m", car.heave_m, 0.0, 0.2),
+            ("carrier.pitch_rad", car.pitch_rad, 0.0, 0.2),
+            ("carrier.frequency_hz", car.frequency_hz, 0.0, 100.0),
+            (
+                "carrier.pitch_phase_deg",
+                car.pitch_phase_deg,
+                -360.0,
+                360.0,
+            ),
+            ("carrier.speed_m_s", car.speed_m_s, 0.5, 40.0),
+            ("carrier.road_length_m", car.road_length_m, 50.0, 5000.0),
+        ])?;
+        if !matches!(
+            car.road_class.as_str(),
+            "A" | "B" | "C" | "D" | "E" | "F" | "G" | "H"
+        ) {
+            return Err(invalid(
+                "carrier.road_class",
+                format!("\"{}\"", car.road_class),
+                "an ISO 8608 class, \"A\" to \"H\"",
+            ));
+        }
+        for (key, v) in [
+            ("carrier.vehicle_mass_kg", car.vehicle_mass_kg),
+            (
+                "carrier.vehicle_pitch_inertia_kg_m2",
+                car.vehicle_pitch_inertia_kg_m2,
+            ),
+            (
+                "carrier.suspension_stiffness_n_per_m[0]",
+                car.suspension_stiffness_n_per_m[0],
+            ),
+            (
+                "carrier.suspension_stiffness_n_per_m[1]",
+                car.suspension_stiffness_n_per_m[1],
+            ),
+            (
+                "carrier.suspension_damping_n_s_per_m[0]",
+                car.suspension_damping_n_s_per_m[0],
+            ),
+            (
+                "carrier.suspension_damping_n_s_per_m[1]",
+                car.suspension_damping_n_s_per_m[1],
+            ),
+        ] {
+            c.positive(key, v)?;
+        }
+        if car.axle_m[0] <= car.axle_m[1] {
+            return Err(invalid(
+                "carrier.axle_m",
+                format!("{:?}", car.axle_m),
+                "the front axle must be ahead of the rear one",
+            ));
+        }
+        if !matches!(car.input.as_str(), "standing" | "harmonic" | "road") {
+            return Err(invalid(
+                "carrier.input",
+                format!("\"{}\"", car.input),
+                "\"standing\", \"harmonic\" or \"road\"",
+            ));
         }
         // What only the built system can tell: it stands, and the loop of
         // the profile's gains is stable (checked active whatever the

@@ -1,0 +1,200 @@
+//! The WW-4 through the command line and the recorder: a salvo with its
+//! rounds table (every rocket flown), the refusals of profiles the model
+//! cannot run (an unstable gain, a stroke beyond the mounts' travel, no
+//! burn), a rocket that never leaves the guide as a named stoppage, the
+//! modes, a recorded salvo re-simulated bit for bit.
+
+mod common;
+
+use common::*;
+
+const WW4: &str = include_str!("../motion-profiles/profiles/ww4.toml");
+
+fn run(args: &[&str]) -> (bool, String, String) {
+    let o = launchsim().args(args).output().expect("launchsim");
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// `sim` of the bundled profile with `from` replaced by `to`, then `args`.
+fn sim_edited(name: &str, from: &str, to: &str, args: &[&str]) -> (bool, String, String) {
+    assert!(WW4.contains(from), "fixture {from:?}");
+    let p = temp_dir("ww4-edited").join(name);
+    std::fs::write(&p, WW4.replacen(from, to, 1)).expect("write");
+    let mut all = vec!["sim", "--profile", p.to_str().expect("utf8")];
+    all.extend_from_slice(args);
+    run(&all)
+}
+
+fn refused(name: &str, from: &str, to: &str) -> String {
+    let (ok, _, err) = sim_edited(name, from, to, &["--duration", "10ms"]);
+    assert!(!ok, "accepted: {err}");
+    assert!(err.contains(name) && !err.contains("panicked"), "{err}");
+    err
+}
+
+/// The rounds table's rows.
+fn rows(out: &str) -> Vec<Vec<String>> {
+    out.lines()
+        .skip_while(|l| !l.starts_with("rounds ("))
+        .skip(2)
+        .take_while(|l| l.starts_with("  ") && !l.contains(':'))
+        .map(|l| l.split_whitespace().map(str::to_string).collect())
+        .collect()
+}
+
+#[test]
+fn a_salvo_fires_the_pack_at_the_fire_controls_interval_and_flies_every_rocket() {
+    let (ok, out, err) = run(&[
+        "sim",
+        "--profile",
+        "ww4",
+        "--program-at",
+        "salvo-4@0.2s",
+        "--fire-at",
+        "2.5s",
+        "--duration",
+        "3s",
+    ]);
+    assert!(ok, "{err}");
+    let r = rows(&out);
+    assert_eq!(r.len(), 4, "{out}");
+    let exits: Vec<f64> = r.iter().map(|r| r[2].parse().expect("exit")).collect();
+    for w in exits.windows(2) {
+        // 0.5 s apart (the profile's salvo_interval_s).
+        assert!((w[1] - w[0] - 0.5).abs() < 2e-3, "{exits:?}");
+    }
+    for row in &r {
+        let range: f64 = row[5].parse().expect("range");
+        assert!((3000.0..12000.0).contains(&range), "{row:?}");
+    }
+    assert!(
+        out.contains("rejected fire") && out.contains("no rounds left"),
+        "{out}"
+    );
+}
+
+#[test]
+fn profiles_the_model_cannot_run_are_refused_at_load_with_the_reason() {
+    let e = refused(
+        "unstable.toml",
+        "platform_gain = -2.0",
+        "platform_gain = 1.5",
+    );
+    assert!(
+        e.contains("`isolation.platform_gain`") && e.contains("unstable"),
+        "{e}"
+    );
+    let e = refused(
+        "stroke.toml",
+        "servo_stroke_m = 0.03",
+        "servo_stroke_m = 0.05",
+    );
+    assert!(
+        e.contains("`isolation.servo_stroke_m`") && e.contains("mounts.travel_m"),
+        "{e}"
+    );
+    let e = refused("burn.toml", "burn_time_s = 1.1", "burn_time_s = 0.0");
+    assert!(e.contains("`rocket.burn_time_s`"), "{e}");
+    let e = refused("mass.toml", "mass_kg = 350.0", "mass_kg = -350.0");
+    assert!(e.contains("`platform.mass_kg`"), "{e}");
+    let e = refused(
+        "reading.toml",
+        "thrust_reaction = \"guide\"",
+        "thrust_reaction = \"both\"",
+    );
+    assert!(e.contains("`rocket.thrust_reaction`"), "{e}");
+    let e = refused("road.toml", "road_class = \"C\"", "road_class = \"Q\"");
+    assert!(e.contains("`carrier.road_class`"), "{e}");
+}
+
+#[test]
+fn a_rocket_that_never_leaves_the_guide_is_a_named_stoppage() {
+    let (ok, out, err) = sim_edited(
+        "weak.toml",
+        "exhaust_velocity_m_s = 2000.0",
+        "exhaust_velocity_m_s = 300.0",
+        &["--fire-at", "0.1s", "--fire-at", "1.5s", "--duration", "2s"],
+    );
+    assert!(ok, "{err}");
+    assert!(out.contains("STOPPAGE with round 1"), "{out}");
+    assert!(out.contains("stoppage: reset to clear it"), "{out}");
+    assert!(rows(&out).is_empty(), "{out}");
+}
+
+#[test]
+fn the_launcher_has_modes_for_passive_and_active_mounts() {
+    let (ok, out, err) = run(&["modes", "--profile", "ww4"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("y platform heave")
+            && out.contains("b guide on its joint")
+            && out.contains("passive mounts"),
+        "{out}"
+    );
+    let (ok, act, err) = sim_edited(
+        "act.toml",
+        "mode = \"passive\"",
+        "mode = \"active\"",
+        &["--duration", "10ms"],
+    );
+    assert!(ok, "{err}: {act}");
+    let p = temp_dir("ww4-edited").join("act.toml");
+    let (ok, active, err) = run(&["modes", "--profile", p.to_str().expect("utf8")]);
+    assert!(ok, "{err}");
+    // The ideal servo's k_s2 = −2 triples the mounts' stiffness: the heave
+    // mode's frequency rises by about √3.
+    let f = |s: &str| -> f64 {
+        s.lines()
+            .find(|l| l.contains("platform heave [m] ("))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse().ok())
+            .expect("heave mode")
+    };
+    let ratio = f(&active) / f(&out);
+    assert!(
+        (ratio - 3f64.sqrt()).abs() < 0.15,
+        "{ratio}: {out}\n{active}"
+    );
+}
+
+#[test]
+fn a_recorded_salvo_resimulates_bit_for_bit_with_its_round_events() {
+    let dir = temp_dir("ww4rec");
+    let file = record_quietly(
+        &dir.join("rec"),
+        &[
+            "--profile",
+            "ww4",
+            "--duration",
+            "3s",
+            "--engage-at",
+            "0s",
+            "--program-at",
+            "salvo-2@2.0s",
+        ],
+    );
+    let out = resim_ok(&file);
+    assert!(
+        out.contains("3000 recorded frames") && out.contains("and 2 round impacts identical"),
+        "{out}"
+    );
+    let rec = recordings::reader::read_file(&file).expect("read");
+    let exits: Vec<_> = rec.events.iter().filter(|e| e.kind == 10).collect();
+    assert_eq!(exits.len(), 2, "{:?}", rec.events);
+    for e in &exits {
+        assert!((30.0..50.0).contains(&e.muzzle_velocity_m_s), "{e:?}");
+        assert!(e.time_in_bore_s > 0.05 && e.time_in_bore_s < 0.1, "{e:?}");
+    }
+    let impacts: Vec<_> = rec.events.iter().filter(|e| e.kind == 11).collect();
+    assert_eq!(impacts.len(), 2, "{:?}", rec.events);
+    for e in &impacts {
+        assert!((3000.0..12000.0).contains(&e.range_m), "{e:?}");
+    }
+    // One bit of the second rocket's recorded range: resim names it.
+    let err = resim_tampered(&file, impacts[1].range_m);
+    assert!(err.contains("round 2") && err.contains("range_m"), "{err}");
+}
