@@ -44,6 +44,11 @@ pub struct CommonArgs {
     /// E-stop the platform at this sim time.
     #[arg(long = "estop-at", value_name = "TIME")]
     pub estop_at: Vec<String>,
+    /// Set the vibro-isolation (ww4) at this sim time: MODE (passive,
+    /// active, off-faulted), optionally with gains MODE:K_S1,K_S2 or
+    /// MODE:K_S1F,K_S1R,K_S2F,K_S2R (repeatable).
+    #[arg(long = "isolation-at", value_name = "MODE[:GAINS]@TIME")]
+    pub isolation_at: Vec<String>,
 }
 
 impl CommonArgs {
@@ -60,6 +65,7 @@ impl CommonArgs {
             engage_at: self.engage_at.clone(),
             park_at: self.park_at.clone(),
             estop_at: self.estop_at.clone(),
+            isolation_at: self.isolation_at.clone(),
         }
     }
 }

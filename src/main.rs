@@ -22,6 +22,7 @@ mod echo;
 mod events;
 mod fire;
 mod inspect;
+mod isolation;
 mod modes;
 mod progress;
 mod recover;
@@ -61,6 +62,8 @@ enum Verb {
     Bench(launchsim_bench::BenchArgs),
     /// Fire a launch (or a program) on the running driver; exit 0 when acknowledged.
     Fire(fire::FireArgs),
+    /// Set the vibro-isolation (ww4) on the running driver; exit 0 when acknowledged.
+    SetIsolation(isolation::IsolationArgs),
     /// Abort: cancel pending fires and programs on the running driver.
     Abort(client::ClientArgs),
     /// Reset the running driver's model to rest.
@@ -144,6 +147,7 @@ fn main() -> ExitCode {
         }
         Verb::Bench(a) => launchsim_bench::run(a),
         Verb::Fire(a) => fire::run(a),
+        Verb::SetIsolation(a) => isolation::run(a),
         Verb::Abort(a) => client::simple(bridges::wire::command_kind::ABORT, a),
         Verb::Reset(a) => client::simple(bridges::wire::command_kind::RESET, a),
         Verb::Engage(a) => client::simple(bridges::wire::command_kind::ENGAGE, a),

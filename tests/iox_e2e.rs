@@ -371,3 +371,74 @@ fn after_kill_9_the_next_process_cleans_up_and_works() {
     assert!(o.status.success(), "{out}");
     assert!(out.contains("stopped by signal"), "{out}");
 }
+
+#[test]
+fn a_client_switches_the_ww4_isolation_live_and_the_recording_resimulates_across_it() {
+    let prefix = iox_prefix("isolation");
+    let dir = temp_dir("isolation");
+    let rec_dir = dir.join("rec");
+    let mut drv = spawn(driver(
+        &prefix,
+        "4s",
+        &[
+            "--profile",
+            "ww4",
+            "--record-dir",
+            rec_dir.to_str().expect("utf8"),
+            "--fire-at",
+            "0.5s",
+            "--fire-at",
+            "3s",
+        ],
+    ));
+    wait_for_driver(&prefix);
+    // Active mounts with new gains from 2 s: acknowledged when applied.
+    let (code, out, err) = client(
+        &prefix,
+        &["set-isolation", "active", "--gains", "-1,-3", "--at", "2s"],
+    );
+    assert_eq!(code, Some(0), "{out}{err}");
+    assert!(
+        out.contains("set-isolation") && out.contains("scheduled for 2s"),
+        "{out}"
+    );
+    // A gain that makes the loop unstable is refused with the reason, as is
+    // an unknown mode.
+    let (code, _, err) = client(&prefix, &["set-isolation", "active", "--gains", "-1,1.5"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("unstable") && err.contains("k_s2 1.5/1.5"),
+        "{err}"
+    );
+    let (code, _, err) = client(&prefix, &["set-isolation", "hybrid"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("isolation mode 'hybrid'"), "{err}");
+    let (ok, out, err) = output(drv.take());
+    assert!(ok, "{out}{err}");
+    let file = one_file(&rec_dir);
+    let out = resim_ok(&file);
+    assert!(
+        out.contains("4000 recorded frames") && out.contains("2 round impacts identical"),
+        "{out}"
+    );
+    let rec = recordings::reader::read_file(&file).expect("read");
+    let applied: Vec<_> = rec
+        .events
+        .iter()
+        .filter(|e| {
+            e.kind == 2 && e.command_kind as u32 == bridges::wire::command_kind::SET_ISOLATION
+        })
+        .collect();
+    assert_eq!(applied.len(), 1, "{:?}", rec.events);
+    let e = applied[0];
+    assert_eq!((e.tick, e.count, e.shot), (2000, 1, 1), "{e:?}");
+    assert_eq!(
+        [e.elevation_rad, e.traverse_rad, e.range_m, e.deviation_m],
+        [-1.0, -1.0, -3.0, -3.0]
+    );
+    assert!(
+        e.text.contains("isolation active, k_s1 -1/-1, k_s2 -3/-3"),
+        "{}",
+        e.text
+    );
+}

@@ -115,6 +115,14 @@ fn the_c_header_matches_the_rust_layout() {
         format!("#define LAUNCHSIM_MAX_PROGRAM_SHOTS {MAX_PROGRAM_SHOTS}\n"),
         format!("#define LAUNCHSIM_PROGRAM_NAME_LEN {PROGRAM_NAME_LEN}\n"),
         format!("#define LAUNCHSIM_EVENT_TEXT_LEN {EVENT_TEXT_LEN}\n"),
+        format!(
+            "#define LAUNCHSIM_CMD_SET_ISOLATION {}u\n",
+            bridges::wire::command_kind::SET_ISOLATION
+        ),
+        format!(
+            "#define LAUNCHSIM_CMD_HAS_GAINS (1u << {})",
+            bridges::wire::command_flags::HAS_GAINS.trailing_zeros()
+        ),
     ] {
         assert!(header.contains(&define), "{define:?} in the header");
     }
@@ -146,6 +154,19 @@ fn the_python_twins_match_the_rust_layout() {
     );
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(parse(&text), rust_table());
+    let twin = common::read(&common::root().join("bridges/python/launchsim_types.py"));
+    for line in [
+        format!(
+            "CMD_SET_ISOLATION = {}\n",
+            bridges::wire::command_kind::SET_ISOLATION
+        ),
+        format!(
+            "CMD_HAS_GAINS = 1 << {}\n",
+            bridges::wire::command_flags::HAS_GAINS.trailing_zeros()
+        ),
+    ] {
+        assert!(twin.contains(&line), "{line:?} in the Python twin");
+    }
     // SAFETY: type_name only returns a static string.
     for name in unsafe {
         [

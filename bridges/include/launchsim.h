@@ -48,12 +48,17 @@
 #define LAUNCHSIM_CMD_ENGAGE 8u /* platform: parked -> engaging -> active */
 #define LAUNCHSIM_CMD_PARK 9u   /* platform: -> parking -> parked */
 #define LAUNCHSIM_CMD_ESTOP 10u /* platform: emergency stop to park */
+/* vibro-isolation (ww4): mode in shot_count (0 passive, 1 active,
+   2 off-faulted); with LAUNCHSIM_CMD_HAS_GAINS the gains k_s1 front, k_s1
+   rear, k_s2 front, k_s2 rear as double bit patterns in shot_offsets_ns[0..4] */
+#define LAUNCHSIM_CMD_SET_ISOLATION 11u
 /* CommandRecord.timing */
 #define LAUNCHSIM_TIMING_NOW 0u
 #define LAUNCHSIM_TIMING_AT 1u
 #define LAUNCHSIM_TIMING_AFTER 2u
 /* CommandRecord.flags */
 #define LAUNCHSIM_CMD_HAS_ELEVATION (1u << 0)
+#define LAUNCHSIM_CMD_HAS_GAINS (1u << 1) /* SET_ISOLATION only */
 
 /* EventRecord.kind */
 #define LAUNCHSIM_EVENT_ACCEPTED 1u

@@ -101,6 +101,15 @@ pub mod command_kind {
     /// Platform emergency stop: like park, applied first at its tick;
     /// engage is refused until parked.
     pub const ESTOP: u32 = 10;
+    /// The model's vibro-isolation (the WW-4's mounts): the mode in
+    /// `shot_count` (0 passive, 1 active, 2 off-faulted) and, with
+    /// [`super::command_flags::HAS_GAINS`], the gains `k_s1` front, `k_s1`
+    /// rear, `k_s2` front, `k_s2` rear as `f64` bit patterns in
+    /// `shot_offsets_ns[0..4]`. Its `APPLIED` event carries the mode in
+    /// `count`, `shot` 1 if the gains were set, and the gains in
+    /// `elevation_rad`, `traverse_rad`, `range_m`, `deviation_m` (in that
+    /// order; for `resim`).
+    pub const SET_ISOLATION: u32 = 11;
 }
 
 /// Values of [`CommandRecord::timing`].
@@ -117,6 +126,8 @@ pub mod timing {
 pub mod command_flags {
     /// `elevation_rad` is set.
     pub const HAS_ELEVATION: u32 = 1 << 0;
+    /// `SET_ISOLATION`: the gains are in `shot_offsets_ns[0..4]`.
+    pub const HAS_GAINS: u32 = 1 << 1;
 }
 
 /// Values of [`EventRecord::kind`].
@@ -430,6 +441,60 @@ pub fn command_kind_code(kind: rt_core::CommandKind) -> u32 {
         K::Engage => command_kind::ENGAGE,
         K::Park => command_kind::PARK,
         K::EStop => command_kind::ESTOP,
+        K::SetIsolation(_) => command_kind::SET_ISOLATION,
+    }
+}
+
+impl CommandRecord {
+    /// A `SET_ISOLATION` command: `mode` and, if given, the gains (`k_s1`
+    /// front, rear, `k_s2` front, rear).
+    pub fn set_isolation(
+        sender: u64,
+        request_id: u64,
+        timing: u32,
+        time_ns: i64,
+        setting: rt_core::command::IsolationSetting,
+    ) -> Self {
+        let mut r = Self::new(
+            command_kind::SET_ISOLATION,
+            sender,
+            request_id,
+            timing,
+            time_ns,
+        );
+        r.shot_count = u32::from(setting.mode);
+        if let Some(g) = setting.gains_bits {
+            r.flags |= command_flags::HAS_GAINS;
+            for (slot, bits) in r.shot_offsets_ns.iter_mut().zip(g) {
+                *slot = bits as i64;
+            }
+        }
+        r
+    }
+
+    /// The setting of a `SET_ISOLATION` command (`None`: a mode code no
+    /// `u8` holds).
+    pub fn isolation(&self) -> Option<rt_core::command::IsolationSetting> {
+        let mode = u8::try_from(self.shot_count).ok()?;
+        let gains = (self.flags & command_flags::HAS_GAINS != 0)
+            .then(|| std::array::from_fn(|k| self.shot_offsets_ns[k] as u64));
+        Some(rt_core::command::IsolationSetting {
+            mode,
+            gains_bits: gains,
+        })
+    }
+}
+
+/// The setting an `APPLIED` `SET_ISOLATION` event carries (see
+/// [`command_kind::SET_ISOLATION`]): mode, gains flag, the four gains.
+pub fn isolation_of_event(
+    mode: u64,
+    with_gains: bool,
+    gains: [f64; 4],
+) -> rt_core::command::IsolationSetting {
+    rt_core::command::IsolationSetting {
+        mode: mode.min(u8::MAX as u64) as u8,
+        gains_bits: with_gains.then(|| gains.map(f64::to_bits)),
     }
 }
 
@@ -461,6 +526,7 @@ pub fn command_kind_name(kind: u32) -> &'static str {
         command_kind::ENGAGE => "engage",
         command_kind::PARK => "park",
         command_kind::ESTOP => "estop",
+        command_kind::SET_ISOLATION => "set-isolation",
         _ => "unknown",
     }
 }

@@ -80,8 +80,12 @@ impl Consumer for Collector {
             // Scheduling is acknowledged to the sender; the report lists what happened.
             Event::Accepted { .. } => {}
             Event::Applied(s) => {
+                let what = match s.kind {
+                    rt_core::CommandKind::SetIsolation(i) => i.to_string(),
+                    k => k.to_string(),
+                };
                 self.notes
-                    .push(format!("{} {} (tick {})", t(s.tick), s.kind, s.tick))
+                    .push(format!("{} {what} (tick {})", t(s.tick), s.tick))
             }
             Event::Rejected {
                 tick,

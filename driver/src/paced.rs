@@ -471,6 +471,8 @@ pub fn paced(
             elevation_rad: p.laying_deg.map(|(e, _)| e.to_radians()),
         })
         .collect();
+    intake.isolation =
+        motion_profiles::isolation_check(&plan.profile).map(bridges::intake::IsolationCheck);
     let record = o
         .record
         .as_ref()

@@ -34,6 +34,55 @@ pub struct RunRequest {
     pub park_at: Vec<String>,
     /// E-stop times.
     pub estop_at: Vec<String>,
+    /// Vibro-isolation settings, `MODE[:K_S1,K_S2]@TIME` (or four gains:
+    /// front and rear of each).
+    pub isolation_at: Vec<String>,
+}
+
+/// A `set-isolation` setting from `MODE`, `MODE:K_S1,K_S2` (both devices
+/// alike) or `MODE:K_S1F,K_S1R,K_S2F,K_S2R`, checked against the profile.
+pub fn isolation_setting(
+    profile: &Profile,
+    spec: &str,
+) -> Result<rt_core::command::IsolationSetting> {
+    let setting = parse_isolation(spec)?;
+    let Some(check) = motion_profiles::isolation_check(profile) else {
+        invalid!(
+            "the {} model has no vibro-isolation to set",
+            profile.model_name()
+        );
+    };
+    check(&setting).map_err(Error::Invalid)?;
+    Ok(setting)
+}
+
+/// [`isolation_setting`]'s syntax alone (a client, which does not know the
+/// running profile: the driver checks the rest).
+pub fn parse_isolation(spec: &str) -> Result<rt_core::command::IsolationSetting> {
+    let (mode, gains) = spec.split_once(':').unwrap_or((spec, ""));
+    let code = match mode {
+        "passive" => 0,
+        "active" => 1,
+        "off-faulted" => 2,
+        m => invalid!("isolation mode '{m}': passive, active or off-faulted"),
+    };
+    let gains = if gains.is_empty() {
+        None
+    } else {
+        let v: Vec<f64> = gains
+            .split(',')
+            .map(|g| g.trim().parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|e| Error::Invalid(format!("isolation gains '{gains}': {e}")))?;
+        Some(match v[..] {
+            [k1, k2] => [k1, k1, k2, k2],
+            [a, b, c, d] => [a, b, c, d],
+            _ => invalid!(
+                "isolation gains '{gains}': two (k_s1,k_s2 for both devices) or four (k_s1 front,rear, k_s2 front,rear)"
+            ),
+        })
+    };
+    Ok(rt_core::command::IsolationSetting::new(code, gains))
 }
 
 /// Real-time options of the loop thread (shared by `launchsim run` and the benches).
@@ -162,6 +211,25 @@ pub fn plan(a: &RunRequest) -> Result<Plan> {
             }
             commands.push((tick_at_or_after(t, dt_ns), kind));
         }
+    }
+    for spec in &a.isolation_at {
+        let (what, at) = spec.rsplit_once('@').ok_or_else(|| {
+            Error::Invalid(format!("--isolation-at {spec}: expected MODE[:GAINS]@TIME"))
+        })?;
+        let setting = isolation_setting(&profile, what)
+            .map_err(|e| Error::Invalid(format!("--isolation-at {spec}: {e}")))?;
+        let t = parse_duration_ns(at)
+            .map_err(|e| Error::Invalid(format!("--isolation-at {spec}: {e}")))?;
+        if t >= duration_ns {
+            invalid!(
+                "--isolation-at {spec} is at or beyond the end of the run (--duration {})",
+                a.duration
+            );
+        }
+        commands.push((
+            tick_at_or_after(t, dt_ns),
+            CommandKind::SetIsolation(setting),
+        ));
     }
     commands.sort_by_key(|c| c.0);
     let platform = motion_profiles::load_platform(profile.platform_named(&a.platform), dt_ns)?;

@@ -26,6 +26,15 @@ pub fn run_log(events: &[bridges::ros::msgs::LaunchEvent]) -> RunLog {
                     Some(CommandKind::Fire) if e.count > 0 => {
                         CommandKind::FireLaid(e.count.min(u8::MAX as u64) as u8)
                     }
+                    // The setting travels in the event (wire.rs,
+                    // `command_kind::SET_ISOLATION`).
+                    None if e.command_kind as u32 == bridges::wire::command_kind::SET_ISOLATION => {
+                        CommandKind::SetIsolation(bridges::wire::isolation_of_event(
+                            e.count,
+                            e.shot == 1,
+                            [e.elevation_rad, e.traverse_rad, e.range_m, e.deviation_m],
+                        ))
+                    }
                     k => k.unwrap_or(CommandKind::Fire),
                 },
                 id: log.commands.len() as u64 + 1,

@@ -72,6 +72,26 @@ pub fn linearised(profile: &Profile) -> Result<rt_core::LinearisedModel, BuildEr
 pub type RoundFlight =
     std::sync::Arc<dyn Fn(&rt_core::model::RoundExit) -> rt_core::model::RoundImpact + Send + Sync>;
 
+/// A check of `set-isolation` settings against a profile's model, run
+/// before a command is sent on (it allocates: never on the tick); `Err`
+/// names what is wrong.
+pub type IsolationCheck =
+    std::sync::Arc<dyn Fn(&rt_core::command::IsolationSetting) -> Result<(), String> + Send + Sync>;
+
+/// The profile's isolation check; `None` for models without one (every
+/// `set-isolation` is refused then).
+pub fn isolation_check(profile: &Profile) -> Option<IsolationCheck> {
+    match &profile.model {
+        ModelProfile::Ww4(p) => {
+            let sys = ww4::system::System::new(p.params(p.sim.dt_ns)?).ok()?;
+            Some(std::sync::Arc::new(move |s| {
+                ww4::stability::check_setting(&sys, s)
+            }))
+        }
+        _ => None,
+    }
+}
+
 /// RK4 step of the rocket flights of live runs, s (1 ms is converged to
 /// well under a metre: `bm21::flight::fly`).
 pub const FLIGHT_STEP_S: f64 = 1e-3;

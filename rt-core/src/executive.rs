@@ -331,6 +331,13 @@ impl<M: Model> Executive<M> {
                     }
                 }
             }
+            CommandKind::SetIsolation(setting) => match self.model.set_isolation(&setting) {
+                Ok(()) => true,
+                Err(r) => {
+                    self.reject(command, RejectReason::Model(r));
+                    false
+                }
+            },
         };
         if applied {
             self.emit(Event::Applied(StampedCommand {

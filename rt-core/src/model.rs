@@ -148,6 +148,13 @@ pub enum ModelRefusal {
     /// The weapon has a stoppage (a [`Stoppage`] was reported): a reset
     /// clears it.
     Stoppage,
+    /// The model has no vibro-isolation to set.
+    NoIsolation,
+    /// An isolation mode the model does not know.
+    UnknownIsolationMode {
+        /// The mode's code.
+        mode: u8,
+    },
 }
 
 /// Why an automatic weapon's cycle stopped.
@@ -196,6 +203,13 @@ impl std::fmt::Display for ModelRefusal {
                 "the launcher cannot be re-laid while a launch is under way"
             ),
             Self::Stoppage => write!(f, "the weapon has a stoppage: reset to clear it"),
+            Self::NoIsolation => write!(f, "the model has no vibro-isolation to set"),
+            Self::UnknownIsolationMode { mode } => {
+                write!(
+                    f,
+                    "isolation mode {mode} is not passive (0), active (1) or off-faulted (2)"
+                )
+            }
         }
     }
 }
@@ -266,6 +280,17 @@ pub trait Model: Send {
     /// Models without rounds to fly keep the default.
     fn take_round_exit(&mut self) -> Option<RoundExit> {
         None
+    }
+
+    /// Sets the vibro-isolation's mode and gains at this tick boundary
+    /// (checked before: see [`crate::command::CommandKind::SetIsolation`]);
+    /// must not allocate. Models without one keep the default, which
+    /// refuses.
+    fn set_isolation(
+        &mut self,
+        _setting: &crate::command::IsolationSetting,
+    ) -> Result<(), ModelRefusal> {
+        Err(ModelRefusal::NoIsolation)
     }
 
     /// A stoppage of the weapon's cycle during the last [`Model::step`]

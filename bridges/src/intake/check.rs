@@ -32,6 +32,17 @@ impl Intake {
         }
         let kind = match (crate::wire::command_kind_of(rec.kind), rec.kind) {
             (Some(kind), _) => kind,
+            (None, command_kind::SET_ISOLATION) => {
+                let refused = |t: String| (reason::MODEL_REFUSED, t);
+                let setting = rec
+                    .isolation()
+                    .ok_or_else(|| malformed(format!("isolation mode {}", rec.shot_count)))?;
+                let Some(check) = &self.cfg.isolation else {
+                    return Err(refused("the model has no vibro-isolation to set".into()));
+                };
+                (check.0)(&setting).map_err(refused)?;
+                CommandKind::SetIsolation(setting)
+            }
             (None, command_kind::PAUSE | command_kind::RESUME | command_kind::STEP) => {
                 return Err(malformed(format!(
                     "{} applies to `launchsim replay`, not to a live run",
@@ -40,7 +51,12 @@ impl Intake {
             }
             (None, k) => return Err(malformed(format!("unknown command kind {k}"))),
         };
-        if rec.flags & !command_flags::HAS_ELEVATION != 0 {
+        let known = if rec.kind == command_kind::SET_ISOLATION {
+            command_flags::HAS_GAINS
+        } else {
+            command_flags::HAS_ELEVATION
+        };
+        if rec.flags & !known != 0 {
             return Err(malformed(format!("unknown flags {:#x}", rec.flags)));
         }
         if rec.reserved != 0 {
@@ -99,7 +115,8 @@ impl Intake {
                 .map(|&o| base.saturating_add(self.tick_of(o)))
                 .collect()
         } else {
-            if rec.shot_count != 0 {
+            // A SET_ISOLATION's shot_count is its mode.
+            if rec.shot_count != 0 && rec.kind != command_kind::SET_ISOLATION {
                 return Err(malformed(format!(
                     "a {} command carries no shots (shot_count {})",
                     crate::wire::command_kind_name(rec.kind),

@@ -55,7 +55,7 @@ use rt_core::time::tick_at_or_after;
 
 use crate::wire::{CommandRecord, EventRecord, reason};
 use records::rejected;
-pub use state::{Intake, IntakeConfig, IntakeStats, NamedProgram};
+pub use state::{Intake, IntakeConfig, IntakeStats, IsolationCheck, NamedProgram};
 
 impl Intake {
     /// An intake feeding `tx`; `progress` is the executive's next tick.

@@ -80,6 +80,15 @@ impl Intake {
                     // The laying of the launch, for the run log (resim).
                     r.count = l as u64;
                 }
+                if let CommandKind::SetIsolation(i) = s.kind {
+                    // The setting, for the run log (resim): see
+                    // `command_kind::SET_ISOLATION`.
+                    r.count = u64::from(i.mode);
+                    r.shot = u32::from(i.gains_bits.is_some());
+                    if let Some(g) = i.gains() {
+                        [r.elevation_rad, r.traverse_rad, r.range_m, r.deviation_m] = g;
+                    }
+                }
                 let what = match s.kind {
                     CommandKind::Fire | CommandKind::FireLaid(_) => "launch",
                     CommandKind::Abort => "abort",
@@ -87,8 +96,14 @@ impl Intake {
                     CommandKind::Engage => "platform engage",
                     CommandKind::Park => "platform park",
                     CommandKind::EStop => "platform e-stop",
+                    CommandKind::SetIsolation(_) => "set-isolation",
                 };
-                r.set_text(&format!("{what} at {} (tick {})", at(s.tick), s.tick));
+                match s.kind {
+                    CommandKind::SetIsolation(i) => {
+                        r.set_text(&format!("{i} at {} (tick {})", at(s.tick), s.tick))
+                    }
+                    _ => r.set_text(&format!("{what} at {} (tick {})", at(s.tick), s.tick)),
+                }
             }
             Event::Rejected {
                 tick,

@@ -44,6 +44,24 @@ pub struct IntakeConfig {
     /// First executive command id the intake hands out (ids below are the
     /// driver's own, e.g. `--fire-at`).
     pub first_id: u64,
+    /// The model's check of `SET_ISOLATION` settings (`None`: the model has
+    /// no vibro-isolation, and every one is refused).
+    pub isolation: Option<IsolationCheck>,
+}
+
+/// The check's function: `Err` says what is wrong.
+pub type IsolationCheckFn =
+    dyn Fn(&rt_core::command::IsolationSetting) -> Result<(), String> + Send + Sync;
+
+/// A check of `SET_ISOLATION` settings, run on the intake's thread (it may
+/// allocate).
+#[derive(Clone)]
+pub struct IsolationCheck(pub std::sync::Arc<IsolationCheckFn>);
+
+impl std::fmt::Debug for IsolationCheck {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("IsolationCheck")
+    }
 }
 
 impl IntakeConfig {
@@ -60,6 +78,7 @@ impl IntakeConfig {
             burst: 100,
             lead_ticks: tick_at_or_after(5_000_000, dt_ns).max(2),
             first_id: 1,
+            isolation: None,
         }
     }
 }

@@ -97,7 +97,7 @@ impl Ww4Model {
 
     /// Switches the mounts' mode and gains at this tick boundary (the
     /// caller has checked the gains: [`super::stability::check`]).
-    pub fn set_isolation(&mut self, mode: IsolationMode, gains: [Gains; 2]) {
+    pub fn switch_isolation(&mut self, mode: IsolationMode, gains: [Gains; 2]) {
         self.s.sys.mode = mode;
         self.s.sys.gains = gains;
     }
@@ -267,6 +267,29 @@ impl Model for Ww4Model {
         self.s.sys.gains = gains;
         self.exit = None;
         self.stoppage = None;
+    }
+
+    fn set_isolation(
+        &mut self,
+        setting: &rt_core::command::IsolationSetting,
+    ) -> Result<(), ModelRefusal> {
+        let Some(mode) = IsolationMode::from_code(setting.mode) else {
+            return Err(ModelRefusal::UnknownIsolationMode { mode: setting.mode });
+        };
+        let gains = setting.gains().map_or(self.s.sys.gains, |g| {
+            [
+                Gains {
+                    carrier: g[0],
+                    platform: g[2],
+                },
+                Gains {
+                    carrier: g[1],
+                    platform: g[3],
+                },
+            ]
+        });
+        self.switch_isolation(mode, gains);
+        Ok(())
     }
 
     fn take_round_exit(&mut self) -> Option<RoundExit> {

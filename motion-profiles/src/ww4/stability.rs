@@ -96,6 +96,47 @@ pub fn check(sys: &System, mode: IsolationMode, gains: [Gains; 2]) -> Result<(),
     Ok(())
 }
 
+/// A `set-isolation` command's setting, checked before it is sent: the
+/// mode known; the gains, if given, finite, within ±50 and, in the active
+/// mode, a stable loop (checked whatever the mode: a later mode-only
+/// command may switch to active with them). A mode-only setting keeps
+/// gains that were checked when they were set.
+pub fn check_setting(
+    sys: &System,
+    setting: &rt_core::command::IsolationSetting,
+) -> Result<(), String> {
+    if IsolationMode::from_code(setting.mode).is_none() {
+        return Err(format!(
+            "isolation mode {} is not passive (0), active (1) or off-faulted (2)",
+            setting.mode
+        ));
+    }
+    let Some(g) = setting.gains() else {
+        return Ok(());
+    };
+    let names = ["k_s1 front", "k_s1 rear", "k_s2 front", "k_s2 rear"];
+    if let Some((n, v)) = names
+        .iter()
+        .zip(g)
+        .find(|(_, v)| !(v.is_finite() && v.abs() <= 50.0))
+    {
+        return Err(format!(
+            "gain {n} {v}: must be a finite number in [-50, 50]"
+        ));
+    }
+    let gains = [
+        Gains {
+            carrier: g[0],
+            platform: g[2],
+        },
+        Gains {
+            carrier: g[1],
+            platform: g[3],
+        },
+    ];
+    check(sys, IsolationMode::Active, gains)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -119,6 +160,36 @@ mod tests {
         assert!(e.contains("k_s2 1.2/1.2") && e.contains("unstable"), "{e}");
         // Passive and faulted modes are not the loop's.
         assert!(check(&sys, IsolationMode::Passive, gains(5.0)).is_ok());
+    }
+
+    #[test]
+    fn a_command_s_setting_is_checked_mode_gains_and_loop() {
+        use rt_core::command::IsolationSetting;
+        let sys =
+            System::new(params(ThrustReaction::Guide, IsolationMode::Active)).expect("stands");
+        assert!(check_setting(&sys, &IsolationSetting::new(1, None)).is_ok());
+        assert!(
+            check_setting(
+                &sys,
+                &IsolationSetting::new(0, Some([-1.0, -1.0, -2.0, -2.0]))
+            )
+            .is_ok()
+        );
+        let e = check_setting(&sys, &IsolationSetting::new(3, None)).expect_err("mode");
+        assert!(e.contains("isolation mode 3"), "{e}");
+        let e = check_setting(
+            &sys,
+            &IsolationSetting::new(1, Some([f64::NAN, 0.0, 0.0, 0.0])),
+        )
+        .expect_err("nan");
+        assert!(e.contains("k_s1 front NaN"), "{e}");
+        // Unstable gains are refused even with the passive mode asked for.
+        let e = check_setting(
+            &sys,
+            &IsolationSetting::new(0, Some([-1.0, -1.0, 1.5, 1.5])),
+        )
+        .expect_err("unstable");
+        assert!(e.contains("unstable"), "{e}");
     }
 
     #[test]
