@@ -716,3 +716,69 @@ fn a_cyclone_dds_peer_receives_an_ags17_bursts_rounds_as_recorded() {
     assert_eq!(want.len(), 6, "{dout}");
     assert_eq!(got, want);
 }
+
+#[test]
+fn a_ros_2_peer_switches_the_ww4_isolation_through_its_service_and_resim_follows() {
+    assert_loopback_only_namespace();
+    let test = "ros_isolation";
+    let domain = ros_domain(test).to_string();
+    let dir = temp_dir(test);
+    let rec_dir = dir.join("rec");
+    let replies = dir.join("replies.jsonl");
+    let mut ros = cyclone_peer("ros_peer.py", &domain);
+    ros.args(["calls", replies.to_str().expect("utf8"), "6"])
+        .args([
+            "set_isolation=active:-1,-1,-3,-3@0.8",
+            "set_isolation=active:-1,-1,1.5,1.5@1.2",
+            "set_isolation=hybrid@1.4",
+            "set_isolation=off-faulted@1.6",
+        ]);
+    let mut ros = spawn(ros);
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let o = launchsim()
+        .args([
+            "run",
+            "--profile",
+            "ww4",
+            "--no-rt",
+            "--no-iceoryx",
+            "--max-late",
+            "10000",
+            "--duration",
+            "4s",
+        ])
+        .args(["--fire-at", "0.3s", "--fire-at", "3.2s"])
+        .args(["--ros-domain-id", &domain])
+        .args(["--record-dir", rec_dir.to_str().expect("utf8")])
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, pout, perr) = output(ros.take());
+    assert!(ok, "{pout}{perr}");
+    let r = read(&replies);
+    let lines: Vec<&str> = r.lines().collect();
+    assert_eq!(lines.len(), 4, "{r}");
+    assert!(
+        lines[0].contains("\"success\": true")
+            && lines[0].contains("isolation active, k_s1 -1/-1, k_s2 -3/-3"),
+        "{r}"
+    );
+    assert!(
+        lines[1].contains("\"success\": false") && lines[1].contains("unstable"),
+        "{r}"
+    );
+    assert!(
+        lines[2].contains("\"success\": false") && lines[2].contains("isolation mode 'hybrid'"),
+        "{r}"
+    );
+    assert!(
+        lines[3].contains("\"success\": true") && lines[3].contains("isolation off-faulted"),
+        "{r}"
+    );
+    let file = one_file(&rec_dir);
+    let out = resim_ok(&file);
+    assert!(
+        out.contains("4000 recorded frames") && out.contains("2 round impacts identical"),
+        "{out}"
+    );
+}

@@ -8,6 +8,7 @@ find_package(std_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/LaunchCommand.msg"
   "msg/LaunchEvent.msg"
+  "srv/SetIsolation.srv"
   DEPENDENCIES std_msgs
 )
 

@@ -9,7 +9,9 @@ end-to-end tests and the latency benchmark.
         publishes a LaunchCommand program on ~/command.
     ros_peer.py calls OUT SECONDS NAME@DELAY...
         calls the Trigger services ~/NAME (rq/rr topics) DELAY seconds after the
-        first Imu, in order, and writes each reply as a JSON line to OUT.
+        first Imu, in order, and writes each reply as a JSON line to OUT;
+        NAME `set_isolation=MODE[:K1F,K1R,K2F,K2R]` calls ~/set_isolation
+        (launchsim_msgs/SetIsolation) instead.
     ros_peer.py platform OUT_DIR SECONDS NAME@DELAY...
         subscribes ~/platform/{pose,twist,accel}_setpoint and
         ~/platform/actuator_commands (JSON lines per topic into OUT_DIR) and
@@ -156,17 +158,36 @@ class TriggerPlan:
 
     def __init__(self, dp, plan, guid_base):
         self.steps, self.sent, self.guid = [], set(), guid_base
+        self.isolation = None
         for item in plan:
-            name, delay = item.split("@")
-            rq = DataWriter(dp, Topic(dp, f"rq{NODE}/{name}Request", R.TriggerRequest), qos=writer_qos)
-            rr = DataReader(dp, Topic(dp, f"rr{NODE}/{name}Reply", R.TriggerResponse), qos=reliable)
+            name, delay = item.rsplit("@", 1)
+            if name.startswith("set_isolation="):
+                # launchsim_msgs/SetIsolation: MODE[:k1f,k1r,k2f,k2r]; a
+                # reader per call (each sees every reply; the guid picks).
+                if self.isolation is None:
+                    self.isolation = (
+                        Topic(dp, f"rq{NODE}/set_isolationRequest", R.SetIsolationRequest),
+                        Topic(dp, f"rr{NODE}/set_isolationReply", R.SetIsolationResponse))
+                rq = DataWriter(dp, self.isolation[0], qos=writer_qos)
+                rr = DataReader(dp, self.isolation[1], qos=reliable)
+            else:
+                rq = DataWriter(dp, Topic(dp, f"rq{NODE}/{name}Request", R.TriggerRequest), qos=writer_qos)
+                rr = DataReader(dp, Topic(dp, f"rr{NODE}/{name}Reply", R.TriggerResponse), qos=reliable)
             self.steps.append((name, float(delay), rq, rr))
+
+    def request(self, k, name):
+        if not name.startswith("set_isolation="):
+            return R.TriggerRequest(client_guid=self.guid + k, sequence_number=k + 1,
+                                    structure_needs_at_least_one_member=0)
+        mode, _, gains = name.split("=", 1)[1].partition(":")
+        g = [float(x) for x in gains.split(",")] if gains else [0.0] * 4
+        return R.SetIsolationRequest(client_guid=self.guid + k, sequence_number=k + 1, mode=mode,
+                                     set_gains=bool(gains), gains=g)
 
     def poll(self, first, f):
         for k, (name, delay, rq, rr) in enumerate(self.steps):
             if first is not None and k not in self.sent and time.monotonic() - first >= delay:
-                rq.write(R.TriggerRequest(client_guid=self.guid + k, sequence_number=k + 1,
-                                          structure_needs_at_least_one_member=0))
+                rq.write(self.request(k, name))
                 self.sent.add(k)
             for m in rr.take(N=10):
                 # Several calls of one service share its reply topic: the

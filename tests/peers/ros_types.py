@@ -124,6 +124,25 @@ class TriggerResponse(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Response
 
 @dataclass
 @annotate.final
+class SetIsolationRequest(IdlStruct, typename="launchsim_msgs::srv::dds_::SetIsolation_Request_"):
+    client_guid: uint64
+    sequence_number: int64
+    mode: str
+    set_gains: bool
+    gains: array[float64, 4]
+
+
+@dataclass
+@annotate.final
+class SetIsolationResponse(IdlStruct, typename="launchsim_msgs::srv::dds_::SetIsolation_Response_"):
+    client_guid: uint64
+    sequence_number: int64
+    success: bool
+    message: str
+
+
+@dataclass
+@annotate.final
 class LaunchCommand(IdlStruct, typename="launchsim_msgs::msg::dds_::LaunchCommand_"):
     request_id: uint64
     kind: uint8

@@ -15,6 +15,7 @@
 //! | `~/platform/accel_setpoint` | `geometry_msgs/AccelStamped` | best effort, keep last 1 | loop rate / decimation |
 //! | `~/platform/actuator_commands` | `std_msgs/Float64MultiArray` (6 lengths, m: a `forward_command_controller`'s `~/commands`) | best effort, keep last 1 | loop rate / decimation |
 //! | `~/fire`, `~/abort`, `~/reset`, `~/engage`, `~/park`, `~/estop` (services) | `std_srvs/Trigger` | reliable | — |
+//! | `~/set_isolation` (service; models with vibro-isolation: `ww4`) | `launchsim_msgs/SetIsolation` (mode, optional gains; answered when applied, or with the reason) | reliable | — |
 //!
 //! The platform setpoints are in `<prefix>platform_base` (the motion base:
 //! z up, origin at the centre of the base joints); the pose is that of the

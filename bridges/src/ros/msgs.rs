@@ -235,6 +235,29 @@ pub struct TriggerResponse {
 }
 impl Message for TriggerResponse {}
 
+/// `launchsim_msgs/SetIsolation` request (see
+/// `ros2/launchsim_msgs/srv/SetIsolation.srv`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SetIsolationRequest {
+    /// `passive`, `active` or `off-faulted`.
+    pub mode: String,
+    /// Whether `gains` replaces the gains in force.
+    pub set_gains: bool,
+    /// `k_s1` front, `k_s1` rear, `k_s2` front, `k_s2` rear.
+    pub gains: [f64; 4],
+}
+impl Message for SetIsolationRequest {}
+
+/// `launchsim_msgs/SetIsolation` response.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SetIsolationResponse {
+    /// Whether the loop applied it.
+    pub success: bool,
+    /// What happened, or why not.
+    pub message: String,
+}
+impl Message for SetIsolationResponse {}
+
 /// `launchsim_msgs/LaunchCommand` (see `ros2/launchsim_msgs/msg/LaunchCommand.msg`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct LaunchCommand {

@@ -48,8 +48,16 @@ struct PlatformTopics {
     frame: String,
 }
 
+/// Which service a call came in on: a Trigger service (its index) or
+/// `~/set_isolation`.
+#[derive(Clone, Copy)]
+enum Via {
+    Trigger(usize),
+    Isolation,
+}
+
 struct Pending {
-    server: usize,
+    server: Via,
     id: ros2_client::RmwRequestId,
     deadline: Instant,
 }
@@ -64,6 +72,8 @@ pub(super) struct Bridge {
     events: Publisher<LaunchEvent>,
     command_sub: Subscription<LaunchCommand>,
     servers: Vec<(u32, Server<TriggerRequest, TriggerResponse>)>,
+    /// `~/set_isolation` (the driver's node only).
+    isolation: Option<Server<SetIsolationRequest, SetIsolationResponse>>,
     pending: HashMap<u64, Pending>,
     next_request: u64,
     vehicle_frame: String,
@@ -239,6 +249,19 @@ impl Bridge {
         for &(kind, base) in names {
             servers.push((kind, server(base)?));
         }
+        let isolation = match cfg.services {
+            Services::Driver => Some(
+                node.create_server::<SetIsolationRequest, SetIsolationResponse>(
+                    ServiceMapping::Cyclone,
+                    &cfg.private("", "set_isolation")?,
+                    &ServiceTypeName::new("launchsim_msgs", "SetIsolation"),
+                    service_qos.clone(),
+                    service_qos.clone(),
+                )
+                .map_err(dds("set_isolation service"))?,
+            ),
+            Services::Replay => None,
+        };
         Ok(Self {
             vehicle_frame: format!("{prefix}vehicle"),
             cfg,
@@ -250,6 +273,7 @@ impl Bridge {
             events,
             command_sub,
             servers,
+            isolation,
             pending: HashMap::new(),
             next_request: 1,
             stats: RosStats::default(),
@@ -311,7 +335,7 @@ impl Bridge {
 
     fn respond(
         &mut self,
-        server: usize,
+        server: Via,
         id: ros2_client::RmwRequestId,
         success: bool,
         message: String,
@@ -319,12 +343,72 @@ impl Bridge {
         if success {
             self.stats.service_successes += 1;
         }
-        if self.servers[server]
-            .1
-            .send_response(id, TriggerResponse { success, message })
-            .is_err()
-        {
+        let sent = match server {
+            Via::Trigger(k) => self.servers[k]
+                .1
+                .send_response(id, TriggerResponse { success, message })
+                .is_ok(),
+            Via::Isolation => self.isolation.as_ref().is_some_and(|s| {
+                s.send_response(id, SetIsolationResponse { success, message })
+                    .is_ok()
+            }),
+        };
+        if !sent {
             self.stats.write_failures += 1;
+        }
+    }
+
+    /// A `~/set_isolation` call's command record, or why it is malformed.
+    fn isolation_record(
+        req: &SetIsolationRequest,
+        request_id: u64,
+    ) -> Result<CommandRecord, String> {
+        let mode = match req.mode.as_str() {
+            "passive" => 0,
+            "active" => 1,
+            "off-faulted" => 2,
+            m => {
+                return Err(format!(
+                    "isolation mode '{m}': passive, active or off-faulted"
+                ));
+            }
+        };
+        let setting =
+            rt_core::command::IsolationSetting::new(mode, req.set_gains.then_some(req.gains));
+        Ok(CommandRecord::set_isolation(
+            ROS_SERVICE_SENDER,
+            request_id,
+            timing::NOW,
+            0,
+            setting,
+        ))
+    }
+
+    /// Hands a service call's record to the loop, remembering whom to answer.
+    fn submit(
+        &mut self,
+        commands: &Handoff<CommandRecord>,
+        rec: CommandRecord,
+        via: Via,
+        id: ros2_client::RmwRequestId,
+    ) {
+        if commands.push(rec) {
+            self.pending.insert(
+                rec.request_id,
+                Pending {
+                    server: via,
+                    id,
+                    deadline: Instant::now() + SERVICE_TIMEOUT,
+                },
+            );
+        } else {
+            self.stats.command_overflows += 1;
+            self.respond(
+                via,
+                id,
+                false,
+                "the driver's command handoff is full".into(),
+            );
         }
     }
 
@@ -364,19 +448,16 @@ impl Bridge {
                 let request_id = self.next_request;
                 self.next_request += 1;
                 let rec = CommandRecord::new(kind, ROS_SERVICE_SENDER, request_id, timing::NOW, 0);
-                if commands.push(rec) {
-                    self.pending.insert(
-                        request_id,
-                        Pending {
-                            server: s,
-                            id,
-                            deadline: Instant::now() + SERVICE_TIMEOUT,
-                        },
-                    );
-                } else {
-                    self.stats.command_overflows += 1;
-                    self.respond(s, id, false, "the driver's command handoff is full".into());
-                }
+                self.submit(commands, rec, Via::Trigger(s), id);
+            }
+        }
+        while let Some(Ok(Some((id, req)))) = self.isolation.as_ref().map(|s| s.receive_request()) {
+            self.stats.service_calls += 1;
+            let request_id = self.next_request;
+            self.next_request += 1;
+            match Self::isolation_record(&req, request_id) {
+                Ok(rec) => self.submit(commands, rec, Via::Isolation, id),
+                Err(why) => self.respond(Via::Isolation, id, false, why),
             }
         }
         let now = Instant::now();
