@@ -165,7 +165,12 @@ impl Ww4Model {
             pitch_rate_rad_s: x.pitch_rate_rad_s,
             yaw_rate_rad_s: 0.0,
             tip_velocity_m_s: [tip[0], 0.0, tip[1]],
-            height_m: (self.pivot_height_m + x.position_m[1]).max(0.0),
+            // `position_m` is from the platform's centre of mass at rest,
+            // the pivot `pivot_m[1]` above it; the ground is
+            // `pivot_height_m` below the pivot.
+            height_m: (self.pivot_height_m + x.position_m[1]
+                - self.sys.params().launcher.pivot_m[1])
+                .max(0.0),
             muzzle_velocity_m_s: x.relative_speed_m_s,
             peak_pressure_pa: 0.0,
             time_in_bore_s: x.time_on_guide_s,
