@@ -65,10 +65,11 @@ at the time on guide; cut at H = 0 descending. Range along X, deviation
 
 The start height: the rocket's centre of mass above the ground, the ground
 guide.pivot_height_m below the pivot's rest place, i.e. pivot_height +
-P_Y − o_Y. ww4/model.rs gives the flight pivot_height + P_Y (P_Y is from the
-platform's centre of mass, not from the pivot): o_Y = 0.4 m higher.
---rust-height starts the flight where Rust does (to show that this accounts
-for the range's difference).
+P_Y − o_Y. Until this twin was written ww4/model.rs gave the flight
+pivot_height + P_Y (P_Y is from the platform's centre of mass, not from the
+pivot): o_Y = 0.4 m too high, the range 1.57 m (0.023 %) long. --rust-height
+starts the flight where that code did (with it the twin's range met the old
+Rust range to 2e-8; the code is fixed now, so the default is the comparison).
 
 Case: one launch of the profile's first tube, ignited at 0.05 s, the launcher
 followed to 1.5 s, the rocket flown to impact. Prints the same lines as
@@ -574,14 +575,19 @@ class Flight:
 
 
 def one_run(profile, method, height_as_rust):
+    """One run: the profile read, the launch, the flight; the wall time of
+    the first two and of the flight, s."""
+    t0 = time.perf_counter()
     p = Params(profile)
     launch = Launch(p, method)
     out = launch.run()
+    t1 = time.perf_counter()
     fl = Flight(p, method)
     if "_exit" in out:
         out.update(fl.fly(out, height_as_rust))
     out.pop("_exit", None)
-    return out, launch.nfev + fl.nfev, launch.segments, launch.events
+    t2 = time.perf_counter()
+    return out, (launch.nfev, fl.nfev), launch.segments, launch.events, (t1 - t0, t2 - t1)
 
 
 ORDER = [("exit_s", "exit time s"), ("on_guide_s", "time on guide s"),
@@ -616,16 +622,19 @@ def main(argv):
     methods = methods or ["RK45", "LSODA"]
     out = {"side": "scipy", "runs": runs, "rtol": RTOL, "rust_height": rust_height, "methods": {}}
     for m in methods:
-        times, res = [], None
+        times, parts, res = [], ([], []), None
         for _ in range(runs):
-            t0 = time.perf_counter()
-            res, nfev, segs, evs = one_run(profile, m, rust_height)
-            times.append(time.perf_counter() - t0)
+            res, nfevs, segs, evs, wall = one_run(profile, m, rust_height)
+            times.append(wall[0] + wall[1])
+            parts[0].append(wall[0])
+            parts[1].append(wall[1])
+        nfev = sum(nfevs)
         times.sort()
         wall = times[len(times) // 2]
+        med = [sorted(v)[len(v) // 2] for v in parts]
         print(f"scipy solve_ivp {m}: one launch, ignition at {IGNITION_S} s, {END_S} s, then the "
               f"flight; rtol {RTOL:g}, {nfev} rhs calls, {segs} launcher segments"
-              + (", flight from Rust's height" if rust_height else ""))
+              + (", flight from the pre-fix Rust height" if rust_height else ""))
         for k, label in ORDER:
             if k in res:
                 print(f"{label:<34} {res[k]:>16.9e}")
@@ -633,8 +642,12 @@ def main(argv):
         print(f"{'exit spin (to the flight) rad/s':<34} {res.get('exit_spin_flight_rad_s', math.nan):>16.9e}")
         if res["stoppage"]:
             print(f"stoppage: {res['stoppage']}")
-        print(f"median wall time of one run: {wall * 1e3:.1f} ms ({runs} runs)")
+        print(f"median wall time of one run: {wall * 1e3:.1f} ms ({runs} runs; launcher "
+              f"{med[0] * 1e3:.1f} ms, {nfevs[0]} rhs calls; flight {med[1] * 1e3:.1f} ms, "
+              f"{nfevs[1]} rhs calls)")
         out["methods"][m] = {"median_s": wall, "min_s": times[0], "nfev": nfev, "segments": segs,
+                             "launcher_median_s": med[0], "flight_median_s": med[1],
+                             "launcher_nfev": nfevs[0], "flight_nfev": nfevs[1],
                              "stoppage": res["stoppage"], "events": evs,
                              "values": {k: v for k, v in res.items() if k != "stoppage"}}
     print(json.dumps(out))
