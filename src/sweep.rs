@@ -20,6 +20,10 @@ pub struct SweepArgs {
     /// salvo.delay_s=0.40:0.60:0.02 or attack_angle_deg=30:60:5.
     #[arg(long)]
     pub param: String,
+    /// KEY=VALUE set in every case before the sweep (repeatable), e.g.
+    /// isolation.mode=active while the WW-4's gains are swept.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Rounds per salvo (bm21; default 5).
     #[arg(long)]
     pub shots: Option<usize>,
@@ -35,7 +39,10 @@ pub struct SweepArgs {
 }
 
 pub fn run(a: SweepArgs) -> Result<()> {
-    let profile = motion_profiles::load(&a.profile)?;
+    let mut profile = motion_profiles::load(&a.profile)?;
+    for spec in &a.set {
+        profile = studies::sweep::with_set(&profile, spec)?;
+    }
     let param = studies::sweep::parse(&a.param, &profile)?;
     let study = declared(
         &profile,

@@ -83,7 +83,7 @@ pub type IsolationCheck =
 pub fn isolation_check(profile: &Profile) -> Option<IsolationCheck> {
     match &profile.model {
         ModelProfile::Ww4(p) => {
-            let sys = ww4::system::System::new(p.params(p.sim.dt_ns)?).ok()?;
+            let sys = p.stability_system().ok()?;
             Some(std::sync::Arc::new(move |s| {
                 ww4::stability::check_setting(&sys, s)
             }))

@@ -88,6 +88,16 @@ pub fn case_profile(profile: &Profile, key: &str, value: &ParamValue) -> Result<
     )?)
 }
 
+/// The profile with `KEY=VALUE` set (a sweep's fixed setting, e.g. the
+/// WW-4's `isolation.mode=active` while its gains are swept).
+pub fn with_set(profile: &Profile, spec: &str) -> Result<Profile> {
+    let p = parse(spec, profile)?;
+    if p.values.len() != 1 {
+        invalid!("--set {spec}: one value (KEY=VALUE); sweep several with --param");
+    }
+    case_profile(profile, &p.key, &p.values[0])
+}
+
 /// Runs every case on `jobs` threads; `progress` hears (cases done, cases).
 /// Every case's profile is built and checked before any case runs, so a
 /// value out of range fails at once.

@@ -329,6 +329,18 @@ impl Ww4Profile {
         })
     }
 
+    /// The system the mounts' loop is checked on: the profile's with the
+    /// carrier standing (the loop's stability is the system's, not the
+    /// input's; a moving carrier at rest would also saturate the servos'
+    /// rate and hide their lag from the linearisation).
+    pub fn stability_system(&self) -> Result<System, String> {
+        let mut p = self
+            .params(self.sim.dt_ns)
+            .ok_or_else(|| "the profile could not be built".to_string())?;
+        p.carrier = CarrierInput::Standing;
+        System::new(p)
+    }
+
     /// The model for ticks of `dt_ns` (the profile validated).
     pub fn build(&self, dt_ns: u64) -> Result<Ww4Model, String> {
         let p = self
@@ -527,10 +539,9 @@ impl Ww4Profile {
         // What only the built system can tell: it stands, and the loop of
         // the profile's gains is stable (checked active whatever the
         // starting mode: a command may switch to it).
-        let p = self
-            .params(self.sim.dt_ns)
-            .ok_or_else(|| invalid("carrier", String::new(), "could not be built"))?;
-        let sys = System::new(p).map_err(|e| invalid("mounts.x_m", format!("{:?}", m.x_m), &e))?;
+        let sys = self
+            .stability_system()
+            .map_err(|e| invalid("mounts.x_m", format!("{:?}", m.x_m), &e))?;
         stability::check(&sys, IsolationMode::Active, self.gains())
             .map_err(|e| invalid("isolation.platform_gain", i.platform_gain.to_string(), &e))?;
         Ok(())
