@@ -67,6 +67,22 @@ impl CarrierMotion {
     }
 }
 
+/// A smooth start over `fade_s` (`smootherstep`, continuous to the second
+/// derivative): the weight and its rate at `t`.
+pub fn fade(t: f64, fade_s: f64) -> (f64, f64) {
+    if fade_s <= 0.0 || t >= fade_s {
+        return (1.0, 0.0);
+    }
+    if t <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let x = t / fade_s;
+    (
+        x * x * x * (10.0 + x * (-15.0 + 6.0 * x)),
+        30.0 * x * x * (1.0 - x) * (1.0 - x) / fade_s,
+    )
+}
+
 impl CarrierInput {
     /// The carrier's motion at `t` s.
     pub fn motion(&self, t: f64) -> CarrierMotion {
@@ -313,6 +329,17 @@ mod tests {
         assert!(rc > 1e-3 && rc < 0.05, "{rc} m");
         assert_eq!(iso8608_gd0_m3('c'), Some(256e-6));
         assert_eq!(iso8608_gd0_m3('Z'), None);
+    }
+
+    #[test]
+    fn the_fade_in_is_smooth_and_ends_at_one() {
+        assert_eq!(fade(-1.0, 2.0), (0.0, 0.0));
+        assert_eq!(fade(3.0, 2.0), (1.0, 0.0));
+        assert_eq!(fade(0.5, 0.0), (1.0, 0.0));
+        let (w, wd) = fade(1.0, 2.0);
+        assert!((w - 0.5).abs() < 1e-12);
+        let e = 1e-6;
+        assert!(((fade(1.0 + e, 2.0).0 - fade(1.0 - e, 2.0).0) / (2.0 * e) - wd).abs() < 1e-6);
     }
 
     #[test]

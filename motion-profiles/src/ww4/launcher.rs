@@ -184,7 +184,7 @@ pub struct Rider {
     /// The motor's roll moment `M_p`, N·m.
     pub roll_moment_n_m: f64,
     /// Held by its detent: rigid with the guide at its `ξ` (its thrust
-    /// still acts, through the detent), `ξ` and `φ` not free.
+    /// still acts, through the detent), `ξ` not free (its roll is).
     pub held: bool,
 }
 
@@ -318,9 +318,16 @@ impl Launcher {
         }
     }
 
-    /// Whether the rocket's own coordinates are free (a rider, released).
-    fn free(rider: Option<&Rider>) -> bool {
-        rider.is_some_and(|r| !r.held)
+    /// The rocket's coordinates that are not free: both without a rider;
+    /// `ξ` while the detent holds it (its roll is free: `assumed:`, a
+    /// detent holds along the guide, and the roll is decoupled in the
+    /// plane, so the spin at exit is the motor's from ignition).
+    fn locked(rider: Option<&Rider>) -> &'static [usize] {
+        match rider {
+            None => &[XI, PHI],
+            Some(r) if r.held => &[XI],
+            Some(_) => &[],
+        }
     }
 
     /// The rider's place: (along, across).
@@ -349,14 +356,12 @@ impl Launcher {
             pitch += r.pitch_inertia_kg_m2;
             m[(PHI, PHI)] += r.roll_inertia_kg_m2;
         }
-        if !Self::free(rider) {
-            for k in [XI, PHI] {
-                for j in 0..N {
-                    m[(k, j)] = 0.0;
-                    m[(j, k)] = 0.0;
-                }
-                m[(k, k)] = 1.0;
+        for &k in Self::locked(rider) {
+            for j in 0..N {
+                m[(k, j)] = 0.0;
+                m[(j, k)] = 0.0;
             }
+            m[(k, k)] = 1.0;
         }
         for (i, j) in [(A, A), (A, B), (B, A), (B, B)] {
             m[(i, j)] += pitch;
@@ -393,9 +398,8 @@ impl Launcher {
             );
             project(r.mass_kg, &Self::jacobian(&f, p, true), c_p);
         }
-        if !Self::free(rider) {
-            h[XI] = 0.0;
-            h[PHI] = 0.0;
+        for &k in Self::locked(rider) {
+            h[k] = 0.0;
         }
         h
     }
@@ -494,9 +498,8 @@ impl Launcher {
         let m = self.mass_matrix(q, guide, rider);
         let rhs = self.forces(q, qd, guide, rider, base) - self.velocity_terms(q, qd, guide, rider);
         let mut rhs = rhs;
-        if !Self::free(rider) {
-            rhs[XI] = 0.0;
-            rhs[PHI] = 0.0;
+        for &k in Self::locked(rider) {
+            rhs[k] = 0.0;
         }
         m.cholesky().map(|c| c.solve(&rhs))
     }
@@ -513,8 +516,8 @@ impl Launcher {
     ) -> f64 {
         let m = self.mass_matrix(q, guide, rider);
         let mut t = 0.5 * (qd.transpose() * m * qd)[0];
-        if !Self::free(rider) {
-            t -= 0.5 * (qd[XI] * qd[XI] + qd[PHI] * qd[PHI]);
+        for &k in Self::locked(rider) {
+            t -= 0.5 * qd[k] * qd[k];
         }
         let f = self.frame(q);
         let g = self.p.gravity_m_per_s2;
@@ -787,8 +790,11 @@ pub(crate) mod tests {
         let mut q0 = q;
         q0[XI] = 0.0;
         let f = l.accelerations(&q0, &qd, &folded, None, &b).expect("M > 0");
-        assert!((a - f).amax() < 1e-9 * f.amax(), "{a} vs {f}");
-        assert_eq!((a[XI], a[PHI]), (0.0, 0.0));
+        let body = |v: Vec5| Vec5::from([v[Y], v[A], v[B], 0.0, 0.0]);
+        assert!((body(a) - body(f)).amax() < 1e-9 * f.amax(), "{a} vs {f}");
+        assert_eq!(a[XI], 0.0);
+        // Its roll is free: the motor's moment spins it in the detent.
+        assert!(a[PHI] > 0.0, "{a}");
         q[XI] = -0.3;
         let pushing = Rider {
             thrust_n: 1000.0,

@@ -145,6 +145,9 @@ pub enum IsolationModeName {
 pub struct CarrierToml {
     /// `"standing"`, `"harmonic"` or `"road"`.
     pub input: String,
+    /// The carrier's motion fades in over this long from the run's start
+    /// (or a reset), s.
+    pub fade_in_s: f64,
     /// Harmonic: heave amplitude, m.
     pub heave_m: f64,
     /// Harmonic: pitch amplitude, rad.
@@ -323,6 +326,7 @@ impl Ww4Profile {
             mode: i.mode.into(),
             carrier: self.carrier_input(dt_ns as f64 * 1e-9)?,
             mounts_on_carrier_m: m.on_carrier_m,
+            carrier_fade_s: self.carrier.fade_in_s,
             rest_along_m: r.rest_along_m,
             tubes_across_m: across,
             tubes,
@@ -484,6 +488,7 @@ impl Ww4Profile {
                 -360.0,
                 360.0,
             ),
+            ("carrier.fade_in_s", car.fade_in_s, 0.0, 60.0),
             ("carrier.speed_m_s", car.speed_m_s, 0.5, 40.0),
             ("carrier.road_length_m", car.road_length_m, 50.0, 5000.0),
         ])?;

@@ -48,6 +48,10 @@ pub struct Ww4Params {
     pub carrier: CarrierInput,
     /// The mounts' places ahead of the carrier's centre of mass, m.
     pub mounts_on_carrier_m: [f64; 2],
+    /// The carrier's motion fades in over this long from rest, s (a
+    /// launcher at rest on a carrier already moving would start with a
+    /// jolt).
+    pub carrier_fade_s: f64,
     /// The rockets' centre of mass at rest, from the pivot along the
     /// guide, m.
     pub rest_along_m: f64,
@@ -217,7 +221,9 @@ impl System {
     /// The carrier's and the platform's displacements at mount `i`.
     fn measured(&self, s: &SysState, i: usize) -> Measured {
         let c = self.p.carrier.motion(s.t);
-        let (yc, ycd) = c.at(self.p.mounts_on_carrier_m[i]);
+        let (y0, yd0) = c.at(self.p.mounts_on_carrier_m[i]);
+        let (w, wd) = super::carrier::fade(s.t, self.p.carrier_fade_s);
+        let (yc, ycd) = (w * y0, wd * y0 + w * yd0);
         let x = self.p.launcher.mounts[i].x_m;
         let (sa, ca) = s.q[A].sin_cos();
         Measured {

@@ -61,6 +61,7 @@ pub(crate) fn params(thrust: ThrustReaction, mode: IsolationMode) -> Ww4Params {
         mode,
         carrier: CarrierInput::Standing,
         mounts_on_carrier_m: [-1.0, -2.0],
+        carrier_fade_s: 0.0,
         rest_along_m: -0.3,
         tubes_across_m: across,
         tubes: 4,
