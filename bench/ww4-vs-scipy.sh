@@ -4,7 +4,7 @@
 # launcher followed to 1.5 s, the rocket flown to impact) on launchsim's
 # model (motion-profiles/examples/ww4_launch.rs: the Ww4Model's RK4
 # sub-steps, release and exit located inside them; the flight of
-# motion_profiles::flight_of, RK4 at 1 ms) against its SciPy twin
+# motion_profiles::flight_of, RK4 at 5 ms: ww4::flight::STEP_S) against its SciPy twin
 # (bench/ww4_scipy.py: the same equations written from the Lagrangian and
 # the same parameters read from the same TOML, solve_ivp RK45 and LSODA,
 # rtol 1e-8, release, exit, a stop on the guide and the impact as terminal

@@ -173,7 +173,7 @@ fn main() {
         p.rocket.thrust_reaction,
         p.sim.dt_ns as f64 * 1e-6,
         p.integration.step_us,
-        motion_profiles::FLIGHT_STEP_S * 1e3
+        motion_profiles::ww4::flight::STEP_S * 1e3
     );
     let mut json = vec![format!("\"ignition_s\":{:e}", l.ignition_s)];
     let mut put = |key: &str, label: &str, v: f64| {

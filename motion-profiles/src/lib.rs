@@ -105,7 +105,7 @@ pub fn flight_of(profile: &Profile) -> Option<RoundFlight> {
             let rocket = p.rocket_params();
             let arm = rocket.roll_arm_m();
             Some(std::sync::Arc::new(move |e: &rt_core::model::RoundExit| {
-                ww4::flight::fly_round(&rocket, arm, e, FLIGHT_STEP_S)
+                ww4::flight::fly_round(&rocket, arm, e, ww4::flight::STEP_S)
             }))
         }
         ModelProfile::Bm21(p) => {

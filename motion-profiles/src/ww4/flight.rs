@@ -19,6 +19,12 @@
 
 use rt_core::model::{RoundExit, RoundImpact};
 
+/// RK4 step of the 70 mm rocket's flights, s: 10 ms (the test
+/// `ten_millisecond_steps_agree_with_one_millisecond_ones`: range and
+/// deviation within a centimetre; the 16 s flight costs a tenth of 1 ms
+/// steps': BENCHMARKS.md, the SciPy twin).
+pub const STEP_S: f64 = 1e-2;
+
 use super::rocket::RocketParams;
 use crate::bm21::flight::{self, LaunchState, Leaving};
 
@@ -95,6 +101,25 @@ mod tests {
             spin_at_burnout_rev_s: 20.0,
             detent_n: 1500.0,
             travel_m: 1.5,
+        }
+    }
+
+    #[test]
+    fn ten_millisecond_steps_agree_with_one_millisecond_ones() {
+        let r = rocket();
+        let k = r.roll_arm_m();
+        for (deg, rate) in [(10.0, 0.0), (6.0, -0.4), (30.0, 0.2)] {
+            let e = exit(deg, rate);
+            let (a, b) = (fly_round(&r, k, &e, STEP_S), fly_round(&r, k, &e, 1e-3));
+            assert!((a.range_m - b.range_m).abs() < 0.01, "{deg}°: {a:?} {b:?}");
+            assert!(
+                (a.deviation_m - b.deviation_m).abs() < 0.01,
+                "{deg}°: {a:?} {b:?}"
+            );
+            assert!(
+                (a.time_of_flight_s - b.time_of_flight_s).abs() < 1e-3,
+                "{a:?} {b:?}"
+            );
         }
     }
 

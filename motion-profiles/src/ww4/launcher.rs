@@ -223,11 +223,20 @@ fn add(u: [f64; 2], v: [f64; 2], k: f64) -> [f64; 2] {
     [u[0] + k * v[0], u[1] + k * v[1]]
 }
 
-/// Geometry at a configuration: `r_O`, `e`, `n`.
+/// Geometry at a configuration: `r_O`, `e`, `n`, the platform pitch's
+/// sine and cosine, and the guide's and the rider's Jacobians (computed
+/// once per evaluation: the sines and cosines were a quarter of the
+/// model's time, BENCHMARKS.md).
 struct Frame {
     r_o: [f64; 2],
     e: [f64; 2],
     n: [f64; 2],
+    sa: f64,
+    ca: f64,
+    jg: Col,
+    jp: Col,
+    /// The rider's place (along, across).
+    at_p: [f64; 2],
 }
 
 impl Launcher {
@@ -284,16 +293,24 @@ impl Launcher {
         self
     }
 
-    fn frame(&self, q: &Vec5) -> Frame {
+    fn frame(&self, q: &Vec5, guide: &GuideBody, rider: Option<&Rider>) -> Frame {
         let (sa, ca) = q[A].sin_cos();
         let o = self.p.pivot_m;
         let alpha = self.p.elevation_rad + q[A] + q[B];
         let (s, c) = alpha.sin_cos();
-        Frame {
+        let mut f = Frame {
             r_o: [ca * o[0] - sa * o[1], sa * o[0] + ca * o[1]],
             e: [c, s],
             n: [-s, c],
-        }
+            sa,
+            ca,
+            jg: [[0.0; 2]; N],
+            jp: [[0.0; 2]; N],
+            at_p: rider.map_or([0.0; 2], |r| Self::rider_at(q, r)),
+        };
+        f.jg = Self::jacobian(&f, guide.cg_m, false);
+        f.jp = Self::jacobian(&f, f.at_p, true);
+        f
     }
 
     /// Jacobian columns of a point at (along, across) on the guide; with
@@ -337,22 +354,17 @@ impl Launcher {
 
     /// `M(q)`; without a rider `ξ` and `φ` get decoupled unit rows.
     pub fn mass_matrix(&self, q: &Vec5, guide: &GuideBody, rider: Option<&Rider>) -> Mat5 {
-        let f = self.frame(q);
+        self.mass_matrix_f(&self.frame(q, guide, rider), guide, rider)
+    }
+
+    fn mass_matrix_f(&self, f: &Frame, guide: &GuideBody, rider: Option<&Rider>) -> Mat5 {
         let mut m = Mat5::zeros();
         m[(Y, Y)] += self.p.platform_kg;
         m[(A, A)] += self.p.platform_inertia_kg_m2;
-        Self::add_point(
-            &mut m,
-            guide.mass_kg,
-            &Self::jacobian(&f, guide.cg_m, false),
-        );
+        Self::add_point(&mut m, guide.mass_kg, &f.jg);
         let mut pitch = guide.inertia_kg_m2;
         if let Some(r) = rider {
-            Self::add_point(
-                &mut m,
-                r.mass_kg,
-                &Self::jacobian(&f, Self::rider_at(q, r), true),
-            );
+            Self::add_point(&mut m, r.mass_kg, &f.jp);
             pitch += r.pitch_inertia_kg_m2;
             m[(PHI, PHI)] += r.roll_inertia_kg_m2;
         }
@@ -377,7 +389,16 @@ impl Launcher {
         guide: &GuideBody,
         rider: Option<&Rider>,
     ) -> Vec5 {
-        let f = self.frame(q);
+        self.velocity_terms_f(&self.frame(q, guide, rider), qd, guide, rider)
+    }
+
+    fn velocity_terms_f(
+        &self,
+        f: &Frame,
+        qd: &Vec5,
+        guide: &GuideBody,
+        rider: Option<&Rider>,
+    ) -> Vec5 {
         let (ad, alphad) = (qd[A], qd[A] + qd[B]);
         let c_o = [-ad * ad * f.r_o[0], -ad * ad * f.r_o[1]];
         let at = |p: [f64; 2]| add(add([0.0; 2], f.e, p[0]), f.n, p[1]);
@@ -388,15 +409,15 @@ impl Launcher {
             }
         };
         let c_g = add(c_o, at(guide.cg_m), -alphad * alphad);
-        project(guide.mass_kg, &Self::jacobian(&f, guide.cg_m, false), c_g);
+        project(guide.mass_kg, &f.jg, c_g);
         if let Some(r) = rider {
-            let p = Self::rider_at(q, r);
+            let p = f.at_p;
             let c_p = add(
                 add(c_o, at(p), -alphad * alphad),
                 f.n,
                 2.0 * qd[XI] * alphad,
             );
-            project(r.mass_kg, &Self::jacobian(&f, p, true), c_p);
+            project(r.mass_kg, &f.jp, c_p);
         }
         for &k in Self::locked(rider) {
             h[k] = 0.0;
@@ -406,7 +427,10 @@ impl Launcher {
 
     /// The generalised force of gravity.
     fn gravity(&self, q: &Vec5, guide: &GuideBody, rider: Option<&Rider>) -> Vec5 {
-        let f = self.frame(q);
+        self.gravity_f(&self.frame(q, guide, rider), guide, rider)
+    }
+
+    fn gravity_f(&self, f: &Frame, guide: &GuideBody, rider: Option<&Rider>) -> Vec5 {
         let g = self.p.gravity_m_per_s2;
         let mut out = Vec5::zeros();
         out[Y] -= self.p.platform_kg * g;
@@ -415,17 +439,27 @@ impl Launcher {
                 out[i] -= mass * g * j[i][1];
             }
         };
-        weigh(guide.mass_kg, &Self::jacobian(&f, guide.cg_m, false));
+        weigh(guide.mass_kg, &f.jg);
         if let Some(r) = rider {
-            weigh(r.mass_kg, &Self::jacobian(&f, Self::rider_at(q, r), true));
+            weigh(r.mass_kg, &f.jp);
         }
         out
     }
 
     /// Mount `i`'s deflection and its rate.
     pub fn mount_deflection(&self, i: usize, q: &Vec5, qd: &Vec5, base: &Base) -> (f64, f64) {
+        self.deflection(i, q[A].sin_cos(), q, qd, base)
+    }
+
+    fn deflection(
+        &self,
+        i: usize,
+        (sa, ca): (f64, f64),
+        q: &Vec5,
+        qd: &Vec5,
+        base: &Base,
+    ) -> (f64, f64) {
         let x = self.p.mounts[i].x_m;
-        let (sa, ca) = q[A].sin_cos();
         (
             q[Y] + x * sa - base.s_m[i],
             qd[Y] + x * ca * qd[A] - base.rate_m_s[i],
@@ -435,8 +469,12 @@ impl Launcher {
     /// Mount `i`'s force on the platform, upwards, N (its static share
     /// included).
     pub fn mount_force_n(&self, i: usize, q: &Vec5, qd: &Vec5, base: &Base) -> f64 {
+        self.mount_force(i, q[A].sin_cos(), q, qd, base)
+    }
+
+    fn mount_force(&self, i: usize, sc: (f64, f64), q: &Vec5, qd: &Vec5, base: &Base) -> f64 {
         let m = &self.p.mounts[i];
-        let (d, dd) = self.mount_deflection(i, q, qd, base);
+        let (d, dd) = self.deflection(i, sc, q, qd, base);
         let c = if self.damped {
             m.damping_n_s_per_m
         } else {
@@ -455,10 +493,22 @@ impl Launcher {
         rider: Option<&Rider>,
         base: &Base,
     ) -> Vec5 {
-        let mut out = self.gravity(q, guide, rider);
-        let ca = q[A].cos();
+        self.forces_f(&self.frame(q, guide, rider), q, qd, guide, rider, base)
+    }
+
+    fn forces_f(
+        &self,
+        f: &Frame,
+        q: &Vec5,
+        qd: &Vec5,
+        guide: &GuideBody,
+        rider: Option<&Rider>,
+        base: &Base,
+    ) -> Vec5 {
+        let mut out = self.gravity_f(f, guide, rider);
+        let ca = f.ca;
         for i in 0..2 {
-            let fi = self.mount_force_n(i, q, qd, base);
+            let fi = self.mount_force(i, (f.sa, f.ca), q, qd, base);
             out[Y] += fi;
             out[A] += fi * self.p.mounts[i].x_m * ca;
         }
@@ -475,10 +525,8 @@ impl Launcher {
             // the rocket reading (the exhaust pushes the rigid pair); in
             // the guide reading it is internal to the pair.
             if self.p.thrust == ThrustReaction::Rocket {
-                let f = self.frame(q);
-                let j = Self::jacobian(&f, Self::rider_at(q, r), true);
                 for i in [Y, A, B] {
-                    out[i] += r.thrust_n * dot(j[i], f.e);
+                    out[i] += r.thrust_n * dot(f.jp[i], f.e);
                 }
             }
         }
@@ -495,9 +543,10 @@ impl Launcher {
         rider: Option<&Rider>,
         base: &Base,
     ) -> Option<Vec5> {
-        let m = self.mass_matrix(q, guide, rider);
-        let rhs = self.forces(q, qd, guide, rider, base) - self.velocity_terms(q, qd, guide, rider);
-        let mut rhs = rhs;
+        let f = self.frame(q, guide, rider);
+        let m = self.mass_matrix_f(&f, guide, rider);
+        let mut rhs = self.forces_f(&f, q, qd, guide, rider, base)
+            - self.velocity_terms_f(&f, qd, guide, rider);
         for &k in Self::locked(rider) {
             rhs[k] = 0.0;
         }
@@ -519,7 +568,7 @@ impl Launcher {
         for &k in Self::locked(rider) {
             t -= 0.5 * qd[k] * qd[k];
         }
-        let f = self.frame(q);
+        let f = self.frame(q, guide, rider);
         let g = self.p.gravity_m_per_s2;
         let height = |at: [f64; 2]| q[Y] + f.r_o[1] + at[0] * f.e[1] + at[1] * f.n[1];
         let mut v = g * (self.p.platform_kg * q[Y] + guide.mass_kg * height(guide.cg_m));

@@ -219,13 +219,17 @@ impl System {
     }
 
     /// The carrier's and the platform's displacements at mount `i`.
-    fn measured(&self, s: &SysState, i: usize) -> Measured {
-        let c = self.p.carrier.motion(s.t);
+    fn measured(
+        &self,
+        s: &SysState,
+        i: usize,
+        c: &super::carrier::CarrierMotion,
+        (sa, ca): (f64, f64),
+    ) -> Measured {
         let (y0, yd0) = c.at(self.p.mounts_on_carrier_m[i]);
         let (w, wd) = super::carrier::fade(s.t, self.p.carrier_fade_s);
         let (yc, ycd) = (w * y0, wd * y0 + w * yd0);
         let x = self.p.launcher.mounts[i].x_m;
-        let (sa, ca) = s.q[A].sin_cos();
         Measured {
             carrier_m: yc,
             carrier_rate_m_s: ycd,
@@ -238,8 +242,10 @@ impl System {
     pub fn base(&self, s: &SysState) -> (Base, [(f64, f64); 2]) {
         let mut b = Base::default();
         let mut strokes = [(0.0, 0.0); 2];
+        let c = self.p.carrier.motion(s.t);
+        let sc = s.q[A].sin_cos();
         for (i, servo) in self.servos.iter().enumerate() {
-            let m = self.measured(s, i);
+            let m = self.measured(s, i, &c, sc);
             let servo = Servo {
                 gains: s.gains[i],
                 ..*servo
@@ -253,7 +259,13 @@ impl System {
     }
 
     fn rates(&self, s: &SysState) -> Rates {
-        let guide = self.guide(s.loaded, s.active.map(|a| a.tube));
+        self.rates_with(s, &self.guide(s.loaded, s.active.map(|a| a.tube)))
+    }
+
+    /// [`Self::rates`] with the guide's body given (it changes only when a
+    /// rocket starts or leaves: once per RK4 step, not per stage).
+    fn rates_with(&self, s: &SysState, guide: &GuideBody) -> Rates {
+        let guide = *guide;
         let rider = self.rider(s);
         let (base, strokes) = self.base(s);
         let qdd = self
@@ -291,10 +303,11 @@ impl System {
     }
 
     fn rk4(&self, s: &SysState, h: f64) -> SysState {
-        let k1 = self.rates(s);
-        let k2 = self.rates(&Self::advanced(s, &k1, h / 2.0));
-        let k3 = self.rates(&Self::advanced(s, &k2, h / 2.0));
-        let k4 = self.rates(&Self::advanced(s, &k3, h));
+        let g = self.guide(s.loaded, s.active.map(|a| a.tube));
+        let k1 = self.rates_with(s, &g);
+        let k2 = self.rates_with(&Self::advanced(s, &k1, h / 2.0), &g);
+        let k3 = self.rates_with(&Self::advanced(s, &k2, h / 2.0), &g);
+        let k4 = self.rates_with(&Self::advanced(s, &k3, h), &g);
         let r = Rates {
             qd: (k1.qd + (k2.qd + k3.qd) * 2.0 + k4.qd) / 6.0,
             qdd: (k1.qdd + (k2.qdd + k3.qdd) * 2.0 + k4.qdd) / 6.0,
