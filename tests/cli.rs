@@ -224,8 +224,24 @@ fn profiles_lists_the_default() {
 #[test]
 fn every_verb_has_help() {
     for verb in [
-        "run", "sim", "modes", "profiles", "bench", "fire", "abort", "reset", "echo", "events",
-        "resim", "recover", "inspect", "replay", "pause", "resume", "step",
+        "run",
+        "sim",
+        "modes",
+        "profiles",
+        "bench",
+        "fire",
+        "abort",
+        "reset",
+        "echo",
+        "events",
+        "resim",
+        "recover",
+        "inspect",
+        "replay",
+        "pause",
+        "resume",
+        "step",
+        "set-isolation",
     ] {
         let o = launchsim(&[verb, "--help"]);
         assert!(o.status.success(), "{verb}");
