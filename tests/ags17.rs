@@ -9,47 +9,19 @@ use common::*;
 
 const AGS17: &str = include_str!("../motion-profiles/profiles/ags17.toml");
 
-fn run(args: &[&str]) -> (bool, String, String) {
-    let o = launchsim().args(args).output().expect("launchsim");
-    (
-        o.status.success(),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
-/// `sim` on an edited bundled profile: its stderr, asserting a refusal
-/// naming the file.
+/// `sim` on an edited bundled profile, refused: its stderr.
 fn refused(name: &str, from: &str, to: &str) -> String {
-    assert!(AGS17.contains(from), "fixture {from:?}");
-    let dir = temp_dir("ags17-bad");
-    let p = dir.join(name);
-    std::fs::write(&p, AGS17.replacen(from, to, 1)).expect("write");
-    let (ok, _, err) = run(&[
-        "sim",
-        "--profile",
-        p.to_str().expect("utf8"),
-        "--duration",
-        "10ms",
-    ]);
-    assert!(!ok, "accepted: {err}");
-    assert!(err.contains(name) && !err.contains("panicked"), "{err}");
-    err
+    refused_edit(AGS17, "ags17-bad", (name, from, to))
 }
 
-/// The rounds table's rows: (round, ignition s, peak MPa, muzzle m/s, cycle).
+/// The rounds table's rows.
 fn rows(out: &str) -> Vec<Vec<String>> {
-    out.lines()
-        .skip_while(|l| !l.starts_with("rounds ("))
-        .skip(2)
-        .take_while(|l| l.starts_with("  ") && !l.contains(':'))
-        .map(|l| l.split_whitespace().map(str::to_string).collect())
-        .collect()
+    rounds_rows(out)
 }
 
 #[test]
 fn a_burst_of_five_prints_its_rounds_with_the_rate_of_fire_from_the_bolt() {
-    let (ok, out, err) = run(&[
+    let (ok, out, err) = run_cli(&[
         "sim",
         "--profile",
         "ags17",
@@ -85,7 +57,7 @@ fn a_burst_of_five_prints_its_rounds_with_the_rate_of_fire_from_the_bolt() {
     );
 
     // A single shot is one round.
-    let (ok, out, err) = run(&[
+    let (ok, out, err) = run_cli(&[
         "sim",
         "--profile",
         "ags17",
@@ -100,7 +72,7 @@ fn a_burst_of_five_prints_its_rounds_with_the_rate_of_fire_from_the_bolt() {
 
 #[test]
 fn the_box_runs_empty_then_launches_are_refused_naming_why() {
-    let (ok, out, err) = run(&[
+    let (ok, out, err) = run_cli(&[
         "sim",
         "--profile",
         "ags17",
@@ -163,9 +135,9 @@ fn profiles_no_physics_allows_are_refused_at_load() {
     )
     .expect("write");
     let p = p.to_str().expect("utf8");
-    let (ok, _, err) = run(&["sim", "--profile", p, "--duration", "10ms"]);
+    let (ok, _, err) = run_cli(&["sim", "--profile", p, "--duration", "10ms"]);
     assert!(ok, "{err}");
-    let (ok, _, err) = run(&[
+    let (ok, _, err) = run_cli(&[
         "sim",
         "--profile",
         p,
@@ -204,12 +176,7 @@ fn profiles_no_physics_allows_are_refused_at_load() {
 
 /// `sim` of the bundled profile with `from` replaced by `to`, then `args`.
 fn sim_edited(name: &str, from: &str, to: &str, args: &[&str]) -> (bool, String, String) {
-    assert!(AGS17.contains(from), "fixture {from:?}");
-    let p = temp_dir("ags17-edited").join(name);
-    std::fs::write(&p, AGS17.replacen(from, to, 1)).expect("write");
-    let mut all = vec!["sim", "--profile", p.to_str().expect("utf8")];
-    all.extend_from_slice(args);
-    run(&all)
+    common::sim_edited(AGS17, "ags17-edited", (name, from, to), args)
 }
 
 #[test]
@@ -254,7 +221,7 @@ fn a_recoil_too_short_to_feed_is_a_named_stoppage() {
 
 #[test]
 fn the_gun_on_its_tripod_has_modes() {
-    let (ok, out, err) = run(&["modes", "--profile", "ags17"]);
+    let (ok, out, err) = run_cli(&["modes", "--profile", "ags17"]);
     assert!(ok, "{err}");
     assert!(
         out.contains("θy gun body pitch") && out.contains("z gun body heave"),

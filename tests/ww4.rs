@@ -10,45 +10,24 @@ use common::*;
 
 const WW4: &str = include_str!("../motion-profiles/profiles/ww4.toml");
 
-fn run(args: &[&str]) -> (bool, String, String) {
-    let o = launchsim().args(args).output().expect("launchsim");
-    (
-        o.status.success(),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
 /// `sim` of the bundled profile with `from` replaced by `to`, then `args`.
 fn sim_edited(name: &str, from: &str, to: &str, args: &[&str]) -> (bool, String, String) {
-    assert!(WW4.contains(from), "fixture {from:?}");
-    let p = temp_dir("ww4-edited").join(name);
-    std::fs::write(&p, WW4.replacen(from, to, 1)).expect("write");
-    let mut all = vec!["sim", "--profile", p.to_str().expect("utf8")];
-    all.extend_from_slice(args);
-    run(&all)
+    common::sim_edited(WW4, "ww4-edited", (name, from, to), args)
 }
 
+/// `sim` on an edited bundled profile, refused: its stderr.
 fn refused(name: &str, from: &str, to: &str) -> String {
-    let (ok, _, err) = sim_edited(name, from, to, &["--duration", "10ms"]);
-    assert!(!ok, "accepted: {err}");
-    assert!(err.contains(name) && !err.contains("panicked"), "{err}");
-    err
+    refused_edit(WW4, "ww4-bad", (name, from, to))
 }
 
 /// The rounds table's rows.
 fn rows(out: &str) -> Vec<Vec<String>> {
-    out.lines()
-        .skip_while(|l| !l.starts_with("rounds ("))
-        .skip(2)
-        .take_while(|l| l.starts_with("  ") && !l.contains(':'))
-        .map(|l| l.split_whitespace().map(str::to_string).collect())
-        .collect()
+    rounds_rows(out)
 }
 
 #[test]
 fn a_salvo_fires_the_pack_at_the_fire_controls_interval_and_flies_every_rocket() {
-    let (ok, out, err) = run(&[
+    let (ok, out, err) = run_cli(&[
         "sim",
         "--profile",
         "ww4",
@@ -127,7 +106,7 @@ fn a_rocket_that_never_leaves_the_guide_is_a_named_stoppage() {
 
 #[test]
 fn the_launcher_has_modes_for_passive_and_active_mounts() {
-    let (ok, out, err) = run(&["modes", "--profile", "ww4"]);
+    let (ok, out, err) = run_cli(&["modes", "--profile", "ww4"]);
     assert!(ok, "{err}");
     assert!(
         out.contains("y platform heave")
@@ -143,7 +122,7 @@ fn the_launcher_has_modes_for_passive_and_active_mounts() {
     );
     assert!(ok, "{err}: {act}");
     let p = temp_dir("ww4-edited").join("act.toml");
-    let (ok, active, err) = run(&["modes", "--profile", p.to_str().expect("utf8")]);
+    let (ok, active, err) = run_cli(&["modes", "--profile", p.to_str().expect("utf8")]);
     assert!(ok, "{err}");
     // The ideal servo's k_s2 = −2 triples the mounts' stiffness: the heave
     // mode's frequency rises by about √3.

@@ -14,13 +14,14 @@ use rt_core::{LoopStats, Model};
 
 use driver::RtArgs;
 
-/// `launchsim bench loop`.
+/// What a loop bench runs: the profile, for how long, which launches,
+/// on which platform (`bench loop` and `bench tick`).
 #[derive(Args, Clone, Debug)]
-pub struct LoopArgs {
+pub struct LaunchArgs {
     /// Bundled profile name or path.
     #[arg(long, default_value = motion_profiles::DEFAULT_PROFILE)]
     pub profile: String,
-    /// How long to measure.
+    /// How long to measure (sim time).
     #[arg(long, default_value = "20s")]
     pub duration: String,
     /// Tick rate.
@@ -39,6 +40,14 @@ pub struct LoopArgs {
     /// (the profile's station) or `none`.
     #[arg(long, default_value = motion_profiles::platform::AUTO_PLATFORM)]
     pub platform: String,
+}
+
+/// `launchsim bench loop`.
+#[derive(Args, Clone, Debug)]
+pub struct LoopArgs {
+    /// What to run.
+    #[command(flatten)]
+    pub launches: LaunchArgs,
     /// Real-time options of the loop thread.
     #[command(flatten)]
     pub rt: RtArgs,
@@ -125,18 +134,22 @@ impl ModelVisitor for Job {
 
 /// The profile, the launches and the platform a loop bench's arguments name.
 pub(crate) fn setup(
-    profile: &str,
-    duration: &str,
-    rate_hz: u64,
-    fire_every: &str,
-    burst: u32,
-    platform: &str,
+    a: &LaunchArgs,
 ) -> Result<(
     motion_profiles::Profile,
     Launches,
     Option<rt_core::cueing::Cueing>,
     u64,
 )> {
+    let LaunchArgs {
+        profile,
+        duration,
+        rate_hz,
+        fire_every,
+        burst,
+        platform,
+    } = a;
+    let (rate_hz, burst) = (*rate_hz, *burst);
     if rate_hz == 0 || NS_PER_S % rate_hz != 0 {
         bail!("--rate-hz {rate_hz}: 1 s must divide into whole-ns ticks");
     }
@@ -147,7 +160,7 @@ pub(crate) fn setup(
         bail!("--duration {duration}: shorter than one tick");
     }
     let fire_every_ticks = parse_duration_ns(fire_every).context("--fire-every")? / dt_ns;
-    let cueing = match platform {
+    let cueing = match platform.as_str() {
         "none" => None,
         p => Some(driver::cueing(
             &motion_profiles::load_platform(profile.platform_named(p), dt_ns)?,
@@ -164,14 +177,7 @@ pub(crate) fn setup(
 
 /// `launchsim bench loop`.
 pub fn run(a: LoopArgs) -> Result<()> {
-    let (profile, launches, cueing, dt_ns) = setup(
-        &a.profile,
-        &a.duration,
-        a.rate_hz,
-        &a.fire_every,
-        a.burst,
-        &a.platform,
-    )?;
+    let (profile, launches, cueing, dt_ns) = setup(&a.launches)?;
     let job = Job {
         launches,
         rt: a.rt.config(),

@@ -15,29 +15,14 @@ use rt_core::Model;
 use rt_core::executive::NullSink;
 use rt_core::pacing::monotonic_ns;
 
-use crate::looping::{Launches, executive, setup};
+use crate::looping::{LaunchArgs, Launches, executive, setup};
 
 /// `launchsim bench tick`.
 #[derive(Args, Clone, Debug)]
 pub struct TickArgs {
-    /// Bundled profile name or path.
-    #[arg(long, default_value = motion_profiles::DEFAULT_PROFILE)]
-    pub profile: String,
-    /// How much simulated time each run covers.
-    #[arg(long, default_value = "3.5s")]
-    pub duration: String,
-    /// Tick rate.
-    #[arg(long, default_value_t = 1000)]
-    pub rate_hz: u64,
-    /// Fire a launch this often (as `bench loop`).
-    #[arg(long, default_value = "2s")]
-    pub fire_every: String,
-    /// Fires per launch (as `bench loop`).
-    #[arg(long, default_value_t = 1)]
-    pub burst: u32,
-    /// Motion platform, engaged at the start (as `bench loop`).
-    #[arg(long, default_value = motion_profiles::platform::AUTO_PLATFORM)]
-    pub platform: String,
+    /// What to run (as `bench loop`).
+    #[command(flatten)]
+    pub launches: LaunchArgs,
     /// How many identical runs.
     #[arg(long, default_value_t = 15)]
     pub reps: usize,
@@ -86,14 +71,7 @@ fn summary(v: &mut [u64]) -> String {
 /// `launchsim bench tick`.
 pub fn run(a: TickArgs) -> Result<()> {
     anyhow::ensure!(a.reps >= 2, "--reps {}: at least 2 runs", a.reps);
-    let (profile, launches, cueing, dt_ns) = setup(
-        &a.profile,
-        &a.duration,
-        a.rate_hz,
-        &a.fire_every,
-        a.burst,
-        &a.platform,
-    )?;
+    let (profile, launches, cueing, dt_ns) = setup(&a.launches)?;
     let mut runs = Vec::with_capacity(a.reps);
     for _ in 0..a.reps {
         let job = Job {

@@ -318,3 +318,54 @@ pub fn resim_tampered(file: &std::path::Path, value: f64) -> String {
     assert_eq!(o.status.code(), Some(1), "{err}");
     err
 }
+
+/// `launchsim ARGS`: success, stdout, stderr.
+pub fn run_cli(args: &[&str]) -> (bool, String, String) {
+    let o = launchsim().args(args).output().expect("launchsim");
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// A bundled profile's text `base` with `from` replaced by `to` (which must
+/// be there), written as `name` into the test's directory.
+pub fn edited_profile(base: &str, test: &str, name: &str, from: &str, to: &str) -> PathBuf {
+    assert!(base.contains(from), "fixture {from:?}");
+    let p = temp_dir(test).join(name);
+    std::fs::write(&p, base.replacen(from, to, 1)).expect("write");
+    p
+}
+
+/// `sim` of the edited profile (see [`edited_profile`]), then `args`.
+pub fn sim_edited(
+    base: &str,
+    test: &str,
+    (name, from, to): (&str, &str, &str),
+    args: &[&str],
+) -> (bool, String, String) {
+    let p = edited_profile(base, test, name, from, to);
+    let mut all = vec!["sim", "--profile", p.to_str().expect("utf8")];
+    all.extend_from_slice(args);
+    run_cli(&all)
+}
+
+/// `sim` of an edited profile for 10 ms, refused: its stderr, which must
+/// name the file and not be a panic.
+pub fn refused_edit(base: &str, test: &str, edit: (&str, &str, &str)) -> String {
+    let (ok, _, err) = sim_edited(base, test, edit, &["--duration", "10ms"]);
+    assert!(!ok, "accepted: {err}");
+    assert!(err.contains(edit.0) && !err.contains("panicked"), "{err}");
+    err
+}
+
+/// The rows of `sim`'s rounds table, split on whitespace.
+pub fn rounds_rows(out: &str) -> Vec<Vec<String>> {
+    out.lines()
+        .skip_while(|l| !l.starts_with("rounds ("))
+        .skip(2)
+        .take_while(|l| l.starts_with("  ") && !l.contains(':'))
+        .map(|l| l.split_whitespace().map(str::to_string).collect())
+        .collect()
+}

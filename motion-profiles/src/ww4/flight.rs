@@ -69,6 +69,7 @@ pub fn fly_round(r: &RocketParams, roll_arm_m: f64, exit: &RoundExit, dt_s: f64)
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ww4::rocket::tests::rocket;
 
     fn exit(elevation_deg: f64, pitch_rate: f64) -> RoundExit {
         RoundExit {
@@ -86,21 +87,6 @@ mod tests {
             muzzle_velocity_m_s: 40.0,
             peak_pressure_pa: 0.0,
             time_in_bore_s: 0.076,
-        }
-    }
-
-    fn rocket() -> RocketParams {
-        RocketParams {
-            mass_kg: 10.0,
-            propellant_kg: 3.2,
-            burn_time_s: 1.1,
-            rise_s: 0.01,
-            exhaust_velocity_m_s: 2000.0,
-            diameter_m: 0.07,
-            length_m: 1.2,
-            spin_at_burnout_rev_s: 20.0,
-            detent_n: 1500.0,
-            travel_m: 1.5,
         }
     }
 

@@ -87,6 +87,21 @@ pub struct Gains {
     pub platform: f64,
 }
 
+/// The two devices' gains from a command's four (`k_s1` front, rear,
+/// `k_s2` front, rear).
+pub fn device_gains(g: [f64; 4]) -> [Gains; 2] {
+    [
+        Gains {
+            carrier: g[0],
+            platform: g[2],
+        },
+        Gains {
+            carrier: g[1],
+            platform: g[3],
+        },
+    ]
+}
+
 /// The servos (both alike).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ServoParams {

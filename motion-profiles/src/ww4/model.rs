@@ -281,18 +281,9 @@ impl Model for Ww4Model {
         let Some(mode) = IsolationMode::from_code(setting.mode) else {
             return Err(ModelRefusal::UnknownIsolationMode { mode: setting.mode });
         };
-        let gains = setting.gains().map_or(self.s.sys.gains, |g| {
-            [
-                Gains {
-                    carrier: g[0],
-                    platform: g[2],
-                },
-                Gains {
-                    carrier: g[1],
-                    platform: g[3],
-                },
-            ]
-        });
+        let gains = setting
+            .gains()
+            .map_or(self.s.sys.gains, super::isolation::device_gains);
         self.switch_isolation(mode, gains);
         Ok(())
     }

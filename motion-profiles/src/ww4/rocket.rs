@@ -154,9 +154,11 @@ impl RocketParams {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
+    /// A 70 mm rocket of the class (the tests' fixture; the profile cites
+    /// its own).
     pub(crate) fn rocket() -> RocketParams {
         RocketParams {
             mass_kg: 10.0,

@@ -124,16 +124,7 @@ pub fn check_setting(
             "gain {n} {v}: must be a finite number in [-50, 50]"
         ));
     }
-    let gains = [
-        Gains {
-            carrier: g[0],
-            platform: g[2],
-        },
-        Gains {
-            carrier: g[1],
-            platform: g[3],
-        },
-    ];
+    let gains = super::isolation::device_gains(g);
     check(sys, IsolationMode::Active, gains)
 }
 
