@@ -57,8 +57,8 @@ The flight (bm21/flight.rs, its equations written out here): 12 states
 V, γ, χ, ϑ, ψ, ν, ω_x, ω_y, ω_z, X, Y, H; the ISA atmosphere, the assumed
 drag law (Fritsch-Carlson cubic, tangents zero at the ends), the normal
 force, static and damping moments, the gyroscopic terms in the non-rolling
-frame; the mean thrust m_p c / t_b to burnout (the flight model's law),
-mass linear in time; started at the exit from the rocket's earth velocity
+frame; a constant thrust P₀ to burnout with the mass linear in time, shifted
+so that both continue the guide's past the rise (ww4/flight.rs); started at the exit from the rocket's earth velocity
 (V, γ, χ), the guide's direction (ϑ = α), ω_y = −α̇ and the spin, its clock
 at the time on guide; cut at H = 0 descending. Range along X, deviation
 −Y (positive right), apex the largest H (an event at γ = 0).
@@ -481,7 +481,12 @@ class Flight:
 
     def __init__(self, p, method):
         self.p, self.method, self.nfev = p, method, 0
-        self.flow = p.mp / p.tb
+        # ww4/flight.rs: the constant flow P₀ / c, the mass shifted by the
+        # rise's deficit P₀ rise / 2c, so that the flight's mass and thrust
+        # continue the guide's past the rise.
+        p0 = p.mp * p.cx / (p.tb - 0.5 * p.rise)
+        self.flow = p0 / p.cx
+        self.m_start = p.m0 + p0 * p.rise / (2.0 * p.cx)
         self.area = math.pi * p.d * p.d / 4.0
         self.it0 = p.it0
         self.ix0 = p.ix0
@@ -515,7 +520,7 @@ class Flight:
         self.nfev += 1
         p = self.p
         v, gam, chi, th, psi, _nu, wx, wy, wz, _x, _y, h = s
-        m = p.m0 - self.flow * min(max(t, 0.0), p.tb)
+        m = self.m_start - self.flow * min(max(t, 0.0), p.tb)
         ix, it = self.ix0 * m / p.m0, self.it0 * m / p.m0
         rho, a = self.atmosphere(h)
         qs = 0.5 * rho * v * v * self.area

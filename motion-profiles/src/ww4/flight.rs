@@ -13,9 +13,10 @@
 //! `assumed:` (no 70 mm aerodynamic data in the seeds or the notes): the
 //! same coefficients as the 9M22U's (a finned rocket of the same layout:
 //! C_Nα 10/rad, static margin 2 calibres, C_mq −1000, C_lp −0.1, the same
-//! drag curve over Mach). The thrust in flight is the motor's mean
-//! (`m_prop c / t_b`, the flight model's constant-thrust law; the 10 ms
-//! rise, over long before the exit, is not carried over).
+//! drag curve over Mach). The flight model's constant mass flow is set so
+//! that its mass and thrust equal the guide's past the 10 ms rise (found
+//! by the SciPy twin's author: the plain mean thrust left a 13.5 g step at
+//! the exit and 0.42 % of the impulse out).
 
 use rt_core::model::{RoundExit, RoundImpact};
 
@@ -31,9 +32,15 @@ use crate::bm21::flight::{self, LaunchState, Leaving};
 /// The flight model's parameters for the 70 mm rocket.
 pub fn flight_params(r: &RocketParams) -> flight::RocketParams {
     let radius = 0.5 * r.diameter_m;
+    // The flight's law is a constant mass flow from ignition; the guide's
+    // thrust rises over `rise_s` first. Shifted by the rise's deficit
+    // `P₀ rise / 2c`, the flight's mass and thrust equal the guide's at
+    // every time past the rise (the exit): no step at the handover.
+    let deficit = r.full_thrust_n() * r.rise_s / (2.0 * r.exhaust_velocity_m_s);
+    let mass = r.mass_kg + deficit;
     flight::RocketParams {
-        mass_kg: r.mass_kg,
-        propellant_kg: r.propellant_kg,
+        mass_kg: mass,
+        propellant_kg: r.propellant_kg + deficit,
         burn_time_s: r.burn_time_s,
         exhaust_velocity_m_s: r.exhaust_velocity_m_s,
         // The BM-21's tube laws are not used (the exit comes from the
@@ -47,8 +54,8 @@ pub fn flight_params(r: &RocketParams) -> flight::RocketParams {
         cmq: -1000.0,
         clp: -0.1,
         helix_rad: 0.0,
-        ix_kg_m2: 0.9 * 0.5 * r.mass_kg * radius * radius,
-        it_kg_m2: r.mass_kg * r.length_m * r.length_m / 12.0,
+        ix_kg_m2: 0.9 * 0.5 * mass * radius * radius,
+        it_kg_m2: mass * r.length_m * r.length_m / 12.0,
     }
 }
 
@@ -88,6 +95,17 @@ mod tests {
             peak_pressure_pa: 0.0,
             time_in_bore_s: 0.076,
         }
+    }
+
+    #[test]
+    fn the_flights_mass_and_thrust_continue_the_guides() {
+        let r = rocket();
+        let p = flight_params(&r);
+        for t in [0.02, 0.076, 0.5, 1.0] {
+            assert!((p.mass_at(t) - r.mass_at(t)).abs() < 1e-12, "{t}");
+        }
+        let thrust = p.propellant_kg / p.burn_time_s * p.exhaust_velocity_m_s;
+        assert!((thrust - r.full_thrust_n()).abs() < 1e-9 * thrust);
     }
 
     #[test]
