@@ -14,6 +14,10 @@ pub struct ModesArgs {
     /// Override the launcher's attack angle α0, degrees (MFU).
     #[arg(long)]
     pub attack_angle_deg: Option<f64>,
+    /// The mounts as passive or as the active mount's equivalent with an
+    /// ideal servo (WW-4; default: the profile's mode).
+    #[arg(long, value_name = "passive|active")]
+    pub isolation: Option<String>,
 }
 
 pub fn print(a: ModesArgs) -> Result<()> {
@@ -29,6 +33,18 @@ pub fn print(a: ModesArgs) -> Result<()> {
                     "--attack-angle-deg applies to the MFU; the BM-21's elevation is launcher.elevation_deg, the AGS-17's gun.elevation_deg, the WW-4's guide.elevation_deg in its profile"
                 )
             }
+        }
+    }
+    if let Some(mode) = &a.isolation {
+        use motion_profiles::ww4::profile::IsolationModeName as M;
+        let m = match mode.as_str() {
+            "passive" => M::Passive,
+            "active" => M::Active,
+            _ => bail!("--isolation {mode}: passive or active"),
+        };
+        match &mut profile.model {
+            ModelProfile::Ww4(p) => p.isolation.mode = m,
+            _ => bail!("--isolation applies to the WW-4 (ww4), whose mounts have modes"),
         }
     }
     let angle = profile.elevation_deg();

@@ -114,16 +114,11 @@ fn the_launcher_has_modes_for_passive_and_active_mounts() {
             && out.contains("passive mounts"),
         "{out}"
     );
-    let (ok, act, err) = sim_edited(
-        "act.toml",
-        "mode = \"passive\"",
-        "mode = \"active\"",
-        &["--duration", "10ms"],
-    );
-    assert!(ok, "{err}: {act}");
-    let p = temp_dir("ww4-edited").join("act.toml");
-    let (ok, active, err) = run_cli(&["modes", "--profile", p.to_str().expect("utf8")]);
+    let (ok, active, err) = run_cli(&["modes", "--profile", "ww4", "--isolation", "active"]);
     assert!(ok, "{err}");
+    assert!(active.contains("active mounts"), "{active}");
+    let (ok, _, err) = run_cli(&["modes", "--profile", "ags17", "--isolation", "active"]);
+    assert!(!ok && err.contains("applies to the WW-4"), "{err}");
     // The ideal servo's k_s2 = −2 triples the mounts' stiffness: the heave
     // mode's frequency rises by about √3.
     let f = |s: &str| -> f64 {

@@ -13,7 +13,10 @@
 //! (`isolation.mode=passive,active`), the servo's bandwidth
 //! (`isolation.servo_time_constant_s=…`), the carrier
 //! (`carrier.input=standing,harmonic,road`), the exit angle
-//! (`guide.elevation_deg=6,8,10`: the paper's Fig. 11), the thrust's
+//! (`guide.elevation_deg=6,8,10`), the flight's initial conditions alone
+//! (`--set study.exit=prescribed --param study.exit_elevation_deg=10,8,6`
+//! or `study.exit_pitch_rate_rad_s=0,-0.2,-0.4`: the paper's Figs. 11-12,
+//! the exit's speed and place the model's), the thrust's
 //! reading (`rocket.thrust_reaction=guide,rocket`). The paper prints no
 //! values to put beneath a case: no paper row.
 
@@ -127,10 +130,17 @@ impl Study for LaunchStudy {
         let rms = (trace.iter().map(|t| (t.0 - settled).powi(2)).sum::<f64>() / trace.len() as f64)
             .sqrt();
         let heave = trace.iter().map(|t| t.1.abs()).fold(0.0, f64::max);
+        let mut flown = exit;
+        if p.study.exit == "prescribed" {
+            // Seed 004's Figs. 11-12: the flight from given initial angles
+            // (the rocket's speed and place are the model's).
+            flown.elevation_rad = p.study.exit_elevation_deg.to_radians();
+            flown.pitch_rate_rad_s = p.study.exit_pitch_rate_rad_s;
+        }
         let (range, deviation) = match motion_profiles::flight_of(profile).filter(|_| self.flights)
         {
             Some(fly) => {
-                let i = fly(&exit);
+                let i = fly(&flown);
                 (i.range_m, i.deviation_m)
             }
             None => (f64::NAN, f64::NAN),
@@ -139,8 +149,8 @@ impl Study for LaunchStudy {
             peak,
             rms,
             heave,
-            exit.elevation_rad.to_degrees(),
-            exit.pitch_rate_rad_s,
+            flown.elevation_rad.to_degrees(),
+            flown.pitch_rate_rad_s,
             exit.time_in_bore_s,
             range,
             deviation,

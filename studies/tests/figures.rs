@@ -408,6 +408,18 @@ fn the_ww4_launch_study_shows_the_active_mount_the_readings_and_the_exit_angle()
         c.iter()
             .all(|c| c.scores[rate] < 0.0 && c.scores[range] > 1000.0)
     );
+    // Figs. 11-12 prescribed: 10°/8°/6° and 0/−0.2/−0.4 rad/s at exit.
+    let prescribed = sweep::with_set(&profile, "study.exit=prescribed").expect("set");
+    let run_p = |p: &str| {
+        let param = sweep::parse(p, &prescribed).expect("param");
+        sweep::run(&prescribed, study.as_ref(), &param, 2, &no_progress).expect("run")
+    };
+    let c = run_p("study.exit_elevation_deg=10,8,6");
+    assert!(c[0].scores[range] > c[1].scores[range] && c[1].scores[range] > c[2].scores[range]);
+    assert!((c[2].scores[elev] - 6.0).abs() < 1e-9);
+    let c = run_p("study.exit_pitch_rate_rad_s=0,-0.2,-0.4");
+    assert!(c[0].scores[range] > c[1].scores[range] && c[1].scores[range] > c[2].scores[range]);
+    assert_eq!(c[1].scores[rate], -0.2);
     // Without flights, no range.
     let dry = declared(
         &profile,

@@ -176,6 +176,20 @@ pub struct CarrierToml {
     pub suspension_damping_n_s_per_m: [f64; 2],
 }
 
+/// `[study]`: how `launchsim sweep` flies a case's rocket.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StudyToml {
+    /// `"model"`: from the model's exit; `"prescribed"`: the model's exit
+    /// speed and place with the elevation and pitch rate below (seed 004's
+    /// Figs. 11-12: the flight's sensitivity to its initial conditions).
+    pub exit: String,
+    /// Prescribed exit elevation, degrees.
+    pub exit_elevation_deg: f64,
+    /// Prescribed exit pitch rate, rad/s (negative: nose down).
+    pub exit_pitch_rate_rad_s: f64,
+}
+
 /// The `ww4` profile.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -202,6 +216,8 @@ pub struct Ww4Profile {
     pub isolation: IsolationToml,
     /// The carrier.
     pub carrier: CarrierToml,
+    /// The sweep's case.
+    pub study: StudyToml,
     /// Salvos (`[[program]]`).
     #[serde(default, rename = "program")]
     pub programs: Vec<crate::program::ProgramSpec>,
@@ -541,6 +557,27 @@ impl Ww4Profile {
                 "\"standing\", \"harmonic\" or \"road\"",
             ));
         }
+        if !matches!(self.study.exit.as_str(), "model" | "prescribed") {
+            return Err(invalid(
+                "study.exit",
+                format!("\"{}\"", self.study.exit),
+                "\"model\" (the model's exit) or \"prescribed\" (study.exit_elevation_deg, study.exit_pitch_rate_rad_s)",
+            ));
+        }
+        c.ranges(&[
+            (
+                "study.exit_elevation_deg",
+                self.study.exit_elevation_deg,
+                -10.0,
+                80.0,
+            ),
+            (
+                "study.exit_pitch_rate_rad_s",
+                self.study.exit_pitch_rate_rad_s,
+                -5.0,
+                5.0,
+            ),
+        ])?;
         // What only the built system can tell: it stands, and the loop of
         // the profile's gains is stable (checked active whatever the
         // starting mode: a command may switch to it).
