@@ -286,10 +286,7 @@ pub trait Model: Send {
     /// (checked before: see [`crate::command::CommandKind::SetIsolation`]);
     /// must not allocate. Models without one keep the default, which
     /// refuses.
-    fn set_isolation(
-        &mut self,
-        _setting: &crate::command::IsolationSetting,
-    ) -> Result<(), ModelRefusal> {
+    fn set_isolation(&mut self, _setting: &IsolationSetting) -> Result<(), ModelRefusal> {
         Err(ModelRefusal::NoIsolation)
     }
 
@@ -298,5 +295,56 @@ pub trait Model: Send {
     /// default.
     fn take_stoppage(&mut self) -> Option<Stoppage> {
         None
+    }
+}
+
+/// A `set-isolation` command's content: plain integers, so that commands
+/// stay `Eq`, `Ord` and `Hash` and travel bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct IsolationSetting {
+    /// The mode: 0 passive, 1 active, 2 off-faulted (the servos stuck).
+    pub mode: u8,
+    /// The gains, if changed: `k_s1` front and rear, `k_s2` front and rear,
+    /// as `f64` bit patterns.
+    pub gains_bits: Option<[u64; 4]>,
+}
+
+impl IsolationSetting {
+    /// The mode `mode` with `gains` (`k_s1` front, rear, `k_s2` front, rear)
+    /// or the gains in force.
+    pub fn new(mode: u8, gains: Option<[f64; 4]>) -> Self {
+        Self {
+            mode,
+            gains_bits: gains.map(|g| g.map(f64::to_bits)),
+        }
+    }
+
+    /// The gains, if given.
+    pub fn gains(&self) -> Option<[f64; 4]> {
+        self.gains_bits.map(|g| g.map(f64::from_bits))
+    }
+
+    /// The mode's name.
+    pub fn mode_name(&self) -> &'static str {
+        match self.mode {
+            0 => "passive",
+            1 => "active",
+            2 => "off-faulted",
+            _ => "unknown",
+        }
+    }
+}
+
+impl std::fmt::Display for IsolationSetting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "isolation {}", self.mode_name())?;
+        if let Some(g) = self.gains() {
+            write!(
+                f,
+                ", k_s1 {}/{}, k_s2 {}/{} (front/rear)",
+                g[0], g[1], g[2], g[3]
+            )?;
+        }
+        Ok(())
     }
 }
