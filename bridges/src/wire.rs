@@ -63,6 +63,9 @@
 
 use iceoryx2::prelude::ZeroCopySend;
 
+/// Sender id of commands from the ROS 2 topic `~/command` in events.
+pub const ROS_TOPIC_SENDER: u64 = 0x524f_5332_0000_0001;
+
 /// Layout version of [`CommandRecord`].
 pub const COMMAND_RECORD_VERSION: u32 = 1;
 /// Layout version of [`EventRecord`].

@@ -66,8 +66,10 @@ pub fn parse_isolation(spec: &str) -> Result<rt_core::command::IsolationSetting>
         "off-faulted" => 2,
         m => invalid!("isolation mode '{m}': passive, active or off-faulted"),
     };
-    let gains = if gains.is_empty() {
+    let gains = if !spec.contains(':') {
         None
+    } else if gains.trim().is_empty() {
+        invalid!("isolation '{spec}': gains after ':' (K_S1,K_S2 or four), or no ':'");
     } else {
         let v: Vec<f64> = gains
             .split(',')

@@ -30,8 +30,24 @@ impl Intake {
                 rec.version
             )));
         }
+        let known = if rec.kind == command_kind::SET_ISOLATION {
+            command_flags::HAS_GAINS
+        } else {
+            command_flags::HAS_ELEVATION
+        };
+        if rec.flags & !known != 0 {
+            return Err(malformed(format!("unknown flags {:#x}", rec.flags)));
+        }
+        if rec.reserved != 0 {
+            return Err(malformed("reserved field is not zero".into()));
+        }
         let kind = match (crate::wire::command_kind_of(rec.kind), rec.kind) {
             (Some(kind), _) => kind,
+            (None, command_kind::SET_ISOLATION) if rec.sender == crate::wire::ROS_TOPIC_SENDER => {
+                return Err(malformed(
+                    "set-isolation over ROS 2 is the ~/set_isolation service, not ~/command".into(),
+                ));
+            }
             (None, command_kind::SET_ISOLATION) => {
                 let refused = |t: String| (reason::MODEL_REFUSED, t);
                 let setting = rec
@@ -51,17 +67,6 @@ impl Intake {
             }
             (None, k) => return Err(malformed(format!("unknown command kind {k}"))),
         };
-        let known = if rec.kind == command_kind::SET_ISOLATION {
-            command_flags::HAS_GAINS
-        } else {
-            command_flags::HAS_ELEVATION
-        };
-        if rec.flags & !known != 0 {
-            return Err(malformed(format!("unknown flags {:#x}", rec.flags)));
-        }
-        if rec.reserved != 0 {
-            return Err(malformed("reserved field is not zero".into()));
-        }
         // A profile program with its own laying fires at it.
         let program = (rec.kind == command_kind::PROGRAM)
             .then(|| rec.program_name().ok())
@@ -389,6 +394,49 @@ mod tests {
             (a.kind, a.command_kind, a.count),
             (event_kind::APPLIED, command_kind::PROGRAM, 2)
         );
+    }
+
+    #[test]
+    fn set_isolation_is_checked_by_the_models_check_and_refused_from_the_ros_topic() {
+        use rt_core::command::IsolationSetting;
+        let (tx, rx) = command_queue(16);
+        let mut cfg = IntakeConfig::new(1_000_000, 10_000, 0.0);
+        cfg.isolation = Some(crate::intake::state::IsolationCheck(Arc::new(
+            |s: &IsolationSetting| match s.gains() {
+                Some(g) if g[2] > 0.5 => Err("unstable, pack full: test".to_string()),
+                _ => Ok(()),
+            },
+        )));
+        let mut i = Intake::new(cfg, tx, Arc::new(AtomicU64::new(0)));
+        let ok = IsolationSetting::new(1, Some([-1.0, -0.5, -2.0, -3.0]));
+        let r = CommandRecord::set_isolation(3, 9, timing::NOW, 0, ok);
+        assert!(submit(&mut i, &r, 0).is_empty());
+        assert_eq!(
+            rx.pop().map(|c| c.kind),
+            Some(CommandKind::SetIsolation(ok))
+        );
+        let bad = IsolationSetting::new(1, Some([-1.0, -1.0, 1.5, 1.5]));
+        let e = submit(
+            &mut i,
+            &CommandRecord::set_isolation(3, 10, timing::NOW, 0, bad),
+            0,
+        );
+        assert_eq!(e[0].reason, reason::MODEL_REFUSED);
+        assert!(e[0].text().starts_with("unstable"), "{}", e[0].text());
+        let topic =
+            CommandRecord::set_isolation(crate::wire::ROS_TOPIC_SENDER, 11, timing::NOW, 0, ok);
+        let e = submit(&mut i, &topic, 0);
+        assert_eq!(e[0].reason, reason::MALFORMED);
+        assert!(
+            e[0].text().contains("~/set_isolation service"),
+            "{}",
+            e[0].text()
+        );
+        // A malformed one is refused as such before the model's check.
+        let mut m = CommandRecord::set_isolation(3, 12, timing::NOW, 0, bad);
+        m.reserved = 1;
+        assert_eq!(submit(&mut i, &m, 0)[0].reason, reason::MALFORMED);
+        assert!(rx.pop().is_none());
     }
 
     #[test]

@@ -22,8 +22,9 @@ pub struct RosPorts {
     pub commands: Arc<Handoff<CommandRecord>>,
 }
 
-/// Sender id of commands from `~/command` in events.
-pub const ROS_TOPIC_SENDER: u64 = 0x524f_5332_0000_0001;
+/// Sender id of commands from `~/command` in events (defined beside the
+/// wire records: the intake refuses some kinds from it).
+pub use crate::wire::ROS_TOPIC_SENDER;
 /// Sender id of commands from the Trigger services in events.
 pub const ROS_SERVICE_SENDER: u64 = 0x524f_5332_0000_0002;
 /// How long a Trigger call waits for the loop's acknowledgement.

@@ -234,6 +234,13 @@ mod tests {
     }
 
     #[test]
+    fn a_commands_four_gains_go_to_their_devices() {
+        let [front, rear] = device_gains([1.0, 2.0, 3.0, 4.0]);
+        assert_eq!((front.carrier, front.platform), (1.0, 3.0));
+        assert_eq!((rear.carrier, rear.platform), (2.0, 4.0));
+    }
+
+    #[test]
     fn modes_round_trip_by_name_and_code() {
         for m in [
             IsolationMode::Passive,

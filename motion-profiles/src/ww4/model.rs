@@ -223,8 +223,8 @@ impl Model for Ww4Model {
             }
             let wait = self.ignite_due();
             let h = self.h_s.min(left).min(if wait > 0.0 { wait } else { left });
-            let (ev, x) = self.sys.step(&mut self.s.sys, h);
-            left -= h;
+            let (ev, x, used) = self.sys.step(&mut self.s.sys, h);
+            left -= used;
             if let Some(x) = x {
                 self.exit = Some(self.round_exit(&x, self.dt_s - left));
             }

@@ -81,14 +81,23 @@ pub fn check(sys: &System, mode: IsolationMode, gains: [Gains; 2]) -> Result<(),
         s.loaded &= loaded;
         let (re, hz) = least_damped(sys, &s);
         if re >= -MARGIN_PER_S {
+            // Verdict first and short: an event's text keeps 95 bytes.
+            let g = |v: f64| {
+                let t = format!("{v:.4}");
+                let t = t.trim_end_matches('0').trim_end_matches('.');
+                if t == "-0" {
+                    "0".to_string()
+                } else {
+                    t.to_string()
+                }
+            };
             return Err(format!(
-                "gains k_s1 {}/{}, k_s2 {}/{} (front/rear) make the mounts' loop unstable with the pack {what}: \
-                 a mode at {hz:.1} Hz {} at {re:.2} 1/s (needs below −{MARGIN_PER_S}; the servo's lag {} s)",
-                gains[0].carrier,
-                gains[1].carrier,
-                gains[0].platform,
-                gains[1].platform,
+                "unstable, pack {what}: {hz:.1} Hz mode {} {re:.2}/s; k_s1 {}/{}, k_s2 {}/{}; servo lag {} s",
                 if re > 0.0 { "grows" } else { "barely decays" },
+                g(gains[0].carrier),
+                g(gains[1].carrier),
+                g(gains[0].platform),
+                g(gains[1].platform),
                 sys.params().servo.time_constant_s
             ));
         }
@@ -148,7 +157,13 @@ mod tests {
         assert!(check(&sys, IsolationMode::Active, gains(-2.0)).is_ok());
         assert!(check(&sys, IsolationMode::Active, gains(0.9)).is_ok());
         let e = check(&sys, IsolationMode::Active, gains(1.2)).expect_err("unstable");
-        assert!(e.contains("k_s2 1.2/1.2") && e.contains("unstable"), "{e}");
+        assert!(
+            e.starts_with("unstable") && e.contains("k_s2 1.2/1.2"),
+            "{e}"
+        );
+        // It fits an event's 95-byte text whole, even with long gains.
+        let e = check(&sys, IsolationMode::Active, gains(1.0 + 0.1 + 0.2)).expect_err("unstable");
+        assert!(e.len() <= 95, "{} bytes: {e}", e.len());
         // Passive and faulted modes are not the loop's.
         assert!(check(&sys, IsolationMode::Passive, gains(5.0)).is_ok());
     }
@@ -190,7 +205,7 @@ mod tests {
         let sys = System::new(p).expect("stands");
         // Stable with the ideal servo, unstable with a 20 ms lag.
         let e = check(&sys, IsolationMode::Active, gains(-8.0)).expect_err("lag");
-        assert!(e.contains("the servo's lag 0.02 s"), "{e}");
+        assert!(e.contains("servo lag 0.02 s"), "{e}");
         assert!(check(&sys, IsolationMode::Active, gains(-0.5)).is_ok());
         let ideal =
             System::new(params(ThrustReaction::Guide, IsolationMode::Active)).expect("stands");

@@ -408,10 +408,11 @@ impl System {
         }
     }
 
-    /// Advances `s` by `h`, landing on every event; returns the events
-    /// and the exit if a rocket left (one rocket moves at a time, so at
-    /// most one).
-    pub fn step(&self, s: &mut SysState, h: f64) -> (u32, Option<Exit>) {
+    /// Advances `s` by `h`, landing on every event; returns the events,
+    /// the exit if a rocket left (one rocket moves at a time, so at most
+    /// one) and the time advanced (`h` unless 16 events fell in it: the
+    /// caller steps on with the rest).
+    pub fn step(&self, s: &mut SysState, h: f64) -> (u32, Option<Exit>, f64) {
         let (mut events, mut exit) = (0, None);
         let mut left = h;
         for _ in 0..16 {
@@ -487,7 +488,7 @@ impl System {
             }
             *s = at;
         }
-        (events, exit)
+        (events, exit, h - left.max(0.0))
     }
 
     /// A rocket still held at burnout will not leave: stuck.

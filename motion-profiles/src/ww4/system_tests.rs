@@ -69,7 +69,8 @@ fn launch(p: Ww4Params, h: f64, until: f64) -> (Vec<(f64, f64, f64)>, Option<Exi
         if k == (0.05 / h).round() as usize {
             assert!(sys.ignite(&mut s));
         }
-        let (e, x) = sys.step(&mut s, h);
+        let (e, x, used) = sys.step(&mut s, h);
+        assert!((used - h).abs() < 1e-15, "{used}");
         all |= e;
         exit = exit.or(x);
         trace.push((s.t, s.q[Y], sys.elevation_rad(&s) - alpha0));
