@@ -2,9 +2,13 @@
 //! allocator counts every allocation of a thread marked real-time, over
 //! thousands of MFU ticks that include launches, commands arriving through
 //! the queue, rejected commands, frames and events going into their
-//! handoffs, live statistics and publishing on iceoryx2. The one allocation
-//! iceoryx2 makes per sent sample is served by the fixed RT pool and counted
-//! exactly.
+//! handoffs, live statistics and publishing on iceoryx2 — with iceoryx2
+//! clients (a node, a subscriber and a listener each) joining and leaving
+//! throughout the measured window, for every bundled model. iceoryx2 connects
+//! a new client inside its publisher's `send`, with heap and system calls;
+//! that runs on the motion thread (`bridges::motion_thread`), and these tests
+//! show that none of it reaches the loop thread. Neither the system
+//! allocator nor the RT pool is called.
 
 mod common;
 
@@ -14,6 +18,9 @@ use rt_core::MotionFrame;
 use rt_core::command::{Command, CommandKind, Event, Handoff, When, command_queue};
 use rt_core::executive::Executive;
 use rt_core::stats::LiveStats;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 // The driver's allocator: small allocations of the loop thread come from a
 // fixed pool, anything else it does is counted.
@@ -21,12 +28,67 @@ use rt_core::stats::LiveStats;
 static GLOBAL: rt_core::rt_alloc::RtAllocator = rt_core::rt_alloc::RtAllocator;
 
 use rt_core::rt_alloc::{
-    enter_rt_thread, leave_rt_thread, pool_allocations, pool_blocks_in_use,
-    system_allocations_on_rt_threads,
+    enter_rt_thread, leave_rt_thread, pool_allocations, system_allocations_on_rt_threads,
 };
 
 /// The counter is global: tests that count take turns.
 static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+static PREFIX: std::sync::Once = std::sync::Once::new();
+
+/// This process's own iceoryx2 domain (call holding `SERIAL`).
+fn own_iceoryx2_domain() {
+    // SAFETY: set once, while every other test of this binary waits for
+    // `SERIAL`, before any iceoryx2 node exists.
+    PREFIX.call_once(|| unsafe {
+        std::env::set_var(
+            bridges::iox::PREFIX_ENV,
+            format!("lstest_alloc_{}_", std::process::id()),
+        )
+    });
+}
+
+/// iceoryx2 clients coming and going on another thread: each makes a node,
+/// opens the motion service (a subscriber and a listener), reads for a
+/// while and leaves.
+struct Churn {
+    stop: Arc<AtomicBool>,
+    handle: std::thread::JoinHandle<(u32, u64)>,
+}
+
+fn churn() -> Churn {
+    let stop = Arc::new(AtomicBool::new(false));
+    let stop_in = stop.clone();
+    let handle = std::thread::spawn(move || {
+        let (mut joins, mut frames) = (0u32, 0u64);
+        while !stop_in.load(Ordering::Acquire) {
+            let node = bridges::iox::node(&format!("churn-{joins}")).expect("client node");
+            let sub = bridges::iox::MotionSubscriber::open(&node).expect("client subscriber");
+            joins += 1;
+            for _ in 0..3 {
+                frames += sub
+                    .wait_and_drain(Duration::from_millis(10), |_| {})
+                    .expect("client receive") as u64;
+            }
+            drop(sub);
+            drop(node);
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        (joins, frames)
+    });
+    Churn { stop, handle }
+}
+
+impl Churn {
+    /// Stops the clients; returns how many joined and the frames they read.
+    fn finish(self) -> (u32, u64) {
+        self.stop.store(true, Ordering::Release);
+        self.handle.join().expect("client thread")
+    }
+}
+
+/// Paces the measured ticks loosely (a sleep between ticks, as the paced
+/// loop sleeps) so that clients have time to come and go.
+const TICK_GAP: Duration = Duration::from_micros(200);
 
 #[test]
 fn ten_thousand_mfu_ticks_with_launches_allocate_nothing() {
@@ -108,20 +170,15 @@ fn ten_thousand_mfu_ticks_with_launches_allocate_nothing() {
 #[test]
 fn ticks_publishing_on_iceoryx2_and_the_handoffs_allocate_nothing() {
     let _turn = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
-    // SAFETY: set before any iceoryx2 node exists in this process; the other
-    // test of this binary reads no environment.
-    unsafe {
-        std::env::set_var(
-            bridges::iox::PREFIX_ENV,
-            format!("lstest_alloc_{}_", std::process::id()),
-        )
-    };
+    own_iceoryx2_domain();
     let ModelProfile::Mfu(p) = load("mfu").expect("profile").model else {
         panic!("the bundled mfu profile is an MFU")
     };
     let model = MfuModel::new(&p, 1_000_000).expect("model");
+    let (motion, outlet) =
+        bridges::motion_thread::spawn(1_000_000, &rt_core::rt_setup::RtConfig::none())
+            .expect("motion thread");
     let node = bridges::iox::node("alloc-test").expect("node");
-    let publisher = bridges::iox::MotionPublisher::create(&node, 1_000_000).expect("publisher");
     let subscriber = bridges::iox::MotionSubscriber::open(&node).expect("subscriber");
     let ros = Handoff::<MotionFrame>::new(16_384);
     let collector = Handoff::<MotionFrame>::new(16_384);
@@ -139,7 +196,7 @@ fn ticks_publishing_on_iceoryx2_and_the_handoffs_allocate_nothing() {
     })
     .expect("room");
     let mut sink = bridges::fanout::LoopSink {
-        iox: Some(publisher),
+        iox: Some(outlet),
         handoffs: vec![ros.clone(), collector.clone()],
     };
     tx.send(Command {
@@ -148,28 +205,32 @@ fn ticks_publishing_on_iceoryx2_and_the_handoffs_allocate_nothing() {
         id: 1,
     })
     .expect("room");
-    // Warm up: the first send connects the subscriber.
-    exec.tick(0, 0, &mut sink);
-    exec.stats_mut().compute_ns.record(1);
+    let clients = churn();
     let (sys0, pool0) = (system_allocations_on_rt_threads(), pool_allocations());
     enter_rt_thread();
-    for k in 1..10_000u64 {
+    for k in 0..10_000u64 {
         exec.tick(k as i64, 0, &mut sink);
         exec.stats_mut().compute_ns.record(k);
         exec.publish_live_if_due();
+        std::thread::sleep(TICK_GAP);
     }
     leave_rt_thread();
     let system = system_allocations_on_rt_threads() - sys0;
+    let pool = pool_allocations() - pool0;
+    let (joins, read) = clients.finish();
+    let overflows = sink.iox.as_ref().map(|o| o.handoff().overflows());
+    drop(sink);
+    let report = motion.finish().expect("motion thread");
     assert_eq!(
         system, 0,
         "the tick called the system allocator {system} times"
     );
-    // iceoryx2 0.10 allocates one sample state per loan (rt_core::rt_alloc):
-    // exactly one pool block per frame, all returned by `send`.
-    assert_eq!(pool_allocations() - pool0, 9_999);
-    assert_eq!(pool_blocks_in_use(), 0);
-    let failures = sink.iox.as_ref().map(|p| p.send_failures);
-    assert_eq!(failures, Some(0));
+    assert_eq!(pool, 0, "nor the pool");
+    assert!(joins >= 10, "clients joined and left {joins} times");
+    assert!(read > 0, "the clients read frames");
+    assert_eq!(overflows, Some(0));
+    assert_eq!(report.sent, 10_000);
+    assert_eq!(report.send_failures, 0);
     assert_eq!(exec.stats().sink_overflows, 0);
     assert_eq!(collector.len(), 10_000);
     assert_eq!(live.len(), 10);
@@ -182,8 +243,8 @@ fn ticks_publishing_on_iceoryx2_and_the_handoffs_allocate_nothing() {
 }
 
 /// 5000 ticks of `model` through `cueing`, engaged at tick 0 and firing at
-/// `fires` (tick each), asserting that no tick allocates: the frames and
-/// the events.
+/// `fires` (tick each), publishing on iceoryx2 while clients join and leave,
+/// asserting that no tick allocates: the frames and the events.
 fn five_seconds_allocate_nothing<M: rt_core::Model + 'static>(
     model: M,
     cueing: rt_core::cueing::Cueing,
@@ -198,7 +259,14 @@ fn five_seconds_allocate_nothing<M: rt_core::Model + 'static>(
     let mut exec = Executive::new(model, 4_999, Some(rx), events.clone())
         .with_platform(cueing)
         .expect("platform");
-    let mut sink = frames.clone();
+    own_iceoryx2_domain();
+    let (motion, outlet) =
+        bridges::motion_thread::spawn(1_000_000, &rt_core::rt_setup::RtConfig::none())
+            .expect("motion thread");
+    let mut sink = bridges::fanout::LoopSink {
+        iox: Some(outlet),
+        handoffs: vec![frames.clone()],
+    };
     tx.send(Command {
         kind: CommandKind::Engage,
         when: When::AtTick(0),
@@ -213,18 +281,26 @@ fn five_seconds_allocate_nothing<M: rt_core::Model + 'static>(
         })
         .expect("room");
     }
+    let clients = churn();
     let (sys0, pool0) = (system_allocations_on_rt_threads(), pool_allocations());
     enter_rt_thread();
     for k in 0..5_000u64 {
         exec.tick(k as i64, 0, &mut sink);
+        std::thread::sleep(TICK_GAP);
     }
     leave_rt_thread();
-    assert_eq!(
+    let (system, pool) = (
         system_allocations_on_rt_threads() - sys0,
-        0,
-        "system allocator"
+        pool_allocations() - pool0,
     );
-    assert_eq!(pool_allocations() - pool0, 0, "pool");
+    let (joins, read) = clients.finish();
+    drop(sink);
+    let report = motion.finish().expect("motion thread");
+    assert_eq!(system, 0, "system allocator");
+    assert_eq!(pool, 0, "pool");
+    assert!(joins >= 5, "clients joined and left {joins} times");
+    assert!(read > 0, "the clients read frames");
+    assert_eq!(report.sent, 5_000, "every frame sent on iceoryx2");
     (frames, events)
 }
 

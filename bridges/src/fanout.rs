@@ -1,4 +1,4 @@
-//! The loop thread's frame sink: the iceoryx2 publisher (optional) and any
+//! The loop thread's frame sink: the iceoryx2 motion thread's outlet (optional) and any
 //! number of bounded handoffs to slow consumers (ROS 2, the run's collector).
 //! One tick's frame goes to each; none of them allocates or blocks.
 
@@ -8,12 +8,12 @@ use rt_core::command::Handoff;
 use rt_core::executive::FrameSink;
 use rt_core::frame::MotionFrame;
 
-use crate::iox::MotionPublisher;
+use crate::motion_thread::MotionOutlet;
 
 /// See the module documentation.
 pub struct LoopSink {
     /// iceoryx2, if enabled.
-    pub iox: Option<MotionPublisher>,
+    pub iox: Option<MotionOutlet>,
     /// Handoffs, each counting its own overflows.
     pub handoffs: Vec<Arc<Handoff<MotionFrame>>>,
 }

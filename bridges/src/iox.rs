@@ -2,8 +2,8 @@
 //!
 //! | service | pattern | payload | who writes | who reads |
 //! | --- | --- | --- | --- | --- |
-//! | `launchsim/motion` | publish-subscribe | [`MotionFrame`] | the loop thread, every tick | platform controller, `launchsim echo`, Python |
-//! | `launchsim/motion` | event | — | the loop thread, after each frame | subscribers that sleep until a frame arrives |
+//! | `launchsim/motion` | publish-subscribe | [`MotionFrame`] | the motion thread, every tick's frame | platform controller, `launchsim echo`, Python |
+//! | `launchsim/motion` | event | — | the motion thread, after each batch of frames | subscribers that sleep until a frame arrives |
 //! | `launchsim/command` | publish-subscribe | [`CommandRecord`] | clients (`launchsim fire`, consoles) | the driver's control thread |
 //! | `launchsim/command` | event | — | clients, after sending | the control thread (wakes it) |
 //! | `launchsim/events` | publish-subscribe | [`EventRecord`] | the control thread | clients, consoles |
@@ -14,8 +14,10 @@
 //! the same history for late joiners, so a subscriber that lags by 100 ms
 //! loses nothing; with safe overflow on, a subscriber that lags further loses
 //! its oldest frames (visible as a gap in `tick`), and the publisher never
-//! waits for anyone. The loop thread loans, writes in place and sends: no
-//! allocation, no blocking (tested in `tests/zero_alloc.rs`).
+//! waits for anyone. The loop thread hands each frame to the motion thread
+//! ([`crate::motion_thread`]), which loans, writes in place and sends, so that
+//! iceoryx2's connection updates (heap and system calls when a client joins
+//! or leaves) never run on the loop (tested in `tests/zero_alloc.rs`).
 //!
 //! Every node is created with signal handling disabled (the driver handles
 //! SIGINT/SIGTERM itself) and with iceoryx2's default cleanup of dead nodes on
@@ -153,20 +155,42 @@ impl MotionPublisher {
     }
 }
 
-impl FrameSink for MotionPublisher {
+impl MotionPublisher {
+    /// Loans a sample, writes `frame` in place and sends it (no
+    /// notification); counts and returns `false` if that failed.
     #[inline]
-    fn publish(&mut self, frame: &MotionFrame) -> bool {
+    pub fn send(&mut self, frame: &MotionFrame) -> bool {
         let sent = match self.publisher.loan_uninit() {
             Ok(sample) => sample.write_payload(*frame).send().is_ok(),
             Err(_) => false,
         };
         if !sent {
             self.send_failures += 1;
-            return false;
         }
-        if self.notifier.notify().is_err() {
+        sent
+    }
+
+    /// Wakes the listeners; counts and returns `false` if that failed.
+    #[inline]
+    pub fn notify(&mut self) -> bool {
+        let ok = self.notifier.notify().is_ok();
+        if !ok {
             self.notify_failures += 1;
         }
+        ok
+    }
+}
+
+/// Sends and notifies per frame (replay). The driver's loop does not use
+/// this: it publishes through [`crate::motion_thread`], because iceoryx2
+/// connects new subscribers inside `send`.
+impl FrameSink for MotionPublisher {
+    #[inline]
+    fn publish(&mut self, frame: &MotionFrame) -> bool {
+        if !self.send(frame) {
+            return false;
+        }
+        self.notify();
         true
     }
 }

@@ -11,7 +11,8 @@ use bridges::control::{self, ControlPortsSpec, ControlReport, OverflowCounter};
 use bridges::drain;
 use bridges::fanout::LoopSink;
 use bridges::intake::{Intake, IntakeConfig, NamedProgram};
-use bridges::iox::{self, COMMAND_SERVICE, EVENT_SERVICE, MOTION_SERVICE, MotionPublisher};
+use bridges::iox::{COMMAND_SERVICE, EVENT_SERVICE, MOTION_SERVICE};
+use bridges::motion_thread::{self, MotionThreadReport};
 use bridges::ros::{self, RosConfig, RosPorts, RosStats};
 use motion_profiles::ModelVisitor;
 use rt_core::command::{Event, Handoff, command_queue};
@@ -85,9 +86,7 @@ struct BridgeReport {
     record: Option<RecordReport>,
     control: ControlReport,
     ros: Option<RosStats>,
-    iox_send_failures: u64,
-    iox_notify_failures: u64,
-    iceoryx: bool,
+    motion: Option<MotionThreadReport>,
 }
 
 fn handoff_counter<T: Send + 'static>(name: &'static str, h: &Arc<Handoff<T>>) -> OverflowCounter {
@@ -95,7 +94,7 @@ fn handoff_counter<T: Send + 'static>(name: &'static str, h: &Arc<Handoff<T>>) -
     (name, Arc::new(move || h.overflows()))
 }
 
-type LoopResult<M> = Option<(Executive<M>, rt_core::rt_setup::RtReport, (u64, u64))>;
+type LoopResult<M> = (Executive<M>, rt_core::rt_setup::RtReport);
 
 impl ModelVisitor for PacedJob<'_> {
     type Output = Result<(LoopStats, Collector, BridgeReport)>;
@@ -120,6 +119,19 @@ impl ModelVisitor for PacedJob<'_> {
             handoff_counter("frames not taken by the collector", &collector_frames),
             handoff_counter("statistics snapshots superseded", &live),
         ];
+        // iceoryx2 publishes from a thread of its own: it connects clients
+        // inside `send`, with heap and system calls (bridges::motion_thread).
+        // Dropped on an error below, it stops.
+        let (motion, outlet) = if self.iceoryx {
+            let (t, outlet) = motion_thread::spawn(dt_ns, &self.rt)?;
+            counters.push(handoff_counter(
+                "frames not taken by the iceoryx2 motion thread",
+                outlet.handoff(),
+            ));
+            (Some(t), Some(outlet))
+        } else {
+            (None, None)
+        };
         let mut spec = ControlPortsSpec {
             exec_events: exec_events.clone(),
             live: live.clone(),
@@ -254,51 +266,32 @@ impl ModelVisitor for PacedJob<'_> {
                 return Err(e);
             }
         };
-        install_stop_signal();
-        let policy = self.policy;
-        let rt = self.rt;
-        let iceoryx = self.iceoryx;
-        let (ready_tx, ready_rx) = std::sync::mpsc::channel::<Result<(), String>>();
-        let loop_thread = std::thread::Builder::new()
-            .name("launchsim-loop".into())
-            .stack_size(8 << 20)
-            .spawn(move || -> LoopResult<M> {
-                // The publisher is created on the loop thread (iceoryx2 ports stay on their thread).
-                let (node, publisher) = if iceoryx {
-                    match iox::node("launchsim-loop")
-                        .and_then(|n| MotionPublisher::create(&n, dt_ns).map(|p| (n, p)))
-                    {
-                        Ok((n, p)) => (Some(n), Some(p)),
-                        Err(e) => {
-                            let _ = ready_tx.send(Err(e.to_string()));
-                            return None;
-                        }
-                    }
-                } else {
-                    (None, None)
-                };
-                let _ = ready_tx.send(Ok(()));
-                let mut sink = LoopSink {
-                    iox: publisher,
-                    handoffs,
-                };
-                let report = pacing::run_paced(&mut exec, &mut sink, policy, &rt, stop_flag());
-                let fails = sink
-                    .iox
-                    .as_ref()
-                    .map_or((0, 0), |p| (p.send_failures, p.notify_failures));
-                drop(sink);
-                drop(node);
-                Some((exec, report, fails))
-            })
-            .map_err(Error::io("starting the loop thread"))?;
-        let started = ready_rx.recv();
-        if iceoryx && matches!(started, Ok(Ok(()))) {
+        if motion.is_some() {
             (self.say)(&format!(
                 "publishing on iceoryx2 {MOTION_SERVICE}, commands on {COMMAND_SERVICE}, events on {EVENT_SERVICE}"
             ));
         }
+        install_stop_signal();
+        let policy = self.policy;
+        let rt = self.rt;
+        let loop_thread = std::thread::Builder::new()
+            .name("launchsim-loop".into())
+            .stack_size(8 << 20)
+            .spawn(move || -> LoopResult<M> {
+                let mut sink = LoopSink {
+                    iox: outlet,
+                    handoffs,
+                };
+                let report = pacing::run_paced(&mut exec, &mut sink, policy, &rt, stop_flag());
+                (exec, report)
+            })
+            .map_err(Error::io("starting the loop thread"))?;
         let joined = loop_thread.join();
+        // The loop has ended: the motion thread sends what is left.
+        let motion_report = match motion {
+            Some(t) => Some(t.finish().map_err(|_| Error::Panicked("iceoryx2 motion"))?),
+            None => None,
+        };
         let control_report = control.finish().map_err(|_| Error::Panicked("control"))?;
         // A panicked flight thread must not keep the recorder from closing
         // its file: the run fails only once everything is finished.
@@ -306,7 +299,7 @@ impl ModelVisitor for PacedJob<'_> {
         let mut end = std::collections::BTreeMap::new();
         let record_report = match recorder {
             Some(r) => {
-                if let Ok(Some((exec, report, _))) = joined.as_ref() {
+                if let Ok((exec, report)) = joined.as_ref() {
                     let st = exec.stats();
                     end.insert("real-time granted".into(), report.granted.join(", "));
                     if let Some(w) = report.warning() {
@@ -336,14 +329,7 @@ impl ModelVisitor for PacedJob<'_> {
                 control_report.flights_unfinished
             );
         }
-        match started {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => invalid!("{e}"),
-            Err(_) => invalid!("the loop thread ended while starting"),
-        }
-        let (exec, report, (iox_send_failures, iox_notify_failures)) = joined
-            .map_err(|_| Error::Panicked("loop"))?
-            .ok_or_else(|| Error::Invalid("the loop thread did not run".into()))?;
+        let (exec, report) = joined.map_err(|_| Error::Panicked("loop"))?;
         if let Some(w) = report.warning() {
             (self.warn)(&w);
         }
@@ -357,9 +343,7 @@ impl ModelVisitor for PacedJob<'_> {
                 record: record_report,
                 control: control_report,
                 ros: ros_stats,
-                iox_send_failures,
-                iox_notify_failures,
-                iceoryx,
+                motion: motion_report,
             },
         ))
     }
@@ -385,7 +369,7 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
     }
     line!(
         out,
-        "loop heap: {} system allocations, {} from the RT pool (iceoryx2 sample state)",
+        "loop heap: {} system allocations, {} from the RT pool",
         rt_core::rt_alloc::system_allocations_on_rt_threads(),
         rt_core::rt_alloc::pool_allocations()
     );
@@ -407,12 +391,15 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
             c.flights_unfinished
         );
     }
-    if b.iceoryx {
+    if let Some(m) = &b.motion {
         line!(
             out,
-            "  iceoryx2: frame send failures {}, notify failures {}, event send failures {}",
-            b.iox_send_failures,
-            b.iox_notify_failures,
+            "  iceoryx2: {} frames sent by the motion thread ({} waited a tick or more, at most {} at once), frame send failures {}, notify failures {}, event send failures {}",
+            m.sent,
+            m.delayed,
+            m.max_batch,
+            m.send_failures,
+            m.notify_failures,
             c.iox_event_failures
         );
     }

@@ -95,8 +95,8 @@ pub fn run_paced<M: Model, S: FrameSink>(
     stop: &AtomicBool,
 ) -> RtReport {
     let report = rt_setup::apply(rt);
-    // From here on the thread's small allocations come from the RT pool and
-    // any other allocation is counted (when `RtAllocator` is the global allocator).
+    // From here on the thread's allocations are counted, small ones served by
+    // the RT pool (when `RtAllocator` is the global allocator): there should be none.
     crate::rt_alloc::enter_rt_thread();
     let period = exec.dt_ns();
     let max_late = match policy {

@@ -1,20 +1,24 @@
 //! A global allocator that keeps the system allocator out of the loop thread.
 //!
-//! Why it exists. iceoryx2 0.10 heap-allocates one small reference-counted
-//! state per loaned sample (`SampleMutUninit::new` → `ChunkMutSharedState::new`
-//! → `Rc::new`, about 48 bytes, freed again by `send`), so publishing a frame
-//! from the loop thread calls the allocator once per tick, whatever the caller
-//! does. There is no API to avoid it. [`RtAllocator`] serves such small
-//! allocations of threads marked with [`enter_rt_thread`] from a fixed,
-//! preallocated pool instead: a lock-free bitmap over [`POOL_BLOCKS`] blocks
-//! of [`POOL_BLOCK_SIZE`] bytes in static memory (locked in RAM by
-//! `mlockall`). No lock, no system call, no system-allocator call; O(1) in
-//! practice (a scan of 16 words at worst).
+//! What it does. Small allocations of threads marked with [`enter_rt_thread`]
+//! are served from a fixed, preallocated pool: a lock-free bitmap over
+//! [`POOL_BLOCKS`] blocks of [`POOL_BLOCK_SIZE`] bytes in static memory
+//! (locked in RAM by `mlockall`). No lock, no system call, no system-allocator
+//! call; O(1) in practice (a scan of 16 words at worst). Everything else goes
+//! to the system allocator. Allocations of a marked thread that the pool
+//! cannot serve (too large, or the pool exhausted) are counted
+//! ([`system_allocations_on_rt_threads`]), and so are the pool's
+//! ([`pool_allocations`]): the run's summary prints both for the loop thread.
 //!
-//! Everything else goes to the system allocator. Allocations of a marked
-//! thread that the pool cannot serve (too large, or the pool exhausted) are
-//! counted ([`system_allocations_on_rt_threads`]): `tests/zero_alloc.rs`
-//! asserts that a tick makes none, and counts the pool's use exactly.
+//! History. The pool was made for iceoryx2 0.10, which heap-allocates one
+//! small reference-counted state per loaned sample (`SampleMutUninit::new` →
+//! `Rc::new`, about 48 bytes) and, when a client connects, strings and system
+//! calls inside `send`. The loop no longer calls iceoryx2 at all (it hands
+//! frames to `bridges::motion_thread`), so a tick now allocates nothing, from
+//! the pool or the system: `tests/zero_alloc.rs` asserts both, with clients
+//! joining and leaving. The pool stays as the guard that keeps any small
+//! allocation a future change lets onto the tick off the system allocator,
+//! counted so that the tests catch it.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::{Cell, UnsafeCell};
