@@ -50,6 +50,9 @@ pub fn run(a: EchoArgs) -> Result<()> {
     let mut first: Option<u64> = None;
     let mut last: Option<u64> = None;
     let mut gaps = 0u64;
+    // Ticks missing from the sequence, and those of them that the loop did
+    // not drop (the frame after a drop carries AFTER_DROP): lost on the way.
+    let (mut missing, mut unexplained) = (0u64, 0u64);
     let mut idle_since = Instant::now();
     while !driver::signal::stopped() {
         let n = sub
@@ -61,6 +64,11 @@ pub fn run(a: EchoArgs) -> Result<()> {
                     && f.tick != l + 1
                 {
                     gaps += 1;
+                    let n = f.tick.saturating_sub(l + 1);
+                    missing += n;
+                    if f.flags & flags::AFTER_DROP == 0 {
+                        unexplained += n.max(1);
+                    }
                 }
                 last = Some(f.tick);
                 first.get_or_insert(f.tick);
@@ -114,7 +122,7 @@ pub fn run(a: EchoArgs) -> Result<()> {
         }
     }
     eprintln!(
-        "echo: {seen} frames, {gaps} gap(s) in tick order, ticks {} to {}",
+        "echo: {seen} frames, {gaps} gap(s) in tick order, ticks {} to {}; {missing} ticks missing, {unexplained} not dropped by the loop",
         first.map_or("-".into(), |t| t.to_string()),
         last.map_or("-".into(), |t| t.to_string())
     );

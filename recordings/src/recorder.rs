@@ -253,6 +253,7 @@ impl State {
             .compression(Some(mcap::Compression::Zstd))
             // Chunks close on the flush timer, not on size (unless huge).
             .chunk_size(Some(64 << 20))
+            .emit_message_indexes(false)
             .create(BufWriter::new(file))
             .map_err(&me)?;
         let mut schema = BTreeMap::new();

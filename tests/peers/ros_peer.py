@@ -20,6 +20,10 @@ end-to-end tests and the latency benchmark.
     ros_peer.py latency OUT SECONDS
         subscribes ~/truck/imu and writes receive time minus header stamp (ns)
         for every sample.
+    ros_peer.py count OUT SECONDS
+        subscribes ~/truck/imu and writes every sample's header stamp (ns),
+        one per line, in arrival order (the soak compares them with the
+        recording's); prints how many arrived.
 """
 import json
 import os
@@ -27,7 +31,7 @@ import struct
 import sys
 import time
 
-from cyclonedds.core import Qos, Policy, WaitSet, ReadCondition, SampleState, ViewState, InstanceState
+from cyclonedds.core import Listener, Qos, Policy, WaitSet, ReadCondition, SampleState, ViewState, InstanceState
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader, InvalidSample
@@ -151,6 +155,35 @@ def latency(out, seconds):
                 f.write(f"{time.time_ns() - stamp_ns(m.header)}\n")
 
 
+def count(out, seconds):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    status = {"lost": 0, "rejected": 0}
+
+    def lost(_reader, st):
+        status["lost"] = st.total_count
+
+    def rejected(_reader, st):
+        status["rejected"] = st.total_count
+
+    r = DataReader(dp, Topic(dp, f"rt{NODE}/truck/imu", R.Imu), qos=best_effort,
+                   listener=Listener(on_sample_lost=lost, on_sample_rejected=rejected))
+    ws = WaitSet(dp)
+    ws.attach(ReadCondition(r, SampleState.Any | ViewState.Any | InstanceState.Any))
+    t_end = time.monotonic() + seconds
+    n = 0
+    with open(out, "w") as f:
+        while time.monotonic() < t_end:
+            ws.wait(duration(milliseconds=100))
+            for m in r.take(N=10000):
+                if isinstance(m, InvalidSample):
+                    continue
+                f.write(f"{stamp_ns(m.header)}\n")
+                n += 1
+    # Lost: sequence numbers the reader never got (not sent, or lost on the
+    # way); rejected: arrived but refused by the reader's resource limits.
+    print(f"count: {n} samples, {status['lost']} reported lost, {status['rejected']} rejected", flush=True)
+
+
 class TriggerPlan:
     """Trigger service calls NAME@DELAY, each DELAY seconds after a start
     time, over the rq/rr topics; `poll` sends what is due and writes each
@@ -261,3 +294,5 @@ elif sys.argv[1] == "platform":
     platform(sys.argv[2], float(sys.argv[3]), sys.argv[4:])
 elif sys.argv[1] == "latency":
     latency(sys.argv[2], float(sys.argv[3]))
+elif sys.argv[1] == "count":
+    count(sys.argv[2], float(sys.argv[3]))

@@ -4,16 +4,16 @@
 //!
 //! | name | type | QoS | rate |
 //! | --- | --- | --- | --- |
-//! | `~/truck/imu`, `~/launcher/imu` | `sensor_msgs/Imu` | best effort, keep last 1 | loop rate / decimation |
-//! | `~/truck/accel`, `~/launcher/accel` | `geometry_msgs/AccelStamped` | best effort, keep last 1 | loop rate / decimation |
-//! | `~/truck/twist`, `~/launcher/twist` | `geometry_msgs/TwistStamped` | best effort, keep last 1 | loop rate / decimation |
+//! | `~/truck/imu`, `~/launcher/imu` | `sensor_msgs/Imu` | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |
+//! | `~/truck/accel`, `~/launcher/accel` | `geometry_msgs/AccelStamped` | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |
+//! | `~/truck/twist`, `~/launcher/twist` | `geometry_msgs/TwistStamped` | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |
 //! | `/diagnostics` | `diagnostic_msgs/DiagnosticArray` | reliable, keep last 10 | 1 Hz |
 //! | `~/events` | `launchsim_msgs/LaunchEvent` | reliable, keep last 1000 | as they happen |
 //! | `~/command` (subscribed) | `launchsim_msgs/LaunchCommand` | reliable, keep last 100 | — |
-//! | `~/platform/pose_setpoint` | `geometry_msgs/PoseStamped` | best effort, keep last 1 | loop rate / decimation |
-//! | `~/platform/twist_setpoint` | `geometry_msgs/TwistStamped` | best effort, keep last 1 | loop rate / decimation |
-//! | `~/platform/accel_setpoint` | `geometry_msgs/AccelStamped` | best effort, keep last 1 | loop rate / decimation |
-//! | `~/platform/actuator_commands` | `std_msgs/Float64MultiArray` (6 lengths, m: a `forward_command_controller`'s `~/commands`) | best effort, keep last 1 | loop rate / decimation |
+//! | `~/platform/pose_setpoint` | `geometry_msgs/PoseStamped` | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |
+//! | `~/platform/twist_setpoint` | `geometry_msgs/TwistStamped` | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |
+//! | `~/platform/accel_setpoint` | `geometry_msgs/AccelStamped` | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |
+//! | `~/platform/actuator_commands` | `std_msgs/Float64MultiArray` (6 lengths, m: a `forward_command_controller`'s `~/commands`) | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |
 //! | `~/fire`, `~/abort`, `~/reset`, `~/engage`, `~/park`, `~/estop` (services) | `std_srvs/Trigger` | reliable | — |
 //! | `~/set_isolation` (service; models with vibro-isolation: `ww4`) | `launchsim_msgs/SetIsolation` (mode, optional gains; answered when applied, or with the reason) | reliable | — |
 //!

@@ -522,9 +522,26 @@ pub(crate) fn node_in(
     .map_err(dds("creating the node"))
 }
 
-/// Sensor-data QoS of the per-tick topics: best effort, keep last 1.
+/// Sensor-data QoS of the per-tick topics: best effort, keep last
+/// [`SENSOR_DEPTH`].
+///
+/// Why that deep, when ROS 2's sensor-data profile keeps 5. A DDS writer
+/// applies KeepLast to samples it has not put on the wire yet: RustDDS's event
+/// loop sends what the ROS thread wrote, and a newer sample replaces the oldest
+/// once `depth` are waiting. The ROS thread writes every frame waiting in its
+/// handoff back to back (several after any stall of this VM), and with depth 1
+/// the soak's Cyclone DDS subscriber missed 0.3-1 % of the frames (single ones,
+/// scattered; no kernel UDP drop, none reported lost by the reader); with 100
+/// it missed none (NOTES.md, issue 16). 1000 is 1 s of frames at 1 kHz, the
+/// longest stall of the event loop the writer absorbs; its memory is bounded
+/// (6 topics × 1000 samples of ≤ 400 bytes).
 pub(crate) fn sensor_qos() -> QosProfile {
     QosProfile::subscription_default()
         .reliability_best_effort()
-        .history(History::KeepLast { depth: 1 })
+        .history(History::KeepLast {
+            depth: SENSOR_DEPTH,
+        })
 }
+
+/// Writer history of the per-tick topics (see [`sensor_qos`]).
+pub(crate) const SENSOR_DEPTH: usize = 1000;
