@@ -253,6 +253,12 @@ impl State {
             .compression(Some(mcap::Compression::Zstd))
             // Chunks close on the flush timer, not on size (unless huge).
             .chunk_size(Some(64 << 20))
+            // No per-chunk message indexes: the mcap writer keeps every
+            // chunk's index in memory until the summary is written, and with
+            // message indexes (13 channels) that grew ~6 KB/s at 10 chunks/s,
+            // without them ~1.1 KB/s (scripts/soak; NOTES.md, issue 16).
+            // Message indexes are optional in MCAP: the readers (mcap,
+            // mcap-ros2-support, Foxglove, ours) read a 100 ms chunk whole.
             .emit_message_indexes(false)
             .create(BufWriter::new(file))
             .map_err(&me)?;
