@@ -96,6 +96,11 @@ pub fn node(name: &str) -> Result<Node<ipc::Service>, IoxError> {
         .map_err(err("creating node"))
 }
 
+/// The node's iceoryx2 domain as the user sets it: `LAUNCHSIM_IOX_PREFIX=…`.
+pub fn domain(node: &Node<ipc::Service>) -> String {
+    format!("{PREFIX_ENV}={}", node.config().global.prefix)
+}
+
 fn service_name(s: &str) -> Result<ServiceName, IoxError> {
     ServiceName::new(s).map_err(err(format!("service name {s}")))
 }
@@ -133,7 +138,8 @@ impl MotionPublisher {
             .backpressure_strategy(BackpressureStrategy::DiscardData)
             .create()
             .map_err(err(format!(
-                "publisher on {MOTION_SERVICE} (is another launchsim driver running?)"
+                "publisher on {MOTION_SERVICE}: another launchsim driver runs on this iceoryx2 domain ({}); stop it, or give this one its own with {PREFIX_ENV}",
+                domain(node)
             )))?;
         let event = node
             .service_builder(&name)
@@ -315,7 +321,8 @@ impl ControlPorts {
             .backpressure_strategy(BackpressureStrategy::DiscardData)
             .create()
             .map_err(err(format!(
-                "publisher on {EVENT_SERVICE} (is another launchsim driver running?)"
+                "publisher on {EVENT_SERVICE}: another launchsim driver runs on this iceoryx2 domain ({}); stop it, or give this one its own with {PREFIX_ENV}",
+                domain(node)
             )))?;
         let event_notifier = node
             .service_builder(&ename)

@@ -290,7 +290,9 @@ pub fn resim(name: &str, rec: &Recording, progress: Progress<'_>) -> Result<Stri
     let log = run_log(&rec.events);
     let job = Resim {
         progress,
-        last_tick: ticks - 1,
+        // A run stopped by a signal ran on until its platform parked,
+        // beyond the planned ticks (rt_core::pacing::run_paced).
+        last_tick: (ticks - 1).max(rec.frames.last().map_or(0, |f| f.tick)),
         log: log.clone(),
         cueing: cueing(&platform, dt_ns)?,
     };

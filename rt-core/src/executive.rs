@@ -10,13 +10,16 @@ use crate::command::{
     Command, CommandKind, CommandReceiver, Event, FaultKind, Handoff, RejectReason, StampedCommand,
     When,
 };
-use crate::cueing::{Cueing, PlatformCommand, PlatformRefusal};
+use crate::cueing::{Cueing, PlatformCommand, PlatformRefusal, PlatformState};
 use crate::frame::{MOTION_FRAME_VERSION, MotionFrame, PlatformSetpoint, flags};
 use crate::model::{Model, ModelOutput};
 use crate::stats::{LiveStats, LoopStats};
 
 /// Capacity of the table of scheduled (future) commands.
 pub const PENDING_CAPACITY: usize = 64;
+
+/// The id of the park a stop by signal schedules ([`Executive::begin_stop`]).
+pub const STOP_PARK_ID: u64 = u64::MAX;
 /// At most this many commands are taken off the intake queue per tick, so a
 /// flood of commands cannot stretch a tick; the rest wait in the queue.
 pub const MAX_INTAKE_PER_TICK: usize = 32;
@@ -194,6 +197,42 @@ impl<M: Model> Executive<M> {
             command,
             reason,
         });
+    }
+
+    /// A stop was asked for (SIGTERM, SIGINT): parks the platform before the
+    /// run ends. Schedules a park now (id [`STOP_PARK_ID`]) unless the platform
+    /// is parked or already on its way down, and extends the run by the bound
+    /// of the park (or of the e-stop under way), so that it finishes inside
+    /// the run. Returns `false` when there is nothing to wait for (no
+    /// platform, or parked): the run may end at once. No allocation.
+    pub fn begin_stop(&mut self) -> bool {
+        let Some(c) = self.cueing.as_ref() else {
+            return false;
+        };
+        let b = *c.bounds();
+        let wait = match c.state() {
+            PlatformState::Parked => return false,
+            PlatformState::EStop => b.estop_ticks,
+            PlatformState::Parking => b.park_ticks,
+            PlatformState::Engaging | PlatformState::Active => {
+                self.last_tick = self.last_tick.max(self.current + b.park_ticks + 1);
+                self.schedule(Command {
+                    kind: CommandKind::Park,
+                    when: When::Now,
+                    id: STOP_PARK_ID,
+                });
+                b.park_ticks
+            }
+        };
+        self.last_tick = self.last_tick.max(self.current + wait + 1);
+        true
+    }
+
+    /// The platform is parked (or the run has none).
+    pub fn platform_parked(&self) -> bool {
+        self.cueing
+            .as_ref()
+            .is_none_or(|c| c.state() == PlatformState::Parked)
     }
 
     /// Schedules a command directly (offline scripts; intake uses the same path).

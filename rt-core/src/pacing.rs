@@ -106,7 +106,19 @@ pub fn run_paced<M: Model, S: FrameSink>(
     let t0 = monotonic_ns() + 2 * period - exec.next_tick() * period;
     let mut late_in_a_row = 0u32;
     let mut after_drop = false;
-    while exec.next_tick() <= exec.last_tick() && !stop.load(Ordering::Relaxed) {
+    // A stop (signal) parks the platform first: the run goes on, extended
+    // by the park's bound if need be, until it is parked.
+    let mut stopping = false;
+    while exec.next_tick() <= exec.last_tick() {
+        if !stopping && stop.load(Ordering::Relaxed) {
+            stopping = true;
+            if !exec.begin_stop() {
+                break;
+            }
+        }
+        if stopping && exec.platform_parked() {
+            break;
+        }
         let k = exec.next_tick();
         let release = t0 + k * period;
         let deadline = release + period;
