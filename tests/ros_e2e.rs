@@ -782,3 +782,109 @@ fn a_ros_2_peer_switches_the_ww4_isolation_through_its_service_and_resim_follows
         "{out}"
     );
 }
+
+/// The recording directory on a 3 MB file system of its own (a tmpfs in a
+/// private mount namespace, `unshare -m`) that fills up mid-run: the loop and
+/// the bridges run on to the end, the recorder stops below its low-water mark
+/// with a complete file (the indexed reader opens it, it re-simulates bit for
+/// bit up to where it stops), says so in the summary and as an ERROR on
+/// `/diagnostics`, and counts the frames it did not record.
+#[test]
+fn a_recording_disk_that_fills_up_mid_run_leaves_a_complete_file_and_an_error() {
+    assert_loopback_only_namespace();
+    let test = "ros_disk_full";
+    let domain = ros_domain(test).to_string();
+    let dir = temp_dir(test);
+    let mnt = dir.join("small");
+    std::fs::create_dir_all(&mnt).expect("mount point");
+    let copy = dir.join("copy.mcap");
+    let mut ros = cyclone_peer("ros_peer.py", &domain);
+    ros.args(["listen", dir.to_str().expect("utf8"), "12"]);
+    let mut ros = spawn(ros);
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let script = format!(
+        "set -e; mount -t tmpfs -o size=3m none '{m}'; \
+         '{ls}' run --no-rt --no-iceoryx --max-late 10000 --duration 10s --engage-at 0s --fire-at 1s \
+           --record-dir '{m}/rec'; \
+         cp '{m}'/rec/*.mcap '{c}'",
+        m = mnt.display(),
+        ls = env!("CARGO_BIN_EXE_launchsim"),
+        c = copy.display()
+    );
+    // Root may mount in a new mount namespace; anyone else in a user namespace too.
+    let mut sh = std::process::Command::new("unshare");
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } == 0 {
+        sh.args(["-m", "--propagation", "private"]);
+    } else {
+        sh.args(["-rm", "--propagation", "private"]);
+    }
+    let o = sh
+        .args(["sh", "-c", &script])
+        .env("ROS_DOMAIN_ID", &domain)
+        .output()
+        .expect("unshare");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // The loop ran to its end.
+    let ticks: u64 = out
+        .lines()
+        .find_map(|l| l.strip_prefix("  ticks "))
+        .and_then(|l| l.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .expect("ticks");
+    let dropped: u64 = out
+        .lines()
+        .find_map(|l| l.split(" dropped ").nth(1))
+        .and_then(|t| t.trim().parse().ok())
+        .expect("dropped");
+    assert_eq!(ticks + dropped, 10_000, "{out}");
+    assert!(out.contains("recording STOPPED before the end: "), "{out}");
+    assert!(out.contains("free on"), "{out}");
+    let recorded: u64 = out
+        .lines()
+        .find_map(|l| l.strip_prefix("recording: "))
+        .and_then(|l| l.split(" (").nth(1))
+        .and_then(|l| l.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .expect("frames recorded");
+    let not_recorded: u64 = out
+        .lines()
+        .find_map(|l| {
+            l.split(", ")
+                .last()?
+                .strip_suffix(" frames after it not recorded")
+        })
+        .and_then(|t| t.parse().ok())
+        .expect("frames not recorded");
+    assert!(recorded > 1000 && not_recorded > 1000, "{out}");
+    assert_eq!(recorded + not_recorded, ticks, "{out}");
+    // Complete: the indexed reader opens it, every frame re-simulates.
+    let o = python()
+        .arg(peer("mcap_count.py"))
+        .arg("indexed")
+        .arg(&copy)
+        .output()
+        .expect("python");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = resim_ok(&copy);
+    assert!(
+        text.contains(&format!("{recorded} recorded frames")),
+        "{text}"
+    );
+    // /diagnostics said so, as an ERROR of the recorder.
+    let (ok, pout, perr) = output(ros.take());
+    assert!(ok, "{pout}{perr}");
+    let diags = read(&dir.join("diagnostics.jsonl"));
+    assert!(
+        diags.lines().any(|l| l
+            .contains("\"name\": \"launchsim: recorder\", \"message\": \"recording stopped: ")
+            && l.contains("\"level\": 2, \"name\": \"launchsim: recorder\"")),
+        "{}",
+        diags.lines().last().unwrap_or("no diagnostics")
+    );
+}

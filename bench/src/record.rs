@@ -56,6 +56,7 @@ pub fn run(a: RecorderBenchArgs) -> Result<()> {
         .dir
         .join(format!("launchsim-bench-{}.mcap", std::process::id()));
     let ports = RecorderPorts {
+        health: Default::default(),
         frames: Handoff::new(16_384),
         events: Handoff::new(16),
         diagnostics: Handoff::new(4),

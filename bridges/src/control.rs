@@ -66,6 +66,8 @@ pub struct ControlPortsSpec {
     pub recorder_events: Option<Arc<Handoff<EventRecord>>>,
     /// Diagnostics to the recorder.
     pub recorder_diagnostics: Option<Arc<Handoff<Diagnostics>>>,
+    /// The recorder's health (for `/diagnostics`).
+    pub recorder_health: Option<Arc<crate::diag::RecorderHealth>>,
     /// Overflow counters reported in diagnostics.
     pub counters: Vec<OverflowCounter>,
     /// Serve iceoryx2 commands and events.
@@ -272,6 +274,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                         live: l,
                         intake: intake.stats(),
                         overflows: overflow_counts(&spec.counters, &em.report),
+                        recorder: spec.recorder_health.as_ref().map(|h| h.status()),
                     };
                     // Every loss also becomes an event (and so is in the recording).
                     let mut counted = d.overflows.clone();

@@ -2,6 +2,9 @@
 //! and every handoff's overflow count, as `/diagnostics` publishes it and
 //! `launchsim run` prints it at the end.
 
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
 use rt_core::stats::LiveStats;
 
 use crate::intake::IntakeStats;
@@ -27,6 +30,95 @@ pub struct Diagnostics {
     pub intake: IntakeStats,
     /// (handoff name, items it could not take).
     pub overflows: Vec<(&'static str, u64)>,
+    /// The recorder's health, when the run records.
+    pub recorder: Option<RecorderStatus>,
+}
+
+/// What the recorder thread tells the control thread (and so `/diagnostics`)
+/// about itself: shared, written by the recorder, read at 1 Hz.
+#[derive(Debug, Default)]
+pub struct RecorderHealth {
+    stopped: AtomicBool,
+    write_errors: AtomicU64,
+    frames_not_recorded: AtomicU64,
+    reason: Mutex<String>,
+}
+
+/// A snapshot of [`RecorderHealth`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RecorderStatus {
+    /// The recording stopped before the run's end (its file is complete up
+    /// to there).
+    pub stopped: bool,
+    /// Write errors so far.
+    pub write_errors: u64,
+    /// Frames that were not recorded because the recording had stopped.
+    pub frames_not_recorded: u64,
+    /// Why it stopped, or the first write error.
+    pub reason: String,
+}
+
+impl RecorderHealth {
+    /// The recording stopped, for `reason`.
+    pub fn stop(&self, reason: &str) {
+        self.set_reason(reason);
+        self.stopped.store(true, Ordering::Release);
+    }
+
+    /// A write failed.
+    pub fn write_error(&self, what: &str) {
+        if self.write_errors.fetch_add(1, Ordering::AcqRel) == 0 {
+            self.set_reason(what);
+        }
+    }
+
+    /// A frame was not recorded (the recording had stopped).
+    pub fn frame_not_recorded(&self) {
+        self.frames_not_recorded.fetch_add(1, Ordering::Relaxed);
+    }
+
+    fn set_reason(&self, what: &str) {
+        if let Ok(mut r) = self.reason.lock()
+            && r.is_empty()
+        {
+            *r = what.to_string();
+        }
+    }
+
+    /// The current state.
+    pub fn status(&self) -> RecorderStatus {
+        RecorderStatus {
+            stopped: self.stopped.load(Ordering::Acquire),
+            write_errors: self.write_errors.load(Ordering::Acquire),
+            frames_not_recorded: self.frames_not_recorded.load(Ordering::Relaxed),
+            reason: self.reason.lock().map(|r| r.clone()).unwrap_or_default(),
+        }
+    }
+}
+
+/// The recorder's status: ERROR once it stopped early or a write failed.
+fn recorder_status(r: &RecorderStatus) -> DiagnosticStatus {
+    let bad = r.stopped || r.write_errors > 0;
+    DiagnosticStatus {
+        level: if bad { level::ERROR } else { level::OK },
+        name: "launchsim: recorder".into(),
+        message: if r.stopped {
+            format!(
+                "recording stopped: {} ({} frames not recorded since)",
+                r.reason, r.frames_not_recorded
+            )
+        } else if r.write_errors > 0 {
+            format!("{} write error(s), the first: {}", r.write_errors, r.reason)
+        } else {
+            "recording".into()
+        },
+        hardware_id: "launchsim".into(),
+        values: vec![
+            kv("stopped", r.stopped),
+            kv("write errors", r.write_errors),
+            kv("frames not recorded", r.frames_not_recorded),
+        ],
+    }
 }
 
 fn kv(key: &str, value: impl ToString) -> KeyValue {
@@ -153,6 +245,9 @@ impl Diagnostics {
                 let mut v = vec![loop_status, cmd_status, handoff_status];
                 if let Some(p) = l.platform {
                     v.push(platform_status(&p));
+                }
+                if let Some(r) = &self.recorder {
+                    v.push(recorder_status(r));
                 }
                 v
             },

@@ -141,6 +141,7 @@ impl ModelVisitor for PacedJob<'_> {
             ros_diagnostics: None,
             recorder_events: None,
             recorder_diagnostics: None,
+            recorder_health: None,
             counters: Vec::new(),
             iceoryx: self.iceoryx,
             flights: None,
@@ -191,7 +192,9 @@ impl ModelVisitor for PacedJob<'_> {
                     frames: Handoff::new(16_384),
                     events: Handoff::new(8192),
                     diagnostics: Handoff::new(4),
+                    health: Default::default(),
                 };
+                spec.recorder_health = Some(ports.health.clone());
                 counters.push(handoff_counter(
                     "frames not taken by the recorder",
                     &ports.frames,
@@ -366,6 +369,13 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
                 .as_ref()
                 .map_or(String::new(), |e| format!(": {e}"))
         );
+        if let Some(why) = &r.stopped {
+            line!(
+                out,
+                "recording STOPPED before the end: {why}; the file is complete up to there, {} frames after it not recorded",
+                r.frames_not_recorded
+            );
+        }
     }
     line!(
         out,

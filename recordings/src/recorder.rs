@@ -36,7 +36,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use bridges::diag::Diagnostics;
+use bridges::diag::{Diagnostics, RecorderHealth};
 use bridges::ros::msgs::Time;
 use bridges::ros::schema::{definitions, encode};
 use bridges::ros::{
@@ -108,6 +108,11 @@ pub struct RecordReport {
     pub write_errors: u64,
     /// The first write error.
     pub first_error: Option<String>,
+    /// Why the recording stopped before the run's end (the disk filling):
+    /// the file is complete and indexed up to there.
+    pub stopped: Option<String>,
+    /// Frames that came after that stop and were not recorded.
+    pub frames_not_recorded: u64,
     /// CPU time the recorder thread used (user + system), ns.
     pub cpu_ns: u64,
 }
@@ -131,7 +136,18 @@ pub struct RecorderPorts {
     pub events: Arc<Handoff<EventRecord>>,
     /// Diagnostics snapshots (from the control thread).
     pub diagnostics: Arc<Handoff<Diagnostics>>,
+    /// Where the recorder reports its own trouble (read by the control
+    /// thread for `/diagnostics`).
+    pub health: Arc<RecorderHealth>,
 }
+
+/// Free space below which the recording stops, closing its file complete
+/// (summary and footer written) rather than failing mid-chunk: 1 MiB, plus
+/// 128 bytes per chunk for the summary's chunk index. Checked at every
+/// flush (100 ms, about 50 kB of data at 1 kHz), so only another process
+/// filling the disk faster than that can still make a write fail; the file
+/// then lacks its summary and `launchsim recover` rebuilds it.
+pub const LOW_WATER_BYTES: u64 = 1 << 20;
 
 /// A running recorder.
 pub struct Recorder {
@@ -227,6 +243,21 @@ struct State {
     seq: u32,
     report: RecordReport,
     frame_prefix: String,
+    dir: PathBuf,
+    chunks: u64,
+    health: Arc<RecorderHealth>,
+}
+
+/// Bytes free for an unprivileged writer on the file system of `dir`.
+fn free_bytes(dir: &Path) -> Option<u64> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    // SAFETY: a valid NUL-terminated path and an out-pointer to plain data.
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    if unsafe { libc::statvfs(c.as_ptr(), &mut st) } != 0 {
+        return None;
+    }
+    Some(st.f_bavail as u64 * st.f_frsize as u64)
 }
 
 fn mcap_err(path: &Path) -> impl Fn(mcap::McapError) -> RecordError + '_ {
@@ -237,7 +268,7 @@ fn mcap_err(path: &Path) -> impl Fn(mcap::McapError) -> RecordError + '_ {
 }
 
 impl State {
-    fn open(cfg: &RecorderConfig) -> Result<Self, RecordError> {
+    fn open(cfg: &RecorderConfig, health: Arc<RecorderHealth>) -> Result<Self, RecordError> {
         let io = |source| RecordError::Io {
             path: cfg.path.display().to_string(),
             source,
@@ -374,10 +405,59 @@ impl State {
                 ..RecordReport::default()
             },
             frame_prefix: cfg.frame_prefix.clone(),
+            dir: cfg
+                .path
+                .parent()
+                .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+            chunks: 0,
+            health,
         })
     }
 
+    /// Closes the current chunk; stops the recording if the disk is nearly full.
+    fn flush(&mut self) {
+        if self.report.stopped.is_some() {
+            return;
+        }
+        if let Err(e) = self.writer.flush() {
+            self.fail(e.to_string());
+        }
+        self.chunks += 1;
+        let need = LOW_WATER_BYTES + 128 * self.chunks;
+        if let Some(free) = free_bytes(&self.dir)
+            && free < need
+        {
+            self.stop_early(format!(
+                "{:.2} MB free on {} (the recorder stops below {:.2} MB)",
+                free as f64 / 1e6,
+                self.dir.display(),
+                need as f64 / 1e6
+            ));
+        }
+    }
+
+    /// Ends the recording now with a complete file.
+    fn stop_early(&mut self, reason: String) {
+        let mut end = BTreeMap::new();
+        end.insert("stopped early".into(), reason.clone());
+        end.insert("frames".into(), self.report.frames.to_string());
+        if let Err(e) = self.writer.write_metadata(&mcap::records::Metadata {
+            name: "launchsim.end".into(),
+            metadata: end,
+        }) {
+            self.fail(e.to_string());
+        }
+        if let Err(e) = self.writer.finish() {
+            self.fail(e.to_string());
+        }
+        self.health.stop(&reason);
+        self.report.stopped = Some(reason);
+    }
+
     fn put(&mut self, channel: u16, time_ns: i64, data: &[u8]) {
+        if self.report.stopped.is_some() {
+            return;
+        }
         self.seq = self.seq.wrapping_add(1);
         let t = time_ns.max(0) as u64;
         let header = mcap::records::MessageHeader {
@@ -393,6 +473,7 @@ impl State {
     }
 
     fn fail(&mut self, e: String) {
+        self.health.write_error(&e);
         self.report.write_errors += 1;
         if self.report.first_error.is_none() {
             self.report.first_error = Some(e);
@@ -407,6 +488,11 @@ impl State {
     }
 
     fn frame(&mut self, f: &MotionFrame) {
+        if self.report.stopped.is_some() {
+            self.report.frames_not_recorded += 1;
+            self.health.frame_not_recorded();
+            return;
+        }
         // SAFETY: MotionFrame is repr(C) plain data without padding (its
         // layout test); the slice covers exactly the value.
         let raw = unsafe {
@@ -455,7 +541,7 @@ impl State {
 /// attachment are written before this returns (so a bad directory is an
 /// error at start, not a silent loss).
 pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, RecordError> {
-    let mut state = State::open(&cfg)?;
+    let mut state = State::open(&cfg, ports.health.clone())?;
     let stop = Arc::new(AtomicBool::new(false));
     let stop_in = stop.clone();
     let end_metadata = Arc::new(std::sync::Mutex::new(BTreeMap::new()));
@@ -482,9 +568,7 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                     any = true;
                 }
                 if last_flush.elapsed() >= flush_every {
-                    if let Err(e) = state.writer.flush() {
-                        state.fail(e.to_string());
-                    }
+                    state.flush();
                     last_flush = Instant::now();
                 }
                 if stopping && !any {
@@ -495,6 +579,11 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                 }
             }
             state.report.frames_lost = ports.frames.overflows();
+            if state.report.stopped.is_some() {
+                state.report.bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
+                state.report.cpu_ns = thread_cpu_ns();
+                return state.report;
+            }
             let mut end = end_in.lock().map(|m| m.clone()).unwrap_or_default();
             end.insert("frames".into(), state.report.frames.to_string());
             end.insert("messages".into(), state.report.messages.to_string());
