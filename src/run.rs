@@ -53,6 +53,10 @@ pub struct BridgeArgs {
     /// Do not publish on iceoryx2 nor take commands from it.
     #[arg(long)]
     pub no_iceoryx: bool,
+    /// Take no command over ROS 2 (no services, no ~/command topic): only
+    /// the local console (iceoryx2) may fire and move the platform.
+    #[arg(long)]
+    pub no_ros_commands: bool,
     #[command(flatten)]
     pub ros: RosArgs,
     /// Publish every n-th tick on the per-tick ROS 2 topics.
@@ -65,9 +69,14 @@ impl BridgeArgs {
         if self.no_ros {
             return Ok(None);
         }
-        Ok(Some(
-            self.ros.config(self.ros_decimation, Services::Driver)?,
-        ))
+        Ok(Some(self.ros.config(
+            self.ros_decimation,
+            if self.no_ros_commands {
+                Services::NoCommands
+            } else {
+                Services::Driver
+            },
+        )?))
     }
 }
 

@@ -888,3 +888,63 @@ fn a_recording_disk_that_fills_up_mid_run_leaves_a_complete_file_and_an_error() 
         diags.lines().last().unwrap_or("no diagnostics")
     );
 }
+
+/// `--no-ros-commands`: the node offers no service and reads no `~/command`;
+/// a peer's `~/fire` call gets no reply and its LaunchCommand is not taken,
+/// while the frames still flow; the local console (iceoryx2) still fires.
+#[test]
+fn with_no_ros_commands_a_ros_peer_cannot_fire_but_the_console_can() {
+    assert_loopback_only_namespace();
+    let test = "ros_no_commands";
+    let domain = ros_domain(test).to_string();
+    let prefix = iox_prefix(test);
+    let dir = temp_dir(test);
+    let mut ros = cyclone_peer("ros_peer.py", &domain);
+    ros.args([
+        "listen",
+        dir.to_str().expect("utf8"),
+        "5",
+        "--fire-after",
+        "0.5",
+        "--command-after",
+        "0.8",
+    ]);
+    let mut ros = spawn(ros);
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    let mut drv = launchsim();
+    drv.args([
+        "run",
+        "--no-rt",
+        "--max-late",
+        "10000",
+        "--no-record",
+        "--no-ros-commands",
+        "--duration",
+        "4s",
+    ])
+    .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+    .env("ROS_DOMAIN_ID", &domain);
+    let mut drv = spawn(drv);
+    wait_for_driver(&prefix);
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let o = launchsim()
+        .args(["fire"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+        .output()
+        .expect("fire");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, dout, derr) = output(drv.take());
+    assert!(ok, "driver: {dout}{derr}");
+    let (ok, rout, rerr) = output(ros.take());
+    assert!(ok, "ros peer: {rout}{rerr}");
+    assert!(
+        rout.contains("first imu seen, fired True, replied False"),
+        "{rout}"
+    );
+    assert!(read(&dir.join("fire_reply.jsonl")).is_empty());
+    assert!(
+        dout.contains("0 service calls (0 succeeded), 0 topic commands"),
+        "{dout}"
+    );
+    assert!(dout.contains("launches 1"), "only the console's: {dout}");
+}

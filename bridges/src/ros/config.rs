@@ -34,6 +34,10 @@ pub enum Services {
     Driver,
     /// A replay: `~/pause`, `~/resume`, `~/step`.
     Replay,
+    /// A live run that takes no command over ROS 2 (`--no-ros-commands`):
+    /// no service and no `~/command` subscription exist, so a peer finds
+    /// nothing to call; commands come only over iceoryx2 (same host).
+    NoCommands,
 }
 
 /// A ROS 2 setting or the environment is wrong.

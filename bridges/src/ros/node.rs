@@ -70,7 +70,8 @@ pub(super) struct Bridge {
     platform: PlatformTopics,
     diagnostics: Publisher<DiagnosticArray>,
     events: Publisher<LaunchEvent>,
-    command_sub: Subscription<LaunchCommand>,
+    /// `~/command` (none with [`Services::NoCommands`]).
+    command_sub: Option<Subscription<LaunchCommand>>,
     servers: Vec<(u32, Server<TriggerRequest, TriggerResponse>)>,
     /// `~/set_isolation` (the driver's node only).
     isolation: Option<Server<SetIsolationRequest, SetIsolationResponse>>,
@@ -216,9 +217,13 @@ impl Bridge {
                 &reliable(100),
             )
             .map_err(dds("topic command"))?;
-        let command_sub = node
-            .create_subscription(&cmd_t, None)
-            .map_err(dds("command subscription"))?;
+        let command_sub = match cfg.services {
+            Services::NoCommands => None,
+            _ => Some(
+                node.create_subscription(&cmd_t, None)
+                    .map_err(dds("command subscription"))?,
+            ),
+        };
         let service_qos = reliable(10);
         let mut server = |base: &str| {
             node.create_server::<TriggerRequest, TriggerResponse>(
@@ -244,6 +249,7 @@ impl Bridge {
                 (command_kind::RESUME, "resume"),
                 (command_kind::STEP, "step"),
             ],
+            Services::NoCommands => &[],
         };
         let mut servers = Vec::with_capacity(names.len());
         for &(kind, base) in names {
@@ -260,7 +266,7 @@ impl Bridge {
                 )
                 .map_err(dds("set_isolation service"))?,
             ),
-            Services::Replay => None,
+            Services::Replay | Services::NoCommands => None,
         };
         Ok(Self {
             vehicle_frame: format!("{prefix}vehicle"),
@@ -435,7 +441,7 @@ impl Bridge {
     }
 
     pub(super) fn poll_inputs(&mut self, commands: &Handoff<CommandRecord>) {
-        while let Ok(Some((c, _))) = self.command_sub.take() {
+        while let Some(Ok(Some((c, _)))) = self.command_sub.as_ref().map(|s| s.take()) {
             self.stats.topic_commands += 1;
             if !commands.push(record_of(&c, ROS_TOPIC_SENDER)) {
                 self.stats.command_overflows += 1;
