@@ -234,3 +234,41 @@ fn a_second_driver_on_the_same_iceoryx2_domain_refuses_with_a_clear_message() {
     let (ok, out, _) = output(c);
     assert!(ok, "{out}");
 }
+
+#[test]
+fn a_refused_real_time_setting_is_named_with_the_unit_setting_that_grants_it() {
+    // As an unprivileged user (root drops to nobody: no CAP_SYS_NICE, the
+    // default RLIMIT_RTPRIO 0 and RLIMIT_MEMLOCK, /dev/cpu_dma_latency root's).
+    let bin = env!("CARGO_BIN_EXE_launchsim");
+    let args = [
+        "run",
+        "--no-ros",
+        "--no-iceoryx",
+        "--no-record",
+        "--duration",
+        "0.3s",
+    ];
+    // SAFETY: geteuid has no preconditions.
+    let o = if unsafe { libc::geteuid() } == 0 {
+        Command::new("setpriv")
+            .args(["--reuid", "65534", "--regid", "65534", "--clear-groups"])
+            .arg(bin)
+            .args(args)
+            .output()
+    } else {
+        Command::new(bin).args(args).output()
+    }
+    .expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    for (measure, remedy) in [
+        ("SCHED_FIFO priority 80", "LimitRTPRIO="),
+        ("mlockall", "LimitMEMLOCK=infinity"),
+        ("cpu_dma_latency", "udev rule"),
+    ] {
+        assert!(
+            err.contains(measure) && err.contains(remedy),
+            "{measure} / {remedy}: {err}"
+        );
+    }
+}

@@ -53,7 +53,22 @@ pub struct RtReport {
     pub granted: Vec<String>,
     /// Measures asked for and not granted, with the OS's reason.
     pub not_granted: Vec<String>,
+    /// For each of `not_granted`, the setting that grants it.
+    pub remedies: Vec<&'static str>,
     pm_qos: Option<std::fs::File>,
+}
+
+/// What grants each measure (packaging/launchsim.service sets them all).
+mod remedy {
+    pub const MLOCK: &str = "mlockall needs LimitMEMLOCK=infinity in the systemd unit \
+        (or `memlock unlimited` in /etc/security/limits.conf, or CAP_IPC_LOCK)";
+    pub const AFFINITY: &str = "--cpu N must be a CPU the process may use: CPUAffinity= in the \
+        unit (or the cpuset of its cgroup, taskset) must include it";
+    pub const FIFO: &str = "SCHED_FIFO needs LimitRTPRIO= at least the priority in the unit (or \
+        `rtprio 99` in /etc/security/limits.conf, or CAP_SYS_NICE); under cgroup v2 with \
+        RT group scheduling the service's cgroup also needs an RT budget";
+    pub const DMA: &str = "/dev/cpu_dma_latency is root's by default: run as root, or give the \
+        service's group write access with a udev rule (packaging/99-launchsim.rules)";
 }
 
 impl RtReport {
@@ -63,8 +78,9 @@ impl RtReport {
             None
         } else {
             Some(format!(
-                "warning: real-time setup incomplete, running on without: {}",
-                self.not_granted.join("; ")
+                "warning: real-time setup incomplete, running on without: {}. To grant it: {}",
+                self.not_granted.join("; "),
+                self.remedies.join("; ")
             ))
         }
     }
@@ -95,6 +111,7 @@ pub fn apply(cfg: &RtConfig) -> RtReport {
             r.granted.push("mlockall".into());
         } else {
             r.not_granted.push(format!("mlockall ({})", errno_text()));
+            r.remedies.push(remedy::MLOCK);
         }
     }
     if let Some(cpu) = cfg.cpu {
@@ -113,6 +130,7 @@ pub fn apply(cfg: &RtConfig) -> RtReport {
         } else {
             r.not_granted
                 .push(format!("affinity to CPU {cpu} ({})", errno_text()));
+            r.remedies.push(remedy::AFFINITY);
         }
     }
     if let Some(prio) = cfg.fifo_priority {
@@ -129,6 +147,7 @@ pub fn apply(cfg: &RtConfig) -> RtReport {
                 "SCHED_FIFO priority {prio} ({})",
                 std::io::Error::from_raw_os_error(rc)
             ));
+            r.remedies.push(remedy::FIFO);
         }
     }
     if cfg.zero_wakeup_latency {
@@ -142,7 +161,10 @@ pub fn apply(cfg: &RtConfig) -> RtReport {
                 r.pm_qos = Some(f);
                 r.granted.push("cpu_dma_latency 0 µs".into());
             }
-            Err(e) => r.not_granted.push(format!("cpu_dma_latency 0 µs ({e})")),
+            Err(e) => {
+                r.not_granted.push(format!("cpu_dma_latency 0 µs ({e})"));
+                r.remedies.push(remedy::DMA);
+            }
         }
     }
     if cfg.prefault_stack_bytes > 0 {
@@ -169,11 +191,9 @@ mod tests {
             .join()
             .expect("thread");
         assert_eq!(r.not_granted.len(), 1);
-        assert!(
-            r.warning()
-                .expect("warning")
-                .contains("affinity to CPU 100000")
-        );
+        let w = r.warning().expect("warning");
+        assert!(w.contains("affinity to CPU 100000"), "{w}");
+        assert!(w.contains("CPUAffinity="), "names the unit setting: {w}");
     }
 
     #[test]

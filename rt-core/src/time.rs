@@ -11,7 +11,9 @@ pub const NS_PER_S: u64 = 1_000_000_000;
 
 /// A duration string could not be parsed.
 #[derive(Debug, Error, PartialEq, Eq)]
-#[error("`{text}` is not a duration: {why} (examples: 5s, 250ms, 1.5s, 100us, 2000000ns)")]
+#[error(
+    "`{text}` is not a duration: {why} (examples: 5s, 250ms, 1.5s, 100us, 2000000ns, 10min, 8h)"
+)]
 pub struct DurationParseError {
     /// The text that was given.
     pub text: String,
@@ -19,15 +21,27 @@ pub struct DurationParseError {
     pub why: &'static str,
 }
 
-/// Parses `5s`, `1.25s`, `250ms`, `100us`, `2000ns` or a bare number of
-/// seconds (`1.5`) into exact integer nanoseconds. Negative values, more
-/// precision than a nanosecond and overflow are errors.
+/// Parses `5s`, `1.25s`, `250ms`, `100us`, `2000ns`, `10min`, `8h` or a
+/// bare number of seconds (`1.5`) into exact integer nanoseconds. Negative
+/// values, more precision than a nanosecond and overflow are errors.
 pub fn parse_duration_ns(text: &str) -> Result<u64, DurationParseError> {
+    let t = text.trim();
+    for (unit, factor) in [("min", 60u64), ("h", 3600)] {
+        if let Some(n) = t.strip_suffix(unit) {
+            let err = |why| DurationParseError {
+                text: text.to_string(),
+                why,
+            };
+            let secs = parse_duration_ns(&format!("{}s", n.trim())).map_err(|e| err(e.why))?;
+            return secs
+                .checked_mul(factor)
+                .ok_or_else(|| err("too long (overflow)"));
+        }
+    }
     let err = |why| DurationParseError {
         text: text.to_string(),
         why,
     };
-    let t = text.trim();
     let (num, scale_digits) = if let Some(n) = t.strip_suffix("ns") {
         (n, 0u32)
     } else if let Some(n) = t.strip_suffix("us") {
@@ -115,6 +129,11 @@ mod tests {
         assert_eq!(parse_duration_ns("0.1"), Ok(100_000_000));
         assert_eq!(parse_duration_ns("1.000000001s"), Ok(1_000_000_001));
         assert_eq!(parse_duration_ns(".5s"), Ok(500_000_000));
+        assert_eq!(parse_duration_ns("10min"), Ok(600 * NS_PER_S));
+        assert_eq!(parse_duration_ns("1.5min"), Ok(90 * NS_PER_S));
+        assert_eq!(parse_duration_ns("8h"), Ok(8 * 3600 * NS_PER_S));
+        assert!(parse_duration_ns("-1h").is_err());
+        assert!(parse_duration_ns("99999999999h").is_err());
     }
 
     #[test]
