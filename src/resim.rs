@@ -15,7 +15,7 @@ pub struct ResimArgs {
 }
 
 pub fn run(a: ResimArgs) -> Result<()> {
-    let rec = recordings::reader::read_file(&a.file)?;
+    let rec = driver::resim::with_earlier_parts(&a.file, recordings::reader::read_file(&a.file)?)?;
     let bar = crate::progress::bar("resim", "ticks");
     let r = driver::resim::resim(
         &a.file.display().to_string(),

@@ -53,6 +53,11 @@ pub struct BridgeArgs {
     /// Do not publish on iceoryx2 nor take commands from it.
     #[arg(long)]
     pub no_iceoryx: bool,
+    /// Start a new recording file every this long (`0`: one file). Bounds
+    /// the recorder's memory in an all-day run: the MCAP writer holds every
+    /// chunk's index until it closes the file.
+    #[arg(long, default_value = "5min", value_name = "DURATION")]
+    pub split_every: String,
     /// Take no command over ROS 2 (no services, no ~/command topic): only
     /// the local console (iceoryx2) may fire and move the platform.
     #[arg(long)]
@@ -82,6 +87,8 @@ impl BridgeArgs {
 
 pub fn run(a: PacedArgs) -> Result<()> {
     let plan = driver::plan(&a.common.request())?;
+    let split_every = rt_core::time::parse_duration_ns(&a.bridges.split_every)
+        .map_err(|e| anyhow::anyhow!("--split-every: {e}"))?;
     let options = PacedOptions {
         overrun: match a.overrun {
             Overrun::CatchUp => OverrunPolicy::CatchUp {
@@ -100,6 +107,7 @@ pub fn run(a: PacedArgs) -> Result<()> {
                 .unwrap_or_else(recordings::recorder::default_dir),
             node_name: a.bridges.ros.ros_node_name.clone(),
             frame_prefix: a.bridges.ros.frame_prefix.clone(),
+            split_every_ns: Some(split_every).filter(|&ns| ns > 0),
         }),
         csv: a.common.csv.clone(),
     };

@@ -747,3 +747,79 @@ fn a_run_without_flights_resimulates_and_says_it_flew_nothing() {
         "{out}"
     );
 }
+
+#[test]
+fn a_split_recording_has_complete_parts_each_of_which_resimulates() {
+    let dir = temp_dir("split");
+    let rec_dir = dir.join("rec");
+    let o = launchsim()
+        .args([
+            "run",
+            "--no-ros",
+            "--no-iceoryx",
+            "--no-rt",
+            "--max-late",
+            "10000",
+            "--duration",
+            "3.5s",
+            "--engage-at",
+            "0s",
+            "--fire-at",
+            "0.5s",
+            "--fire-at",
+            "2.2s",
+            "--split-every",
+            "1s",
+            "--record-dir",
+            rec_dir.to_str().expect("utf8"),
+        ])
+        .output()
+        .expect("run");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("recording split into 4 files"), "{out}");
+    let mut parts: Vec<_> = std::fs::read_dir(&rec_dir)
+        .expect("dir")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    parts.sort();
+    assert_eq!(parts.len(), 4, "{parts:?}");
+    let first = parts
+        .iter()
+        .find(|p| !p.to_string_lossy().contains(".part"))
+        .expect("first part")
+        .clone();
+    let mut frames = 0;
+    for k in 1..=4u32 {
+        let p = recordings::recorder::part_path(&first, k);
+        let rec = recordings::reader::read_file(&p).expect("read");
+        assert!(rec.complete && rec.damage.is_none(), "{p:?}");
+        // Every part starts on a multiple of the split and is 1 s long, the last 0.5 s.
+        let (a, b) = (rec.frames[0].tick, rec.frames[rec.frames.len() - 1].tick);
+        assert_eq!(a, (k as u64 - 1) * 1000, "{p:?}");
+        assert_eq!(b, (k as u64 * 1000).min(3500) - 1, "{p:?}");
+        frames += rec.frames.len();
+        // The official indexed reader opens each.
+        let o = python()
+            .arg(peer("mcap_count.py"))
+            .arg("indexed")
+            .arg(&p)
+            .output()
+            .expect("python");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        // Each part re-simulates bit for bit, from the run's start.
+        let text = resim_ok(&p);
+        assert!(text.contains(&format!("ticks {a} to {b}")), "{k}: {text}");
+    }
+    assert_eq!(frames, 3500);
+    // A later part without the earlier ones says what it needs.
+    std::fs::remove_file(&first).expect("rm");
+    let o = launchsim()
+        .arg("resim")
+        .arg(recordings::recorder::part_path(&first, 3))
+        .output()
+        .expect("resim");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("needs part 1"), "{err}");
+}

@@ -71,6 +71,7 @@ pub fn run(a: RecorderBenchArgs) -> Result<()> {
             profile_text: profile.text.clone(),
             platform_text: None,
             flush_every: Duration::from_millis(80),
+            split_every_ticks: None,
         },
         ports,
     )

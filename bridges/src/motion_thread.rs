@@ -16,8 +16,11 @@
 //! loans, writes and sends every waiting frame, then notifies listeners once.
 //! Subscribers still read the frames zero-copy from shared memory; the hop
 //! costs one copy of a frame and a thread wake-up. It runs at the loop's
-//! SCHED_FIFO priority minus one when the loop has real-time priority, so it
-//! runs as soon as the loop yields and never preempts it. A frame that finds
+//! SCHED_FIFO priority minus one when the loop has real-time priority, on the
+//! loop's CPU when the loop is pinned: it runs the moment the loop sleeps,
+//! on a core that is awake, and never preempts the loop (unpinned, the
+//! wake-up of another core tripled the hop's median on this VM:
+//! BENCHMARKS.md, issue 16). A frame that finds
 //! the handoff full is dropped and counted; frames that waited for an
 //! earlier tick's frame to be sent are counted as `delayed`.
 
@@ -95,7 +98,9 @@ pub fn spawn(dt_ns: u64, rt: &RtConfig) -> Result<(MotionThread, MotionOutlet), 
     let cfg = RtConfig {
         fifo_priority: rt.fifo_priority.map(|p| (p - 1).max(1)),
         lock_memory: false,
-        cpu: None,
+        // The loop's CPU: the thread runs there the moment the loop sleeps,
+        // without waking another core (measured: BENCHMARKS.md, issue 16).
+        cpu: rt.cpu,
         prefault_stack_bytes: 0,
         zero_wakeup_latency: false,
     };

@@ -63,6 +63,8 @@ pub struct RecordOptions {
     pub node_name: String,
     /// Prefix of the frame ids.
     pub frame_prefix: String,
+    /// A new file every this long of sim time (`None`: one file).
+    pub split_every_ns: Option<u64>,
 }
 
 struct PacedJob<'a> {
@@ -369,6 +371,15 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
                 .as_ref()
                 .map_or(String::new(), |e| format!(": {e}"))
         );
+        if r.parts > 1 {
+            line!(
+                out,
+                "recording split into {} files: {} … {}",
+                r.parts,
+                r.path.display(),
+                recordings::recorder::part_path(&r.path, r.parts).display()
+            );
+        }
         if let Some(why) = &r.stopped {
             line!(
                 out,
@@ -599,5 +610,6 @@ fn record_config(
         // 80 ms: with the recorder's 5 ms polling, the last flushed chunk is never
         // more than 100 ms old (issue 4: a crash loses at most 100 ms).
         flush_every: Duration::from_millis(80),
+        split_every_ticks: r.split_every_ns.map(|ns| (ns / plan.dt_ns).max(1)),
     }
 }

@@ -49,6 +49,9 @@ pub fn run_log(events: &[bridges::ros::msgs::LaunchEvent]) -> RunLog {
 struct Resim<'a> {
     progress: Progress<'a>,
     last_tick: u64,
+    /// Frames before this tick are simulated, not kept (a later part of a
+    /// split recording compares its own frames only).
+    keep_from: u64,
     log: RunLog,
     cueing: rt_core::cueing::Cueing,
 }
@@ -65,6 +68,7 @@ impl ModelVisitor for Resim<'_> {
         // Frames and events, taken as they come (the event handoff is bounded).
         struct Sink<'a> {
             frames: Vec<MotionFrame>,
+            keep_from: u64,
             exits: Vec<(u64, RoundExit)>,
             events: &'a Handoff<Event>,
             progress: Progress<'a>,
@@ -82,8 +86,10 @@ impl ModelVisitor for Resim<'_> {
         impl rt_core::FrameSink for Sink<'_> {
             fn publish(&mut self, f: &MotionFrame) -> bool {
                 self.take_events();
-                self.frames.push(*f);
-                if self.frames.len() % 4096 == 0 {
+                if f.tick >= self.keep_from {
+                    self.frames.push(*f);
+                }
+                if f.tick % 4096 == 0 {
                     (self.progress)(f.tick + 1, self.ticks);
                 }
                 true
@@ -91,6 +97,7 @@ impl ModelVisitor for Resim<'_> {
         }
         let mut sink = Sink {
             frames: Vec::new(),
+            keep_from: self.keep_from,
             exits: Vec::new(),
             events: &events,
             progress: self.progress,
@@ -244,6 +251,45 @@ fn compare_exits(
     Ok(recorded.len())
 }
 
+/// A part after the first of a split recording (metadata `part` > 1), with
+/// the events of the parts before it (read from the same directory; their
+/// frames are not kept): a re-simulation starts at the run's first tick and
+/// needs every command since. Any other recording comes back unchanged.
+pub fn with_earlier_parts(path: &std::path::Path, mut rec: Recording) -> Result<Recording> {
+    let meta = rec.metadata.get("launchsim");
+    let part: u32 = match meta.and_then(|m| m.get("part")) {
+        None => return Ok(rec),
+        Some(p) => p
+            .parse()
+            .map_err(|e| Error::Invalid(format!("{}: metadata `part` {p}: {e}", path.display())))?,
+    };
+    if part <= 1 {
+        return Ok(rec);
+    }
+    let run = meta.and_then(|m| m.get("run")).ok_or_else(|| {
+        Error::Invalid(format!(
+            "{}: part {part} without metadata `run`",
+            path.display()
+        ))
+    })?;
+    let first = path.with_file_name(run);
+    let mut events = Vec::new();
+    for k in 1..part {
+        let p = recordings::recorder::part_path(&first, k);
+        let earlier = recordings::reader::read_file(&p).map_err(|e| {
+            Error::Invalid(format!(
+                "{} is part {part} of a split recording: re-simulating it needs part {k}, {}: {e}",
+                path.display(),
+                p.display()
+            ))
+        })?;
+        events.extend(earlier.events);
+    }
+    events.append(&mut rec.events);
+    rec.events = events;
+    Ok(rec)
+}
+
 /// Re-simulates the recording `rec` (read from `name`) offline from its
 /// attached profiles and its commands as they took effect, and compares
 /// every recorded frame, and every recorded impact flown again, bit for
@@ -290,9 +336,12 @@ pub fn resim(name: &str, rec: &Recording, progress: Progress<'_>) -> Result<Stri
     let log = run_log(&rec.events);
     let job = Resim {
         progress,
-        // A run stopped by a signal ran on until its platform parked,
-        // beyond the planned ticks (rt_core::pacing::run_paced).
-        last_tick: (ticks - 1).max(rec.frames.last().map_or(0, |f| f.tick)),
+        // To the last recorded frame: a run stopped by a signal ran on until
+        // its platform parked, beyond the planned ticks
+        // (rt_core::pacing::run_paced); a part of a split run, or a file cut
+        // short, ends before them. Commands after it change no recorded frame.
+        last_tick: rec.frames.last().map_or(ticks - 1, |f| f.tick),
+        keep_from: rec.frames.first().map_or(0, |f| f.tick),
         log: log.clone(),
         cueing: cueing(&platform, dt_ns)?,
     };

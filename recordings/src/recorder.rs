@@ -68,6 +68,23 @@ pub struct RecorderConfig {
     pub platform_text: Option<String>,
     /// How often the open chunk is closed and written.
     pub flush_every: Duration,
+    /// Start a new file (part) every this many ticks (`None`: one file).
+    /// Why: the MCAP writer keeps each chunk's index in memory until it
+    /// writes the file's summary, ~1.7 KB/s at a chunk per 80 ms, so one
+    /// all-day file would grow the recorder without bound; parts bound it.
+    pub split_every_ticks: Option<u64>,
+}
+
+/// Part `k` (1-based) of the recording whose first part is `first`:
+/// `first` itself, then `<stem>.part002.mcap`, `<stem>.part003.mcap`, …
+pub fn part_path(first: &Path, k: u32) -> PathBuf {
+    if k <= 1 {
+        return first.to_path_buf();
+    }
+    let stem = first
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    first.with_file_name(format!("{stem}.part{k:03}.mcap"))
 }
 
 /// A recording could not be made.
@@ -113,6 +130,8 @@ pub struct RecordReport {
     pub stopped: Option<String>,
     /// Frames that came after that stop and were not recorded.
     pub frames_not_recorded: u64,
+    /// Files the recording was split into (1: not split; see [`part_path`]).
+    pub parts: u32,
     /// CPU time the recorder thread used (user + system), ns.
     pub cpu_ns: u64,
 }
@@ -245,6 +264,7 @@ struct State {
     frame_prefix: String,
     dir: PathBuf,
     chunks: u64,
+    part_frames: u64,
     health: Arc<RecorderHealth>,
 }
 
@@ -402,6 +422,7 @@ impl State {
             seq: 0,
             report: RecordReport {
                 path: cfg.path.clone(),
+                parts: 1,
                 ..RecordReport::default()
             },
             frame_prefix: cfg.frame_prefix.clone(),
@@ -410,6 +431,7 @@ impl State {
                 .parent()
                 .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
             chunks: 0,
+            part_frames: 0,
             health,
         })
     }
@@ -503,6 +525,7 @@ impl State {
         };
         self.put(self.ch.frame, f.wall_time_ns, raw);
         self.report.frames += 1;
+        self.part_frames += 1;
         let stamp = Time::from_ns(f.wall_time_ns);
         let vehicle = format!("{}vehicle", self.frame_prefix);
         let bodies = [
@@ -537,6 +560,57 @@ impl State {
     }
 }
 
+/// Closes part `old` (complete, its end metadata naming the next file) and
+/// opens the next, which starts with the frame of `first_tick`. Each part has
+/// the schemas, channels, metadata and attachments of the first, plus its
+/// `part`, `first tick` and `run` (the first file's name). If the next part
+/// cannot be opened, the recording stops there with the reason.
+fn next_part(mut old: State, cfg: &RecorderConfig, first_tick: u64) -> State {
+    let part = old.report.parts + 1;
+    let path = part_path(&cfg.path, part);
+    let mut end = BTreeMap::new();
+    end.insert(
+        "continued in".into(),
+        path.file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+    );
+    end.insert("frames".into(), old.part_frames.to_string());
+    if let Err(e) = old.writer.write_metadata(&mcap::records::Metadata {
+        name: "launchsim.end".into(),
+        metadata: end,
+    }) {
+        old.fail(e.to_string());
+    }
+    if let Err(e) = old.writer.finish() {
+        old.fail(e.to_string());
+    }
+    let mut c = cfg.clone();
+    c.path = path.clone();
+    c.metadata.insert("part".into(), part.to_string());
+    c.metadata
+        .insert("first tick".into(), first_tick.to_string());
+    c.metadata.insert(
+        "run".into(),
+        cfg.path
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+    );
+    match State::open(&c, old.health.clone()) {
+        Ok(mut next) => {
+            next.report = std::mem::take(&mut old.report);
+            next.report.parts = part;
+            next.seq = old.seq;
+            next
+        }
+        Err(e) => {
+            let why = format!("part {part} could not be opened: {e}");
+            old.health.stop(&why);
+            old.report.stopped = Some(why);
+            old
+        }
+    }
+}
+
 /// Starts the recorder: the file, its schemas, channels, metadata and
 /// attachment are written before this returns (so a bad directory is an
 /// error at start, not a silent loss).
@@ -547,11 +621,13 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
     let end_metadata = Arc::new(std::sync::Mutex::new(BTreeMap::new()));
     let end_in = end_metadata.clone();
     let flush_every = cfg.flush_every;
-    let path = cfg.path.clone();
+    let err_path = cfg.path.clone();
+    let split = cfg.split_every_ticks.filter(|&n| n > 0);
     let handle = std::thread::Builder::new()
         .name("launchsim-recorder".into())
         .spawn(move || {
             let mut last_flush = Instant::now();
+            let mut next_split = split;
             loop {
                 let stopping = stop_in.load(Ordering::Acquire);
                 let mut any = false;
@@ -560,6 +636,12 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                     any = true;
                 }
                 while let Some(f) = ports.frames.pop() {
+                    if let Some(at) = next_split
+                        && f.tick >= at
+                    {
+                        state = next_part(state, &cfg, f.tick);
+                        next_split = split.map(|n| f.tick - f.tick % n + n);
+                    }
                     state.frame(&f);
                     any = true;
                 }
@@ -579,8 +661,13 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                 }
             }
             state.report.frames_lost = ports.frames.overflows();
+            let bytes = |r: &RecordReport| {
+                (1..=r.parts)
+                    .map(|k| std::fs::metadata(part_path(&cfg.path, k)).map_or(0, |m| m.len()))
+                    .sum::<u64>()
+            };
             if state.report.stopped.is_some() {
-                state.report.bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
+                state.report.bytes = bytes(&state.report);
                 state.report.cpu_ns = thread_cpu_ns();
                 return state.report;
             }
@@ -605,12 +692,12 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
             if let Err(e) = state.writer.finish() {
                 state.fail(e.to_string());
             }
-            state.report.bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
+            state.report.bytes = bytes(&state.report);
             state.report.cpu_ns = thread_cpu_ns();
             state.report
         })
         .map_err(|source| RecordError::Io {
-            path: cfg.path.display().to_string(),
+            path: err_path.display().to_string(),
             source,
         })?;
     Ok(Recorder {
