@@ -51,6 +51,7 @@ pub use convert::{
 mod config;
 mod node;
 mod ports;
+mod security;
 pub(crate) mod stats;
 mod thread;
 

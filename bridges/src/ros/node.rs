@@ -505,7 +505,7 @@ impl Bridge {
 
 /// A ROS 2 node in its own DDS participant, restricted to loopback if asked
 /// (RustDDS `with_only_networks`); rosout and parameter services off (they
-/// would need a spinner).
+/// would need a spinner); secured as `ROS_SECURITY_*` ask (`security.rs`).
 pub(crate) fn node_in(
     domain_id: u16,
     localhost_only: bool,
@@ -516,7 +516,7 @@ pub(crate) fn node_in(
     if localhost_only {
         b = b.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
     }
-    let participant = b.build().map_err(dds("creating the DDS participant"))?;
+    let participant = super::security::build(b, namespace, name)?;
     let ctx = Context::from_domain_participant(participant).map_err(dds("ROS 2 context"))?;
     ctx.new_node(
         NodeName::new(namespace, name)
