@@ -272,3 +272,38 @@ fn a_refused_real_time_setting_is_named_with_the_unit_setting_that_grants_it() {
         );
     }
 }
+
+#[test]
+fn a_process_of_another_user_cannot_command_the_driver() {
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } != 0 {
+        // Switching to another user needs root; CI runs the tests as root.
+        eprintln!("not root: cannot run a client as another user here");
+        return;
+    }
+    let prefix = iox_prefix("faults_user");
+    let mut drv = spawn(driver(&prefix, "20s", &["--no-record"]));
+    wait_for_driver(&prefix);
+    let o = Command::new("setpriv")
+        .args(["--reuid", "65534", "--regid", "65534", "--clear-groups"])
+        .arg(env!("CARGO_BIN_EXE_launchsim"))
+        .args(["fire", "--timeout", "1s"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+        .output()
+        .expect("setpriv");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("to its own user alone"), "{err}");
+    // The driver's own user commands it.
+    let o = launchsim()
+        .args(["fire"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+        .output()
+        .expect("fire");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let c = drv.take();
+    signal(&c, libc::SIGTERM);
+    let (ok, out, _) = output(c);
+    assert!(ok, "{out}");
+    assert!(out.contains("commands: 1 received"), "{out}");
+}

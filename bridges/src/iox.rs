@@ -93,7 +93,35 @@ pub fn node(name: &str) -> Result<Node<ipc::Service>, IoxError> {
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .config(&config)
         .create::<ipc::Service>()
-        .map_err(err("creating node"))
+        .map_err(|e| IoxError(format!("creating node: {e:?}{}", not_ours(&config))))
+}
+
+/// Why a node could not be made, when it is the usual reason: iceoryx2 0.10
+/// makes its directory, shared memory and sockets for its own user alone
+/// (owner-only modes), so another user's process cannot reach a driver.
+fn not_ours(config: &Config) -> String {
+    use std::os::unix::fs::MetadataExt;
+    let root = config.global.root_path().to_string();
+    let Ok(meta) = std::fs::metadata(&root) else {
+        return String::new();
+    };
+    // The effective uid (the second of /proc/self/status's `Uid:` line).
+    let euid = std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find_map(|l| l.strip_prefix("Uid:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<u32>().ok())
+        });
+    if euid.is_none_or(|u| u == 0 || u == meta.uid()) || meta.mode() & 0o002 != 0 {
+        return String::new();
+    }
+    format!(
+        " ({root} belongs to uid {} with mode {:o}: iceoryx2 gives a driver's services to its own user \
+         alone; run this as that user, e.g. through sudo -u; README: who may command)",
+        meta.uid(),
+        meta.mode() & 0o7777
+    )
 }
 
 /// The node's iceoryx2 domain as the user sets it: `LAUNCHSIM_IOX_PREFIX=…`.
