@@ -948,3 +948,83 @@ fn with_no_ros_commands_a_ros_peer_cannot_fire_but_the_console_can() {
     );
     assert!(dout.contains("launches 1"), "only the console's: {dout}");
 }
+
+/// A Cyclone DDS peer floods `~/command` with invalid commands: every one
+/// that reaches launchsim is counted (taken by the ROS thread, not taken by
+/// the control thread, received and rejected at intake, most by the ROS
+/// topic's own rate limit), the run goes on to its end, and the operator's console
+/// (iceoryx2, a bucket of its own) still fires during the flood.
+#[test]
+fn a_flood_on_the_ros_command_topic_is_counted_and_does_not_lock_out_the_console() {
+    assert_loopback_only_namespace();
+    let test = "ros_flood";
+    let domain = ros_domain(test).to_string();
+    let prefix = iox_prefix(test);
+    let mut drv = launchsim();
+    drv.args([
+        "run",
+        "--no-rt",
+        "--max-late",
+        "10000",
+        "--no-record",
+        "--duration",
+        "7s",
+    ])
+    .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+    .env("ROS_DOMAIN_ID", &domain);
+    let mut drv = spawn(drv);
+    wait_for_driver(&prefix);
+    let mut flood = cyclone_peer("ros_peer.py", &domain);
+    flood.args(["flood", "3"]);
+    let mut flood = spawn(flood);
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    let o = launchsim()
+        .args(["fire", "--timeout", "2s"])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix)
+        .output()
+        .expect("fire");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok, fout, ferr) = output(flood.take());
+    assert!(ok, "{fout}{ferr}");
+    let sent: u64 = fout
+        .split("flood: ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next()?.parse().ok())
+        .expect("flood count");
+    let (ok, dout, derr) = output(drv.take());
+    assert!(ok, "{dout}{derr}");
+    let after = |key: &str| -> u64 {
+        dout.split(key)
+            .nth(1)
+            .and_then(|t| {
+                t.trim_start_matches(['(', ' '])
+                    .split_whitespace()
+                    .next()?
+                    .parse()
+                    .ok()
+            })
+            .unwrap_or_else(|| panic!("{key} in {dout}"))
+    };
+    let topic = after("service calls (0 succeeded), ");
+    let not_taken = after("write failures, ");
+    let received = after("commands: ");
+    let rejected = after("received, ");
+    let limited = after("rejected at intake (");
+    assert!(sent > 200, "{fout}");
+    // DDS itself may drop part of a flood: the command reader keeps the last
+    // 100 samples, and the writer outruns it. What reaches launchsim is all
+    // accounted for.
+    assert!(topic > 200 && topic <= sent, "{dout}");
+    assert_eq!(received, topic - not_taken + 1, "{dout}");
+    assert_eq!(
+        rejected,
+        received - 1,
+        "the console's fire alone passed: {dout}"
+    );
+    assert!(limited > 0, "{dout}");
+    assert!(dout.contains("launches 1"), "{dout}");
+    assert!(
+        dout.contains("ticks 7000") || dout.contains(" dropped "),
+        "{dout}"
+    );
+}

@@ -427,14 +427,15 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
     if let Some(r) = &b.ros {
         line!(
             out,
-            "  ROS 2: {} frames published of {} taken, {} events, {} service calls ({} succeeded), {} topic commands, {} write failures",
+            "  ROS 2: {} frames published of {} taken, {} events, {} service calls ({} succeeded), {} topic commands, {} write failures, {} commands not taken by the control thread",
             r.published,
             r.frames,
             r.events,
             r.service_calls,
             r.service_successes,
             r.topic_commands,
-            r.write_failures
+            r.write_failures,
+            r.command_overflows
         );
     }
     if let Some(d) = &c.last_diagnostics {

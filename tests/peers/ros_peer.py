@@ -20,6 +20,10 @@ end-to-end tests and the latency benchmark.
     ros_peer.py latency OUT SECONDS
         subscribes ~/truck/imu and writes receive time minus header stamp (ns)
         for every sample.
+    ros_peer.py flood SECONDS
+        writes LaunchCommands on ~/command as fast as the reliable writer
+        lets it for SECONDS (fires stamped in the past: each one invalid);
+        prints how many.
     ros_peer.py count OUT SECONDS
         subscribes ~/truck/imu and writes every sample's header stamp (ns),
         one per line, in arrival order (the soak compares them with the
@@ -184,6 +188,19 @@ def count(out, seconds):
     print(f"count: {n} samples, {status['lost']} reported lost, {status['rejected']} rejected", flush=True)
 
 
+def flood(seconds):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    cmd = DataWriter(dp, Topic(dp, f"rt{NODE}/command", R.LaunchCommand), qos=writer_qos)
+    time.sleep(1.0)  # matched before the flood starts
+    t_end = time.monotonic() + seconds
+    n = 0
+    while time.monotonic() < t_end:
+        cmd.write(R.LaunchCommand(request_id=10_000 + n, kind=1, timing=1, time_ns=-5, has_elevation=False,
+                                  elevation_rad=0.0, program="", shot_offsets_ns=[]))
+        n += 1
+    print(f"flood: {n} commands", flush=True)
+
+
 class TriggerPlan:
     """Trigger service calls NAME@DELAY, each DELAY seconds after a start
     time, over the rq/rr topics; `poll` sends what is due and writes each
@@ -294,5 +311,7 @@ elif sys.argv[1] == "platform":
     platform(sys.argv[2], float(sys.argv[3]), sys.argv[4:])
 elif sys.argv[1] == "latency":
     latency(sys.argv[2], float(sys.argv[3]))
+elif sys.argv[1] == "flood":
+    flood(float(sys.argv[2]))
 elif sys.argv[1] == "count":
     count(sys.argv[2], float(sys.argv[3]))
