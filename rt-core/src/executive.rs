@@ -215,7 +215,7 @@ impl<M: Model> Executive<M> {
             PlatformState::EStop => b.estop_ticks,
             PlatformState::Parking => b.park_ticks,
             PlatformState::Engaging | PlatformState::Active => {
-                self.last_tick = self.last_tick.max(self.current + b.park_ticks + 1);
+                // Due now: within the run (the loop runs tick `current`).
                 self.schedule(Command {
                     kind: CommandKind::Park,
                     when: When::Now,
