@@ -17,9 +17,8 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-use std::time::{Duration, Instant};
 
 use common::*;
 
@@ -56,23 +55,6 @@ fn driver(domain: u16, duration: &str) -> Command {
     c
 }
 
-/// A keystore of this test with `enclaves` (scripts/sros2-keystore).
-fn keystore(test: &str, enclaves: &[&str]) -> PathBuf {
-    let dir = temp_dir(test).join("keystore");
-    let _ = std::fs::remove_dir_all(&dir);
-    let o = Command::new(root().join("scripts/sros2-keystore"))
-        .arg(&dir)
-        .args(enclaves)
-        .output()
-        .expect("sros2-keystore");
-    assert!(
-        o.status.success(),
-        "sros2-keystore: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    dir
-}
-
 #[cfg(not(feature = "sros2"))]
 #[test]
 fn refuses_security_under_enforce_when_built_without_the_sros2_feature() {
@@ -99,6 +81,9 @@ fn refuses_security_under_enforce_when_built_without_the_sros2_feature() {
 mod secured {
     use super::*;
 
+    use std::path::PathBuf;
+    use std::time::{Duration, Instant};
+
     use bridges::ros::msgs::{Imu, TriggerRequest, TriggerResponse};
     use ros2_client::dds::rustdds::{
         DomainParticipant, DomainParticipantBuilder, DomainParticipantSecurityConfigFiles,
@@ -108,6 +93,23 @@ mod secured {
         ServiceTypeName,
     };
     use std::net::{IpAddr, Ipv4Addr};
+
+    /// A keystore of this test with `enclaves` (scripts/sros2-keystore).
+    fn keystore(test: &str, enclaves: &[&str]) -> PathBuf {
+        let dir = temp_dir(test).join("keystore");
+        let _ = std::fs::remove_dir_all(&dir);
+        let o = Command::new(root().join("scripts/sros2-keystore"))
+            .arg(&dir)
+            .args(enclaves)
+            .output()
+            .expect("sros2-keystore");
+        assert!(
+            o.status.success(),
+            "sros2-keystore: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        dir
+    }
 
     /// A RustDDS participant on lo in `domain`, with the credentials of
     /// `enclave` (a directory) if given.
