@@ -15,7 +15,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_LOCALHOST_ONLY=1
 n=${1:-2}
-command -v ip >/dev/null || { apt-get update -qq && apt-get install -y -qq iproute2; }
+scripts/system-deps
 cargo build --release --locked --quiet
 bin=target/release/launchsim
 rec=$(mktemp -d)

@@ -23,7 +23,7 @@ other_cpu=0  # the loop runs on the last CPU
 rounds=${3:-2}
 has() { [[ ",$parts," == *",$1,"* ]]; }
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST ROS_LOCALHOST_ONLY=1 ROS_DOMAIN_ID=42
-command -v ip >/dev/null || { apt-get update -qq && apt-get install -y -qq iproute2; }
+scripts/system-deps
 scripts/python-env
 cargo build --release --locked --quiet
 out=$(mktemp -d)

@@ -7,6 +7,7 @@
 #      bench/gate-vs-base.sh /tmp/base/target/release/launchsim 3
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/system-deps
 base="$1"; rounds="${2:-3}"
 new=target/release/launchsim
 cargo build --release --locked -q

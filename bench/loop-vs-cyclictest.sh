@@ -6,6 +6,7 @@
 #   bench/loop-vs-cyclictest.sh [SECONDS]    (default 20)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/system-deps
 secs=${1:-20}
 cpu=$(( $(nproc) - 1 ))
 command -v cyclictest >/dev/null || { apt-get update -qq && apt-get install -y -qq rt-tests; }

@@ -9,6 +9,7 @@
 #   bench/recording.sh [SECONDS]    (default 20)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/system-deps
 secs=${1:-20}
 cargo build --release --locked --quiet
 LS=target/release/launchsim

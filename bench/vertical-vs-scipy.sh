@@ -7,6 +7,7 @@
 #   bench/vertical-vs-scipy.sh [ROUNDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/system-deps
 rounds=${1:-3}
 scripts/python-env
 .venv/bin/python -c "import scipy" 2>/dev/null || .venv/bin/pip install -q --disable-pip-version-check scipy

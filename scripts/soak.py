@@ -170,17 +170,23 @@ iox_frames, iox_missed = (int(m.group(1)), int(m.group(4))) if m else (0, -1)
 if not m:
     failures.append(f"echo: {echo_err.strip()}")
 
-# The recording, through the official readers: every channel complete, CRCs valid.
-counts, imu_stamps = {}, []
+# The recording (every part of it), through the official readers: every
+# channel complete, CRCs valid.
+counts, imu_stamps, files = {}, [], []
+split = re.search(r"recording split into (\d+) files", summary)
+if path:
+    first = path.group(1)
+    files = [first] + [f"{first[:-5]}.part{k:03}.mcap" for k in range(2, int(split.group(1)) + 1)] if split else [first]
 try:
-    with open(path.group(1), "rb") as f:
-        reader = SeekingReader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
-        if reader.get_summary() is None:
-            raise ValueError("no summary section")
-        for schema, channel, message in reader.iter_messages():
-            counts[channel.topic] = counts.get(channel.topic, 0) + 1
-        for _, _, _, m in reader.iter_decoded_messages(topics=[TOPIC_IMU]):
-            imu_stamps.append(m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec)
+    for name in files:
+        with open(name, "rb") as f:
+            reader = SeekingReader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
+            if reader.get_summary() is None:
+                raise ValueError(f"{name}: no summary section")
+            for schema, channel, message in reader.iter_messages():
+                counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            for _, _, _, m in reader.iter_decoded_messages(topics=[TOPIC_IMU]):
+                imu_stamps.append(m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec)
 except Exception as e:  # noqa: BLE001 - report whatever the reader raised
     failures.append(f"recording unreadable: {type(e).__name__}: {e}")
 recorded_frames = counts.get("/launchsim/motion_frame", 0)
@@ -219,7 +225,7 @@ report = {
                 "growth_after_warmup": growth, "warmup_s": WARMUP},
     "threads": {"min": min(n for *_, n in rss) if rss else None, "max": max(n for *_, n in rss) if rss else None},
     "recorder_frames_not_taken": not_taken, "recorder_write_errors": write_errors,
-    "recorded_frames": recorded_frames, "recorded_channels": len(counts),
+    "recorded_frames": recorded_frames, "recorded_channels": len(counts), "recorded_files": len(files),
     "clients": clients, "udp_kernel_drops": udp_dropped,
 }
 with open(os.path.join(OUT, "soak.json"), "w") as f:
@@ -254,7 +260,7 @@ print(f"""soak: {DURATION:.0f} s
 end {report['rss_kib']['end']} KiB, max {report['rss_kib']['max']} KiB: grew {growth} KiB after the warm-up \
 (medians of {N} samples; threads {report['threads']['min']}-{report['threads']['max']})
   recorder: {not_taken} frames not taken, {write_errors} write errors; {recorded_frames} frames in \
-{len(counts)} channels read back with the official readers (CRCs checked)
+{len(counts)} channels of {len(files)} file(s) read back with the official readers (CRCs checked)
   clients: {clients['fire']} fire commands ({clients['acknowledged']} acknowledged, {clients['rejected']} rejected, \
 {clients['unanswered']} unanswered), {clients['consoles']} consoles came and went
   details: {OUT}""")

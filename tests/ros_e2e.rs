@@ -1028,3 +1028,43 @@ fn a_flood_on_the_ros_command_topic_is_counted_and_does_not_lock_out_the_console
         "{dout}"
     );
 }
+
+/// Two drivers with the same ROS 2 node name on one domain: both run, and
+/// each warns that another node of its name is there (as rcl does).
+#[test]
+fn two_drivers_with_one_ros_node_name_are_warned() {
+    assert_loopback_only_namespace();
+    let test = "ros_same_name";
+    let domain = ros_domain(test).to_string();
+    let start = |k: u32, duration: &str| {
+        let mut d = launchsim();
+        d.args([
+            "run",
+            "--no-rt",
+            "--max-late",
+            "10000",
+            "--no-record",
+            "--duration",
+            duration,
+        ])
+        .env("LAUNCHSIM_IOX_PREFIX", iox_prefix(&format!("{test}{k}")))
+        .env("ROS_DOMAIN_ID", &domain);
+        spawn(d)
+    };
+    let mut first = start(1, "6s");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let mut second = start(2, "4s");
+    let (ok2, out2, err2) = output(second.take());
+    let (ok1, out1, err1) = output(first.take());
+    assert!(ok1 && ok2, "{out1}{err1}{out2}{err2}");
+    for (out, err) in [(&out1, &err1), (&out2, &err2)] {
+        assert!(
+            err.contains("another ROS 2 node named /launchsim is on this domain"),
+            "{err}"
+        );
+        assert!(
+            out.contains("WARNING: 1 other participant(s) declared a node of this node's name"),
+            "{out}"
+        );
+    }
+}

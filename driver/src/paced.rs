@@ -437,6 +437,13 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
             r.write_failures,
             r.command_overflows
         );
+        if r.name_clashes > 0 {
+            line!(
+                out,
+                "  ROS 2: WARNING: {} other participant(s) declared a node of this node's name (see the warning at the time)",
+                r.name_clashes
+            );
+        }
     }
     if let Some(d) = &c.last_diagnostics {
         let lost: Vec<String> = d

@@ -560,53 +560,64 @@ impl State {
     }
 }
 
-/// Closes part `old` (complete, its end metadata naming the next file) and
-/// opens the next, which starts with the frame of `first_tick`. Each part has
-/// the schemas, channels, metadata and attachments of the first, plus its
-/// `part`, `first tick` and `run` (the first file's name). If the next part
-/// cannot be opened, the recording stops there with the reason.
-fn next_part(mut old: State, cfg: &RecorderConfig, first_tick: u64) -> State {
-    let part = old.report.parts + 1;
-    let path = part_path(&cfg.path, part);
-    let mut end = BTreeMap::new();
-    end.insert(
-        "continued in".into(),
-        path.file_name()
-            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-    );
-    end.insert("frames".into(), old.part_frames.to_string());
-    if let Err(e) = old.writer.write_metadata(&mcap::records::Metadata {
-        name: "launchsim.end".into(),
-        metadata: end,
-    }) {
-        old.fail(e.to_string());
-    }
-    if let Err(e) = old.writer.finish() {
-        old.fail(e.to_string());
-    }
-    let mut c = cfg.clone();
-    c.path = path.clone();
-    c.metadata.insert("part".into(), part.to_string());
-    c.metadata
-        .insert("first tick".into(), first_tick.to_string());
-    c.metadata.insert(
-        "run".into(),
-        cfg.path
-            .file_name()
-            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-    );
-    match State::open(&c, old.health.clone()) {
-        Ok(mut next) => {
-            next.report = std::mem::take(&mut old.report);
-            next.report.parts = part;
-            next.seq = old.seq;
-            next
+impl State {
+    /// Closes this part (complete, its end metadata naming the next file)
+    /// and opens the next, which starts with the frame of `first_tick`. Each
+    /// part has the schemas, channels, metadata and attachments of the first,
+    /// plus its `part`, `first tick` and `run` (the first file's name). If the
+    /// next part cannot be opened, the recording stops there with the reason.
+    fn next_part(&mut self, cfg: &RecorderConfig, first_tick: u64) {
+        let part = self.report.parts + 1;
+        let path = part_path(&cfg.path, part);
+        let mut end = BTreeMap::new();
+        end.insert(
+            "continued in".into(),
+            path.file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+        );
+        end.insert("frames".into(), self.part_frames.to_string());
+        if let Err(e) = self.writer.write_metadata(&mcap::records::Metadata {
+            name: "launchsim.end".into(),
+            metadata: end,
+        }) {
+            self.fail(e.to_string());
         }
-        Err(e) => {
-            let why = format!("part {part} could not be opened: {e}");
-            old.health.stop(&why);
-            old.report.stopped = Some(why);
-            old
+        if let Err(e) = self.writer.finish() {
+            self.fail(e.to_string());
+        }
+        // Free this part's writer (its chunk index, its zstd context) before
+        // the next one allocates its own, so that the next reuses that memory:
+        // under mlockall every page the heap ever held stays resident, and two
+        // writers alive at once raised the resident set by 0.7 MiB at each
+        // split (scripts/soak). A writer on /dev/null holds the place.
+        if let Ok(f) = File::create("/dev/null")
+            && let Ok(w) = mcap::Writer::new(BufWriter::new(f))
+        {
+            drop(std::mem::replace(&mut self.writer, w));
+        }
+        let mut c = cfg.clone();
+        c.path = path;
+        c.metadata.insert("part".into(), part.to_string());
+        c.metadata
+            .insert("first tick".into(), first_tick.to_string());
+        c.metadata.insert(
+            "run".into(),
+            cfg.path
+                .file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+        );
+        match State::open(&c, self.health.clone()) {
+            Ok(mut next) => {
+                next.report = std::mem::take(&mut self.report);
+                next.report.parts = part;
+                next.seq = self.seq;
+                *self = next;
+            }
+            Err(e) => {
+                let why = format!("part {part} could not be opened: {e}");
+                self.health.stop(&why);
+                self.report.stopped = Some(why);
+            }
         }
     }
 }
@@ -639,7 +650,7 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                     if let Some(at) = next_split
                         && f.tick >= at
                     {
-                        state = next_part(state, &cfg, f.tick);
+                        state.next_part(&cfg, f.tick);
                         next_split = split.map(|n| f.tick - f.tick % n + n);
                     }
                     state.frame(&f);

@@ -21,7 +21,7 @@ impl BarePublisher {
     /// A node `/launchsim` in `domain_id`, loopback-only if asked.
     pub fn new(domain_id: u16, localhost_only: bool) -> Result<Self, RosError> {
         check_distro(std::env::var("ROS_DISTRO").ok().as_deref())?;
-        let mut node = node_in(domain_id, localhost_only, "/", "launchsim")?;
+        let (mut node, _names) = node_in(domain_id, localhost_only, "/", "launchsim")?;
         let sensor = sensor_qos();
         let topic = node
             .create_topic(

@@ -49,6 +49,7 @@ pub use convert::{
 };
 
 mod config;
+mod names;
 mod node;
 mod ports;
 mod security;

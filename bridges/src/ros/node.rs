@@ -24,6 +24,7 @@ use super::convert::{
     platform_twist_of, record_of, twist_of,
 };
 use super::msgs::*;
+use super::names::NameWatch;
 use super::ports::{ROS_SERVICE_SENDER, ROS_TOPIC_SENDER, SERVICE_TIMEOUT};
 use super::stats::RosStats;
 use crate::diag::Diagnostics;
@@ -75,6 +76,8 @@ pub(super) struct Bridge {
     servers: Vec<(u32, Server<TriggerRequest, TriggerResponse>)>,
     /// `~/set_isolation` (the driver's node only).
     isolation: Option<Server<SetIsolationRequest, SetIsolationResponse>>,
+    /// Other nodes of this node's name ([`NameWatch`]).
+    names: NameWatch,
     pending: HashMap<u64, Pending>,
     next_request: u64,
     vehicle_frame: String,
@@ -88,7 +91,7 @@ pub(crate) fn dds<E: std::fmt::Debug>(what: &str) -> impl FnOnce(E) -> RosError 
 impl Bridge {
     pub(super) fn new(cfg: RosConfig) -> Result<Self, RosError> {
         cfg.check()?;
-        let mut node = node_in(
+        let (mut node, name_watch) = node_in(
             cfg.domain_id,
             cfg.localhost_only,
             &cfg.namespace,
@@ -280,6 +283,7 @@ impl Bridge {
             command_sub,
             servers,
             isolation,
+            names: name_watch,
             pending: HashMap::new(),
             next_request: 1,
             stats: RosStats::default(),
@@ -441,6 +445,11 @@ impl Bridge {
     }
 
     pub(super) fn poll_inputs(&mut self, commands: &Handoff<CommandRecord>) {
+        for w in self.names.poll() {
+            // The ROS thread, off the loop: a warning on stderr, counted.
+            eprintln!("launchsim: warning: {w}");
+            self.stats.name_clashes += 1;
+        }
         while let Some(Ok(Some((c, _)))) = self.command_sub.as_ref().map(|s| s.take()) {
             self.stats.topic_commands += 1;
             if !commands.push(record_of(&c, ROS_TOPIC_SENDER)) {
@@ -511,21 +520,25 @@ pub(crate) fn node_in(
     localhost_only: bool,
     namespace: &str,
     name: &str,
-) -> Result<Node, RosError> {
+) -> Result<(Node, NameWatch), RosError> {
     let mut b = DomainParticipantBuilder::new(domain_id);
     if localhost_only {
         b = b.with_only_networks([IpAddr::V4(Ipv4Addr::LOCALHOST)]);
     }
     let participant = super::security::build(b, namespace, name)?;
     let ctx = Context::from_domain_participant(participant).map_err(dds("ROS 2 context"))?;
-    ctx.new_node(
-        NodeName::new(namespace, name)
-            .map_err(|e| RosError::Config(format!("node name {namespace}/{name}: {e:?}")))?,
-        NodeOptions::new()
-            .enable_rosout(false)
-            .start_parameter_services(false),
-    )
-    .map_err(dds("creating the node"))
+    let node_name = NodeName::new(namespace, name)
+        .map_err(|e| RosError::Config(format!("node name {namespace}/{name}: {e:?}")))?;
+    let watch = NameWatch::new(&ctx, node_name.fully_qualified_name())?;
+    let node = ctx
+        .new_node(
+            node_name,
+            NodeOptions::new()
+                .enable_rosout(false)
+                .start_parameter_services(false),
+        )
+        .map_err(dds("creating the node"))?;
+    Ok((node, watch))
 }
 
 /// Sensor-data QoS of the per-tick topics: best effort, keep last

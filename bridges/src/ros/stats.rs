@@ -19,4 +19,6 @@ pub struct RosStats {
     pub service_successes: u64,
     /// Commands not passed on because the command handoff was full.
     pub command_overflows: u64,
+    /// Other participants seen declaring a node of this node's name.
+    pub name_clashes: u64,
 }
