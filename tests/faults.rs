@@ -10,22 +10,6 @@ use std::time::Duration;
 
 use common::*;
 
-fn driver(prefix: &str, duration: &str, extra: &[&str]) -> Command {
-    let mut c = launchsim();
-    c.args([
-        "run",
-        "--no-ros",
-        "--no-rt",
-        "--max-late",
-        "10000",
-        "--duration",
-        duration,
-    ])
-    .args(extra)
-    .env("LAUNCHSIM_IOX_PREFIX", prefix);
-    c
-}
-
 fn signal(c: &std::process::Child, sig: i32) {
     // SAFETY: plain kill(2) on our own child.
     unsafe { libc::kill(c.id() as i32, sig) };
@@ -72,7 +56,7 @@ fn nodes(prefix: &str) -> Vec<(String, bool)> {
 #[test]
 fn subscribers_that_never_read_or_die_do_not_disturb_the_driver() {
     let prefix = iox_prefix("faults_sub");
-    let mut drv = spawn(driver(&prefix, "10s", &["--no-record"]));
+    let mut drv = spawn(iox_driver(&prefix, "10s", &["--no-record"]));
     wait_for_driver(&prefix);
     // One subscriber stopped (SIGSTOP: it never reads again), one that runs
     // on, one killed with SIGKILL while the driver sends to it.
@@ -136,7 +120,7 @@ fn sigterm_and_sigint_park_the_platform_and_close_a_complete_file() {
     for (name, sig) in [("term", libc::SIGTERM), ("int", libc::SIGINT)] {
         let prefix = iox_prefix(&format!("faults_sig{name}"));
         let rec = temp_dir(&format!("faults-sig{name}"));
-        let mut drv = spawn(driver(
+        let mut drv = spawn(iox_driver(
             &prefix,
             "60s",
             &[
@@ -184,7 +168,7 @@ fn a_recording_directory_that_cannot_be_written_is_refused_before_the_loop_start
     std::fs::write(&not_a_dir, b"x").expect("write");
     let bad = not_a_dir.join("recordings");
     let prefix = iox_prefix("faults_unwritable");
-    let o = driver(
+    let o = iox_driver(
         &prefix,
         "2s",
         &["--record-dir", bad.to_str().expect("utf8")],
@@ -202,7 +186,7 @@ fn a_recording_directory_that_cannot_be_written_is_refused_before_the_loop_start
     );
     assert!(!out.contains("  ticks "), "the loop did not start: {out}");
     // Without recording, only when asked.
-    let o = driver(&prefix, "1s", &["--no-record"])
+    let o = iox_driver(&prefix, "1s", &["--no-record"])
         .output()
         .expect("run");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -211,9 +195,9 @@ fn a_recording_directory_that_cannot_be_written_is_refused_before_the_loop_start
 #[test]
 fn a_second_driver_on_the_same_iceoryx2_domain_refuses_with_a_clear_message() {
     let prefix = iox_prefix("faults_twice");
-    let mut first = spawn(driver(&prefix, "20s", &["--no-record"]));
+    let mut first = spawn(iox_driver(&prefix, "20s", &["--no-record"]));
     wait_for_driver(&prefix);
-    let o = driver(&prefix, "2s", &["--no-record"])
+    let o = iox_driver(&prefix, "2s", &["--no-record"])
         .output()
         .expect("second driver");
     let err = String::from_utf8_lossy(&o.stderr);
@@ -282,7 +266,7 @@ fn a_process_of_another_user_cannot_command_the_driver() {
         return;
     }
     let prefix = iox_prefix("faults_user");
-    let mut drv = spawn(driver(&prefix, "20s", &["--no-record"]));
+    let mut drv = spawn(iox_driver(&prefix, "20s", &["--no-record"]));
     wait_for_driver(&prefix);
     let o = Command::new("setpriv")
         .args(["--reuid", "65534", "--regid", "65534", "--clear-groups"])

@@ -6,28 +6,10 @@
 
 mod common;
 
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::Duration;
 
 use common::*;
-
-fn driver(prefix: &str, duration: &str, extra: &[&str]) -> Command {
-    let mut c = launchsim();
-    // A VM stall is caught up (up to 10 s of late ticks) rather than
-    // dropped, so that every run has all its ticks to compare.
-    c.args([
-        "run",
-        "--no-ros",
-        "--no-rt",
-        "--max-late",
-        "10000",
-        "--duration",
-        duration,
-    ])
-    .args(extra)
-    .env("LAUNCHSIM_IOX_PREFIX", prefix);
-    c
-}
 
 fn client(prefix: &str, args: &[&str]) -> (Option<i32>, String, String) {
     let o = launchsim()
@@ -54,7 +36,7 @@ fn a_python_subscriber_receives_every_frame_bit_for_bit() {
         .arg("3")
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut py = spawn(py);
-    let mut drv = spawn(driver(
+    let mut drv = spawn(iox_driver(
         &prefix,
         "2s",
         &["--fire-at", "0.5s", "--engage-at", "0s"],
@@ -99,7 +81,7 @@ fn a_python_subscriber_receives_the_round_events_of_a_salvo_as_recorded() {
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut py = spawn(py);
     let rec_dir = dir.join("rec");
-    let mut drv = spawn(driver(
+    let mut drv = spawn(iox_driver(
         &prefix,
         "2s",
         &[
@@ -149,7 +131,7 @@ fn an_ags17_burst_fired_by_a_client_reaches_a_python_subscriber_as_recorded() {
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut py = spawn(py);
     let rec_dir = dir.join("rec");
-    let mut drv = spawn(driver(
+    let mut drv = spawn(iox_driver(
         &prefix,
         "6s",
         &[
@@ -199,7 +181,7 @@ fn a_client_fires_a_profile_program_at_its_own_laying() {
     let dir = temp_dir("laid");
     let rec_dir = dir.join("rec");
     // Long enough that the program fits after a slow start.
-    let mut drv = spawn(driver(
+    let mut drv = spawn(iox_driver(
         &prefix,
         "8s",
         &[
@@ -248,7 +230,7 @@ fn a_subscriber_lagging_by_more_than_100_ms_loses_nothing() {
         .arg("0.15")
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut py = spawn(py);
-    let mut drv = spawn(driver(&prefix, "2s", &[]));
+    let mut drv = spawn(iox_driver(&prefix, "2s", &[]));
     let (ok, dout, derr) = output(drv.take());
     assert!(ok, "driver: {dout}{derr}");
     let (ok, pout, perr) = output(py.take());
@@ -261,7 +243,7 @@ fn a_subscriber_lagging_by_more_than_100_ms_loses_nothing() {
 #[test]
 fn commands_are_acknowledged_or_rejected_with_the_reason() {
     let prefix = iox_prefix("commands");
-    let mut drv = spawn(driver(&prefix, "8s", &[]));
+    let mut drv = spawn(iox_driver(&prefix, "8s", &[]));
     wait_for_driver(&prefix);
     let (code, out, err) = client(&prefix, &["fire"]);
     assert_eq!(code, Some(0), "{out}{err}");
@@ -330,7 +312,7 @@ fn without_a_driver_clients_exit_3_naming_the_problem() {
 fn after_kill_9_the_next_process_cleans_up_and_works() {
     let prefix = iox_prefix("kill9");
     // A driver and a subscriber, both killed with SIGKILL.
-    let mut drv = spawn(driver(&prefix, "60s", &[]));
+    let mut drv = spawn(iox_driver(&prefix, "60s", &[]));
     wait_for_driver(&prefix);
     let mut echo = launchsim();
     echo.args(["echo", "--every", "1000000"])
@@ -345,7 +327,7 @@ fn after_kill_9_the_next_process_cleans_up_and_works() {
         let _ = c.wait();
     }
     // The next driver starts on the stale services and serves commands.
-    let mut drv = spawn(driver(&prefix, "60s", &[]));
+    let mut drv = spawn(iox_driver(&prefix, "60s", &[]));
     wait_for_driver(&prefix);
     let (code, out, err) = client(&prefix, &["fire"]);
     assert_eq!(code, Some(0), "{out}{err}");
@@ -377,7 +359,7 @@ fn a_client_switches_the_ww4_isolation_live_and_the_recording_resimulates_across
     let prefix = iox_prefix("isolation");
     let dir = temp_dir("isolation");
     let rec_dir = dir.join("rec");
-    let mut drv = spawn(driver(
+    let mut drv = spawn(iox_driver(
         &prefix,
         "4s",
         &[

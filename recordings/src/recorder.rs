@@ -458,11 +458,8 @@ impl State {
         }
     }
 
-    /// Ends the recording now with a complete file.
-    fn stop_early(&mut self, reason: String) {
-        let mut end = BTreeMap::new();
-        end.insert("stopped early".into(), reason.clone());
-        end.insert("frames".into(), self.report.frames.to_string());
+    /// Writes the file's `launchsim.end` metadata and its summary and footer.
+    fn close(&mut self, end: BTreeMap<String, String>) {
         if let Err(e) = self.writer.write_metadata(&mcap::records::Metadata {
             name: "launchsim.end".into(),
             metadata: end,
@@ -472,6 +469,14 @@ impl State {
         if let Err(e) = self.writer.finish() {
             self.fail(e.to_string());
         }
+    }
+
+    /// Ends the recording now with a complete file.
+    fn stop_early(&mut self, reason: String) {
+        let mut end = BTreeMap::new();
+        end.insert("stopped early".into(), reason.clone());
+        end.insert("frames".into(), self.report.frames.to_string());
+        self.close(end);
         self.health.stop(&reason);
         self.report.stopped = Some(reason);
     }
@@ -576,15 +581,7 @@ impl State {
                 .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
         );
         end.insert("frames".into(), self.part_frames.to_string());
-        if let Err(e) = self.writer.write_metadata(&mcap::records::Metadata {
-            name: "launchsim.end".into(),
-            metadata: end,
-        }) {
-            self.fail(e.to_string());
-        }
-        if let Err(e) = self.writer.finish() {
-            self.fail(e.to_string());
-        }
+        self.close(end);
         // Free this part's writer (its chunk index, its zstd context) before
         // the next one allocates its own, so that the next reuses that memory:
         // under mlockall every page the heap ever held stays resident, and two
@@ -694,15 +691,7 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                 ports.events.overflows().to_string(),
             );
             end.insert("write errors".into(), state.report.write_errors.to_string());
-            if let Err(e) = state.writer.write_metadata(&mcap::records::Metadata {
-                name: "launchsim.end".into(),
-                metadata: end,
-            }) {
-                state.fail(e.to_string());
-            }
-            if let Err(e) = state.writer.finish() {
-                state.fail(e.to_string());
-            }
+            state.close(end);
             state.report.bytes = bytes(&state.report);
             state.report.cpu_ns = thread_cpu_ns();
             state.report

@@ -369,3 +369,22 @@ pub fn rounds_rows(out: &str) -> Vec<Vec<String>> {
         .map(|l| l.split_whitespace().map(str::to_string).collect())
         .collect()
 }
+
+/// `launchsim run --no-ros --no-rt --max-late 10000 --duration DURATION
+/// EXTRA…` on the iceoryx2 domain `prefix`: a VM stall is caught up (up to
+/// 10 s of late ticks) rather than dropped, so that a run has all its ticks.
+pub fn iox_driver(prefix: &str, duration: &str, extra: &[&str]) -> Command {
+    let mut c = launchsim();
+    c.args([
+        "run",
+        "--no-ros",
+        "--no-rt",
+        "--max-late",
+        "10000",
+        "--duration",
+        duration,
+    ])
+    .args(extra)
+    .env("LAUNCHSIM_IOX_PREFIX", prefix);
+    c
+}
