@@ -225,7 +225,7 @@ fn a_subscriber_lagging_by_more_than_100_ms_loses_nothing() {
     // Drains only every 150 ms: up to 150 frames wait in its buffer.
     py.arg(peer("iox_frames.py"))
         .arg(&out)
-        .arg("2000")
+        .arg("1000000")
         .arg("3")
         .arg("0.15")
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
@@ -237,7 +237,12 @@ fn a_subscriber_lagging_by_more_than_100_ms_loses_nothing() {
     assert!(ok, "python: {pout}{perr}");
     let got = frames_from_hex(&read(&out));
     let ticks: Vec<u64> = got.iter().map(|f| f.tick).collect();
-    assert_eq!(ticks, (0..2000).collect::<Vec<u64>>(), "{pout}");
+    // From the frame it joined at (Python may connect a few hundred ms after
+    // the first frame; the history gives it the last 256 before that) to the
+    // last: every one, though it drained only every 150 ms.
+    let first = *ticks.first().expect("frames");
+    assert!(first < 300, "joined at tick {first}: {pout}");
+    assert_eq!(ticks, (first..2000).collect::<Vec<u64>>(), "{pout}");
 }
 
 #[test]
