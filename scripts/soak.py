@@ -58,7 +58,7 @@ udp0 = udp_counters()
 rec_dir = os.path.join(OUT, "recordings")
 drv = subprocess.Popen(
     [LS, "run", "--duration", f"{DURATION}s", "--engage-at", "0s", "--park-at", f"{DURATION - 5}s",
-     "--record-dir", rec_dir],
+     "--record-dir", rec_dir, *os.environ.get("SOAK_RUN_ARGS", "").split()],
     stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
 lines = []
 started = threading.Event()

@@ -114,6 +114,14 @@ fn list<E: std::fmt::Display>(
 }
 
 fn main() -> ExitCode {
+    // A fixed mmap threshold: glibc otherwise raises it to the size of each
+    // large block freed (a recording part's zstd context, ~34 MB), after
+    // which large blocks come from the heap and, freed, stay resident under
+    // mlockall; fixed, they are mapped and unmapped (NOTES.md, issue 16).
+    // SAFETY: mallopt has no memory-safety preconditions.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 128 * 1024);
+    }
     let cli = Cli::parse();
     if !matches!(cli.command, Verb::Run(_) | Verb::Replay(_)) {
         // Like any filter: a closed pipe ends the process quietly. The
