@@ -309,7 +309,7 @@ impl State {
             // message indexes (13 channels) that grew ~6 KB/s at 10 chunks/s,
             // without them ~1.1 KB/s (scripts/soak; NOTES.md, issue 16).
             // Message indexes are optional in MCAP: the readers (mcap,
-            // mcap-ros2-support, Foxglove, ours) read a 100 ms chunk whole.
+            // mcap-ros2-support, ours; tested) read a 100 ms chunk whole.
             .emit_message_indexes(false)
             .create(BufWriter::new(file))
             .map_err(&me)?;
