@@ -183,6 +183,8 @@ try:
             reader = SeekingReader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
             if reader.get_summary() is None:
                 raise ValueError(f"{name}: no summary section")
+            if not all(c.message_index_offsets for c in reader.get_summary().chunk_indexes):
+                raise ValueError(f"{name}: chunks without message indexes (the indexer did not run)")
             for schema, channel, message in reader.iter_messages():
                 counts[channel.topic] = counts.get(channel.topic, 0) + 1
             for _, _, _, m in reader.iter_decoded_messages(topics=[TOPIC_IMU]):

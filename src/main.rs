@@ -21,6 +21,7 @@ mod cueing_report;
 mod echo;
 mod events;
 mod fire;
+mod index;
 mod inspect;
 mod isolation;
 mod modes;
@@ -88,6 +89,8 @@ enum Verb {
     Resim(resim::ResimArgs),
     /// Rewrite a recording without footer (a crashed run) as a valid, indexed file.
     Recover(recover::RecoverArgs),
+    /// Add per-chunk message indexes to closed recordings, in place (the driver does it per part).
+    Index(index::IndexArgs),
     /// Summarise a recording: topics, launches with their peaks, loop statistics, drops; --plot draws the launches.
     Inspect(inspect::InspectArgs),
     /// Republish a recording on iceoryx2 and ROS 2, paced as recorded (or at --rate).
@@ -114,13 +117,14 @@ fn list<E: std::fmt::Display>(
 }
 
 fn main() -> ExitCode {
-    // A fixed mmap threshold: glibc otherwise raises it to the size of each
-    // large block freed (a recording part's zstd context, ~34 MB), after
-    // which large blocks come from the heap and, freed, stay resident under
-    // mlockall; fixed, they are mapped and unmapped (NOTES.md, issue 16).
+    // Under mlockall freed heap stays resident unless it is unmapped: a
+    // fixed mmap threshold (glibc raises it to each large block freed) maps
+    // large blocks, and one arena (the brk heap, whose top glibc does return)
+    // instead of one per thread, whose tops it cannot (NOTES.md, issue 16).
     // SAFETY: mallopt has no memory-safety preconditions.
     unsafe {
         libc::mallopt(libc::M_MMAP_THRESHOLD, 128 * 1024);
+        libc::mallopt(libc::M_ARENA_MAX, 1);
     }
     let cli = Cli::parse();
     if !matches!(cli.command, Verb::Run(_) | Verb::Replay(_)) {
@@ -175,6 +179,7 @@ fn main() -> ExitCode {
         Verb::Events(a) => events::run(a),
         Verb::Resim(a) => resim::run(a),
         Verb::Recover(a) => recover::run(a),
+        Verb::Index(a) => index::run(a),
         Verb::Inspect(a) => inspect::run(a),
         Verb::Replay(a) => replay::run(a),
         Verb::Pause(a) => client::simple(bridges::wire::command_kind::PAUSE, a),

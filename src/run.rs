@@ -108,6 +108,9 @@ pub fn run(a: PacedArgs) -> Result<()> {
             node_name: a.bridges.ros.ros_node_name.clone(),
             frame_prefix: a.bridges.ros.frame_prefix.clone(),
             split_every_ns: Some(split_every).filter(|&ns| ns > 0),
+            indexer: std::env::current_exe()
+                .ok()
+                .map(|exe| vec![exe.into_os_string(), "index".into()]),
         }),
         csv: a.common.csv.clone(),
     };

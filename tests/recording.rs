@@ -108,6 +108,80 @@ fn a_recorded_run_reads_back_with_the_official_readers_and_resimulates_bit_for_b
     ] {
         assert!(s.contains(&format!("\"{topic}\": 3000")), "{topic}: {s}");
     }
+    // The frame channel has its schema, decoded field by field by
+    // mcap-ros2-support (equal to the raw frame); every channel offers its QoS.
+    assert!(
+        s.contains("\"/launchsim/motion_frame\": [\n   \"cdr\",\n   \"launchsim_msgs/msg/MotionFrame\"\n  ]"),
+        "{s}"
+    );
+    assert!(s.contains("\"frames_decoded\": 3000"), "{s}");
+    assert!(s.contains("\"channels_without_qos\": []"), "{s}");
+    assert!(s.contains("\"ROS_DISTRO\": \"jazzy\""), "{s}");
+    assert!(
+        out.contains("recording: 1 of 1 files given message indexes"),
+        "{out}"
+    );
+    // A third reader: rosbags' AnyReader (it selects chunks by their message
+    // indexes) decodes every message of every channel with the recorded QoS,
+    // the frames bit for bit equal to mcap's.
+    let rb_path = dir.join("rosbags.json");
+    let o = python()
+        .arg(peer("rosbags_check.py"))
+        .arg(file)
+        .arg(&rb_path)
+        .arg(&frames_path)
+        .output()
+        .expect("python");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rb = read(&rb_path);
+    assert!(rb.contains("\"errors\": []"), "{rb}");
+    assert!(rb.contains("\"frames_checked\": 3000"), "{rb}");
+    assert!(rb.contains("\"frame_mismatches\": []"), "{rb}");
+    for (topic, ty) in [
+        ("/launchsim/truck/imu", "sensor_msgs/msg/Imu"),
+        (
+            "/launchsim/platform/actuator_commands",
+            "std_msgs/msg/Float64MultiArray",
+        ),
+        ("/launchsim/motion_frame", "launchsim_msgs/msg/MotionFrame"),
+    ] {
+        assert!(rb.contains(&format!("\"{topic}\": 3000")), "{topic}: {rb}");
+        assert!(
+            rb.contains(&format!("\"{topic}\": \"{ty}\"")),
+            "{topic}: {rb}"
+        );
+    }
+    let counts = |text: &str| -> u64 {
+        let c = &text[text.find("\"counts\"").expect("counts")..];
+        let c = &c[..c.find('}').expect("end")];
+        c.lines()
+            .filter_map(|l| {
+                l.trim()
+                    .trim_end_matches(',')
+                    .rsplit(": ")
+                    .next()?
+                    .parse::<u64>()
+                    .ok()
+            })
+            .sum()
+    };
+    assert_eq!(counts(&rb), counts(&s), "rosbags and mcap: {rb}\n{s}");
+    let qos = |topic: &str| {
+        let q = &rb[rb.rfind(&format!("\"{topic}\": [")).expect("qos")..];
+        q[..q.find(']').expect("end")].to_string()
+    };
+    let imu = qos("/launchsim/truck/imu");
+    assert!(
+        imu.contains("\"KEEP_LAST\"")
+            && imu.contains("\"depth\": 1000")
+            && imu.contains("\"BEST_EFFORT\""),
+        "{imu}"
+    );
+    let events = qos("/launchsim/events");
+    assert!(
+        events.contains("\"RELIABLE\"") && events.contains("\"VOLATILE\""),
+        "{events}"
+    );
     assert!(s.contains("\"geometry_msgs/msg/PoseStamped\""), "{s}");
     assert!(s.contains("\"std_msgs/msg/Float64MultiArray\""), "{s}");
     assert!(
@@ -302,8 +376,9 @@ fn resim_passes_on_a_recording_and_fails_on_a_tampered_one_at_its_tick() {
     // One bit of the truck's vertical acceleration at tick 1234.
     let tampered = dir.join("tampered.mcap");
     let (n, damage) = recordings::reader::copy(&file, &tampered, |topic, d| {
-        if topic.ends_with("/motion_frame") && d[8..16] == 1234u64.to_le_bytes() {
-            d[160] ^= 1;
+        // The CDR message: 4 bytes of encapsulation, then the frame.
+        if topic.ends_with("/motion_frame") && d[12..20] == 1234u64.to_le_bytes() {
+            d[164] ^= 1;
         }
     })
     .expect("copy");

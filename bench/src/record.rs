@@ -72,6 +72,7 @@ pub fn run(a: RecorderBenchArgs) -> Result<()> {
             platform_text: None,
             flush_every: Duration::from_millis(80),
             split_every_ticks: None,
+            indexer: None,
         },
         ports,
     )

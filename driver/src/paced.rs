@@ -65,6 +65,9 @@ pub struct RecordOptions {
     pub frame_prefix: String,
     /// A new file every this long of sim time (`None`: one file).
     pub split_every_ns: Option<u64>,
+    /// The command that adds message indexes to each closed file, its path
+    /// appended (the CLI: `launchsim index`; `recordings::index`).
+    pub indexer: Option<Vec<std::ffi::OsString>>,
 }
 
 struct PacedJob<'a> {
@@ -380,6 +383,18 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
                 recordings::recorder::part_path(&r.path, r.parts).display()
             );
         }
+        if r.indexed > 0 || !r.index_failures.is_empty() {
+            line!(
+                out,
+                "recording: {} of {} files given message indexes{}",
+                r.indexed,
+                r.parts,
+                r.index_failures
+                    .iter()
+                    .map(|f| format!("; {f}"))
+                    .collect::<String>()
+            );
+        }
         if let Some(why) = &r.stopped {
             line!(
                 out,
@@ -619,5 +634,6 @@ fn record_config(
         // more than 100 ms old (issue 4: a crash loses at most 100 ms).
         flush_every: Duration::from_millis(80),
         split_every_ticks: r.split_every_ns.map(|ns| (ns / plan.dt_ns).max(1)),
+        indexer: r.indexer.clone(),
     }
 }

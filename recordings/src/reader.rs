@@ -14,7 +14,15 @@ use mcap::records::Record;
 use bridges::ros::msgs::LaunchEvent;
 use rt_core::frame::MotionFrame;
 
-use crate::recorder::MOTION_FRAME_ENCODING;
+use bridges::ros::schema::{MOTION_FRAME_CDR_LEN, MOTION_FRAME_SCHEMA, motion_frame_of_cdr};
+
+/// Message encoding of the raw frame channel in recordings made before the
+/// `launchsim_msgs/msg/MotionFrame` schema (schemaless, the frame's 624
+/// bytes); still read.
+pub const MOTION_FRAME_ENCODING: &str = "launchsim.MotionFrame.v2";
+
+/// The reader's own name for a `cdr` channel of [`MOTION_FRAME_SCHEMA`].
+const FRAME_CDR: &str = "cdr launchsim_msgs/msg/MotionFrame";
 
 /// A recording could not be read at all.
 #[derive(Debug, thiserror::Error)]
@@ -232,9 +240,13 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
     // events, and before their in-bore fields, hold shorter messages under
     // the same name).
     let mut layouts: BTreeMap<u16, EventLayout> = BTreeMap::new();
+    let mut frame_schemas: Vec<u16> = Vec::new();
     let damage = each_record(bytes, |r| {
         match r {
             Record::Schema { header, data } => {
+                if header.name == MOTION_FRAME_SCHEMA {
+                    frame_schemas.push(header.id);
+                }
                 layouts.insert(header.id, EventLayout::of_schema(&data));
             }
             Record::Channel(c) => {
@@ -242,7 +254,13 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                     .get(&c.schema_id)
                     .copied()
                     .unwrap_or(EventLayout::V3);
-                topics.insert(c.id, (c.topic, c.message_encoding, layout));
+                // One name for both encodings of the raw frame below.
+                let enc = if frame_schemas.contains(&c.schema_id) && c.message_encoding == "cdr" {
+                    FRAME_CDR.to_string()
+                } else {
+                    c.message_encoding
+                };
+                topics.insert(c.id, (c.topic, enc, layout));
             }
             Record::Message { header, data } => {
                 let Some((topic, enc, layout)) = topics.get(&header.channel_id) else {
@@ -252,12 +270,21 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                     ));
                 };
                 *rec.counts.entry(topic.clone()).or_insert(0) += 1;
-                if enc == MOTION_FRAME_ENCODING {
-                    let f = frame_of(&data).ok_or_else(|| {
+                if enc == MOTION_FRAME_ENCODING || enc == FRAME_CDR {
+                    let (f, want) = if enc == FRAME_CDR {
+                        (motion_frame_of_cdr(&data), MOTION_FRAME_CDR_LEN)
+                    } else {
+                        (frame_of(&data), std::mem::size_of::<MotionFrame>())
+                    };
+                    let f = f.ok_or_else(|| {
                         format!(
-                            "{topic}: a frame of {} bytes (expected {})",
+                            "{topic}: a frame of {} bytes (expected {want}{})",
                             data.len(),
-                            std::mem::size_of::<MotionFrame>()
+                            if enc == FRAME_CDR {
+                                ", little-endian CDR"
+                            } else {
+                                ""
+                            }
                         )
                     })?;
                     rec.frames.push(f);
@@ -501,5 +528,100 @@ mod tests {
         let r = read_bytes(Path::new("t.mcap"), &bytes).expect("reads");
         assert!(r.damage.expect("damage").contains("middle of a record"));
         assert!(!r.complete);
+    }
+
+    fn frames(n: u64) -> Vec<MotionFrame> {
+        (0..n)
+            .map(|k| {
+                let mut f = MotionFrame {
+                    tick: k,
+                    sim_time_ns: k * 1_000_000,
+                    wall_time_ns: 1_000_000_000 + k as i64 * 1_000_000,
+                    ..MotionFrame::default()
+                };
+                f.truck.acceleration_m_per_s2[2] = (k as f64 * 0.37).sin();
+                f
+            })
+            .collect()
+    }
+
+    /// An MCAP file with the frame channel as `(schema, encoding, bytes of a frame)`.
+    fn recording_with(
+        schema: Option<(&str, &str)>,
+        encoding: &str,
+        bytes: impl Fn(&MotionFrame) -> Vec<u8>,
+        frames: &[MotionFrame],
+    ) -> Vec<u8> {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        let mut w = mcap::WriteOptions::new()
+            .profile("ros2")
+            .create(&mut buf)
+            .expect("writer");
+        let sid = schema.map_or(0, |(name, text)| {
+            w.add_schema(name, "ros2msg", text.as_bytes())
+                .expect("schema")
+        });
+        let ch = w
+            .add_channel(sid, "/launchsim/motion_frame", encoding, &BTreeMap::new())
+            .expect("channel");
+        for (i, f) in frames.iter().enumerate() {
+            w.write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: ch,
+                    sequence: i as u32,
+                    log_time: f.wall_time_ns as u64,
+                    publish_time: f.wall_time_ns as u64,
+                },
+                &bytes(f),
+            )
+            .expect("message");
+        }
+        w.finish().expect("finish");
+        drop(w);
+        buf.into_inner()
+    }
+
+    fn raw(f: &MotionFrame) -> Vec<u8> {
+        let mut b = [0u8; MOTION_FRAME_CDR_LEN];
+        bridges::ros::schema::motion_frame_cdr(f, &mut b);
+        b[4..].to_vec()
+    }
+
+    #[test]
+    fn recordings_from_before_the_frame_schema_still_read() {
+        let want = frames(50);
+        let bytes = recording_with(None, MOTION_FRAME_ENCODING, raw, &want);
+        let rec = read_bytes(Path::new("old.mcap"), &bytes).expect("reads");
+        assert!(rec.damage.is_none(), "{:?}", rec.damage);
+        assert_eq!(rec.frames, want);
+    }
+
+    #[test]
+    fn the_frame_channel_reads_as_cdr_motion_frames_bit_for_bit() {
+        let want = frames(50);
+        let text = bridges::ros::schema::definitions()
+            .into_iter()
+            .find(|(n, _)| *n == MOTION_FRAME_SCHEMA)
+            .map(|(_, t)| t)
+            .expect("schema");
+        let cdr = |f: &MotionFrame| {
+            let mut b = [0u8; MOTION_FRAME_CDR_LEN];
+            bridges::ros::schema::motion_frame_cdr(f, &mut b);
+            b.to_vec()
+        };
+        let bytes = recording_with(Some((MOTION_FRAME_SCHEMA, &text)), "cdr", cdr, &want);
+        let rec = read_bytes(Path::new("new.mcap"), &bytes).expect("reads");
+        assert_eq!(rec.frames.len(), want.len());
+        for (a, b) in rec.frames.iter().zip(&want) {
+            assert_eq!(raw(a), raw(b));
+        }
+        // Raw bytes on the CDR channel (no encapsulation): named, not misread.
+        let bad = recording_with(Some((MOTION_FRAME_SCHEMA, &text)), "cdr", raw, &want);
+        let rec = read_bytes(Path::new("bad.mcap"), &bad).expect("reads up to the damage");
+        let damage = rec.damage.expect("damage");
+        assert!(
+            damage.contains("a frame of 624 bytes (expected 628, little-endian CDR)"),
+            "{damage}"
+        );
     }
 }

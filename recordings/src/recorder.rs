@@ -16,9 +16,14 @@
 //!   command with the tick it took effect at, rejections, drops, faults),
 //!   `/diagnostics` (`DiagnosticArray`, 1 Hz); the bytes are those the ROS 2
 //!   bridge sends (`bridges::ros::schema::encode`, the serializer RustDDS uses);
-//! - `<ns>/motion_frame`: every `MotionFrame` as its 624 raw bytes
-//!   (schemaless, message encoding [`MOTION_FRAME_ENCODING`]), for replay and
-//!   bit-exact re-simulation;
+//! - `<ns>/motion_frame`: every `MotionFrame`, for replay and bit-exact
+//!   re-simulation, as a CDR `launchsim_msgs/msg/MotionFrame`
+//!   (`ros2/launchsim_msgs`): the encapsulation header and the frame's 624
+//!   bytes (`bridges::ros::schema::motion_frame_cdr`); before that schema it
+//!   was schemaless (`reader::MOTION_FRAME_ENCODING`), which the reader still takes;
+//! - every channel with `offered_qos_profiles` (the QoS its ROS 2 publisher
+//!   offers, as rosbag2 writes it), and a `rosbag2` metadata record with
+//!   `ROS_DISTRO`;
 //! - metadata `launchsim` (version, profile, its FNV-1a hash, tick, overrun
 //!   policy, host, start time) written first, `launchsim.end` (real-time
 //!   settings granted, counts, overflows) at the end; the profile TOML as the
@@ -38,17 +43,19 @@ use std::time::{Duration, Instant};
 
 use bridges::diag::{Diagnostics, RecorderHealth};
 use bridges::ros::msgs::Time;
-use bridges::ros::schema::{definitions, encode};
+use bridges::ros::schema::{
+    DIAGNOSTICS_DEPTH, EVENTS_DEPTH, MOTION_FRAME_CDR_LEN, MOTION_FRAME_SCHEMA, SENSOR_DEPTH,
+    definitions, encode, motion_frame_cdr, offered_qos_profiles,
+};
 use bridges::ros::{
     RosStats, accel_of, actuator_command_of, imu_of, launch_event_of, platform_accel_of,
     platform_pose_of, platform_twist_of, twist_of,
 };
 use bridges::wire::EventRecord;
+
+use crate::index::Indexer;
 use rt_core::command::Handoff;
 use rt_core::frame::MotionFrame;
-
-/// Message encoding of the raw frame channel.
-pub const MOTION_FRAME_ENCODING: &str = "launchsim.MotionFrame.v2";
 
 /// Settings of one recording.
 #[derive(Clone, Debug)]
@@ -73,6 +80,10 @@ pub struct RecorderConfig {
     /// writes the file's summary, ~1.7 KB/s at a chunk per 80 ms, so one
     /// all-day file would grow the recorder without bound; parts bound it.
     pub split_every_ticks: Option<u64>,
+    /// The command that adds message indexes to each closed part, its path
+    /// appended (`launchsim index`; see [`crate::index`]); `None`: parts keep
+    /// chunk indexes only.
+    pub indexer: Option<Vec<std::ffi::OsString>>,
 }
 
 /// Part `k` (1-based) of the recording whose first part is `first`:
@@ -134,6 +145,10 @@ pub struct RecordReport {
     pub parts: u32,
     /// CPU time the recorder thread used (user + system), ns.
     pub cpu_ns: u64,
+    /// Parts the indexer rewrote with message indexes.
+    pub indexed: u32,
+    /// Parts it could not (each left as recorded), with why.
+    pub index_failures: Vec<String>,
 }
 
 /// CPU time of the calling thread (user + system), ns.
@@ -302,14 +317,19 @@ impl State {
             .profile("ros2")
             .library(format!("launchsim {}", env!("CARGO_PKG_VERSION")))
             .compression(Some(mcap::Compression::Zstd))
+            // One thread: mcap's default (a zstd worker per CPU) kept 64 MiB
+            // more resident (177 against 113 MiB, locked under mlockall) for
+            // a stream of ~2.4 MB/s that one thread compresses with 0.2 % of
+            // a CPU (NOTES.md, issue 16).
+            .compression_threads(0)
             // Chunks close on the flush timer, not on size (unless huge).
             .chunk_size(Some(64 << 20))
-            // No per-chunk message indexes: the mcap writer keeps every
-            // chunk's index in memory until the summary is written, and with
-            // message indexes (13 channels) that grew ~6 KB/s at 10 chunks/s,
-            // without them ~1.1 KB/s (scripts/soak; NOTES.md, issue 16).
-            // Message indexes are optional in MCAP: the readers (mcap,
-            // mcap-ros2-support, ours; tested) read a 100 ms chunk whole.
+            // No per-chunk message indexes while recording: the mcap writer
+            // keeps every chunk's index in memory until the summary is
+            // written, and with message indexes (13 channels) that grew ~6 KB/s
+            // at a chunk per 80 ms, without them ~1.7 KB/s (scripts/soak;
+            // NOTES.md, issue 16). Each closed part gets them from the indexer
+            // (`crate::index`), for the readers that select chunks by them.
             .emit_message_indexes(false)
             .create(BufWriter::new(file))
             .map_err(&me)?;
@@ -320,13 +340,29 @@ impl State {
                 .map_err(&me)?;
             schema.insert(name, id);
         }
-        let none = BTreeMap::new();
+        // Each channel offers the QoS of the ROS 2 publisher it mirrors
+        // (the raw frame, not published on ROS 2, that of the per-tick topics).
+        let qos = |reliable, depth| {
+            BTreeMap::from([(
+                "offered_qos_profiles".to_string(),
+                offered_qos_profiles(reliable, depth),
+            )])
+        };
+        let (sensor, event_qos, diag_qos) = (
+            qos(false, SENSOR_DEPTH),
+            qos(true, EVENTS_DEPTH),
+            qos(true, DIAGNOSTICS_DEPTH),
+        );
         let ns = cfg.namespace.trim_end_matches('/');
-        let mut chan = |schema_name: &str, topic: String| -> Result<u16, RecordError> {
+        let mut chan_qos = |schema_name: &str,
+                            topic: String,
+                            meta: &BTreeMap<String, String>|
+         -> Result<u16, RecordError> {
             writer
-                .add_channel(schema[schema_name], &topic, "cdr", &none)
+                .add_channel(schema[schema_name], &topic, "cdr", meta)
                 .map_err(&me)
         };
+        let mut chan = |schema_name: &str, topic: String| chan_qos(schema_name, topic, &sensor);
         let imu = [
             chan("sensor_msgs/msg/Imu", format!("{ns}/truck/imu"))?,
             chan("sensor_msgs/msg/Imu", format!("{ns}/launcher/imu"))?,
@@ -369,20 +405,31 @@ impl State {
                 format!("{ns}/platform/actuator_commands"),
             )?,
         ];
-        let events = chan("launchsim_msgs/msg/LaunchEvent", format!("{ns}/events"))?;
-        let diagnostics = chan("diagnostic_msgs/msg/DiagnosticArray", "/diagnostics".into())?;
-        let frame = writer
-            .add_channel(
-                0,
-                &format!("{ns}/motion_frame"),
-                MOTION_FRAME_ENCODING,
-                &none,
-            )
-            .map_err(&me)?;
+        let frame = chan(MOTION_FRAME_SCHEMA, format!("{ns}/motion_frame"))?;
+        let events = chan_qos(
+            "launchsim_msgs/msg/LaunchEvent",
+            format!("{ns}/events"),
+            &event_qos,
+        )?;
+        let diagnostics = chan_qos(
+            "diagnostic_msgs/msg/DiagnosticArray",
+            "/diagnostics".into(),
+            &diag_qos,
+        )?;
         writer
             .write_metadata(&mcap::records::Metadata {
                 name: "launchsim".into(),
                 metadata: cfg.metadata.clone(),
+            })
+            .map_err(&me)?;
+        // What rosbag2's MCAP storage writes, read by `ros2 bag info`.
+        writer
+            .write_metadata(&mcap::records::Metadata {
+                name: "rosbag2".into(),
+                metadata: BTreeMap::from([(
+                    "ROS_DISTRO".to_string(),
+                    bridges::ros::built_distro().to_string(),
+                )]),
             })
             .map_err(&me)?;
         let now = std::time::SystemTime::now()
@@ -520,15 +567,9 @@ impl State {
             self.health.frame_not_recorded();
             return;
         }
-        // SAFETY: MotionFrame is repr(C) plain data without padding (its
-        // layout test); the slice covers exactly the value.
-        let raw = unsafe {
-            std::slice::from_raw_parts(
-                (f as *const MotionFrame).cast::<u8>(),
-                std::mem::size_of::<MotionFrame>(),
-            )
-        };
-        self.put(self.ch.frame, f.wall_time_ns, raw);
+        let mut msg = [0u8; MOTION_FRAME_CDR_LEN];
+        motion_frame_cdr(f, &mut msg);
+        self.put(self.ch.frame, f.wall_time_ns, &msg);
         self.report.frames += 1;
         self.part_frames += 1;
         let stamp = Time::from_ns(f.wall_time_ns);
@@ -636,6 +677,7 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
         .spawn(move || {
             let mut last_flush = Instant::now();
             let mut next_split = split;
+            let mut indexer = cfg.indexer.clone().map(Indexer::new);
             loop {
                 let stopping = stop_in.load(Ordering::Acquire);
                 let mut any = false;
@@ -647,7 +689,11 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                     if let Some(at) = next_split
                         && f.tick >= at
                     {
+                        let closed = part_path(&cfg.path, state.report.parts);
                         state.next_part(&cfg, f.tick);
+                        if let Some(ix) = &mut indexer {
+                            ix.start(&closed);
+                        }
                         next_split = split.map(|n| f.tick - f.tick % n + n);
                     }
                     state.frame(&f);
@@ -669,15 +715,24 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                 }
             }
             state.report.frames_lost = ports.frames.overflows();
-            let bytes = |r: &RecordReport| {
-                (1..=r.parts)
+            let last = part_path(&cfg.path, state.report.parts);
+            // The last part is indexed once closed, and the report waits
+            // for every indexer (the files are final when the run ends).
+            let finish = |mut r: RecordReport, ix: Option<Indexer>| {
+                if let Some(mut ix) = ix {
+                    ix.start(&last);
+                    ix.reap(true);
+                    r.indexed = ix.indexed;
+                    r.index_failures = ix.failures;
+                }
+                r.bytes = (1..=r.parts)
                     .map(|k| std::fs::metadata(part_path(&cfg.path, k)).map_or(0, |m| m.len()))
-                    .sum::<u64>()
+                    .sum::<u64>();
+                r.cpu_ns = thread_cpu_ns();
+                r
             };
             if state.report.stopped.is_some() {
-                state.report.bytes = bytes(&state.report);
-                state.report.cpu_ns = thread_cpu_ns();
-                return state.report;
+                return finish(state.report, indexer);
             }
             let mut end = end_in.lock().map(|m| m.clone()).unwrap_or_default();
             end.insert("frames".into(), state.report.frames.to_string());
@@ -692,9 +747,7 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
             );
             end.insert("write errors".into(), state.report.write_errors.to_string());
             state.close(end);
-            state.report.bytes = bytes(&state.report);
-            state.report.cpu_ns = thread_cpu_ns();
-            state.report
+            finish(state.report, indexer)
         })
         .map_err(|source| RecordError::Io {
             path: err_path.display().to_string(),

@@ -6,8 +6,11 @@ find_package(rosidl_default_generators REQUIRED)
 find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
+  "msg/BodyKinematics.msg"
   "msg/LaunchCommand.msg"
   "msg/LaunchEvent.msg"
+  "msg/MotionFrame.msg"
+  "msg/PlatformSetpoint.msg"
   "srv/SetIsolation.srv"
   DEPENDENCIES std_msgs
 )

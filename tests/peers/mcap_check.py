@@ -31,14 +31,45 @@ with open(path, "rb") as f:
     summary["chunk_compression"] = sorted({ci.compression for ci in s.chunk_indexes})
     summary["metadata"] = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
     summary["attachments"] = {a.name: bytes(a.data).decode() for a in reader.iter_attachments()}
-    # Raw frames first (schemaless channel), then everything decodable.
+    # Raw frames first, then everything else. The frame channel is a CDR
+    # launchsim_msgs/msg/MotionFrame whose body is the frame's memory: decoded
+    # here by mcap-ros2-support from the recorded schema, and every field
+    # compared with the ctypes twin read from the bytes after the header.
+    # (Recordings made before that schema carried the raw frame, schemaless.)
     f.seek(0)
-    raw_topics = [c.topic for c in s.channels.values() if c.message_encoding == "launchsim.MotionFrame.v2"]
-    for _, channel, message in reader.iter_messages(topics=raw_topics):
-        fr = t.MotionFrame.from_buffer_copy(message.data)
+    frame_topics = [c.topic for c in s.channels.values() if c.topic.endswith("/motion_frame")]
+    summary["channels_without_qos"] = sorted(c.topic for c in s.channels.values()
+                                             if not c.metadata.get("offered_qos_profiles"))
+
+    def fields(obj, ctype):
+        """(name, value) pairs of a decoded message in the ctypes twin's field order."""
+        out = []
+        for name, ty in ctype._fields_:
+            v = getattr(obj, name)
+            if hasattr(ty, "_fields_"):
+                out += [(f"{name}.{n}", x) for n, x in fields(v, ty)]
+            elif hasattr(ty, "_length_"):
+                out += [(f"{name}[{i}]", x) for i, x in enumerate(v)]
+            else:
+                out.append((name, v))
+        return out
+
+    for _, channel, message in reader.iter_messages(topics=frame_topics):
+        cdr = channel.message_encoding == "cdr"
+        fr = t.MotionFrame.from_buffer_copy(message.data[4:] if cdr else message.data)
         frames[fr.wall_time_ns] = fr
         summary["counts"][channel.topic] += 1
-    ros_topics = [c.topic for c in s.channels.values() if c.message_encoding == "cdr"]
+    if any(c.message_encoding == "cdr" for c in s.channels.values() if c.topic in frame_topics):
+        checked = 0
+        for _, channel, message, m in reader.iter_decoded_messages(topics=frame_topics):
+            fr = frames.get(m.wall_time_ns)
+            want = fields(fr, t.MotionFrame) if fr is not None else None
+            got = fields(m, t.MotionFrame)
+            if want is None or [(n, repr(v)) for n, v in got] != [(n, repr(v)) for n, v in want]:
+                summary["mismatches"].append(f"{channel.topic} at {m.wall_time_ns}: decoded frame differs")
+            checked += 1
+        summary["frames_decoded"] = checked
+    ros_topics = [c.topic for c in s.channels.values() if c.message_encoding == "cdr" and c.topic not in frame_topics]
     for _, channel, message, m in reader.iter_decoded_messages(topics=ros_topics):
         topic = channel.topic
         summary["counts"][topic] += 1

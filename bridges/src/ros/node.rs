@@ -26,6 +26,7 @@ use super::convert::{
 use super::msgs::*;
 use super::names::NameWatch;
 use super::ports::{ROS_SERVICE_SENDER, ROS_TOPIC_SENDER, SERVICE_TIMEOUT};
+use super::schema::{DIAGNOSTICS_DEPTH, EVENTS_DEPTH, SENSOR_DEPTH};
 use super::stats::RosStats;
 use crate::diag::Diagnostics;
 use crate::wire::{CommandRecord, EventRecord, command_kind, event_kind, timing};
@@ -197,7 +198,7 @@ impl Bridge {
             .create_topic(
                 &Name::new("/", "diagnostics").map_err(dds("name"))?,
                 MessageTypeName::new("diagnostic_msgs", "DiagnosticArray"),
-                &reliable(10),
+                &reliable(DIAGNOSTICS_DEPTH),
             )
             .map_err(dds("topic /diagnostics"))?;
         let diagnostics = node
@@ -207,7 +208,7 @@ impl Bridge {
             .create_topic(
                 &cfg.private("", "events")?,
                 MessageTypeName::new("launchsim_msgs", "LaunchEvent"),
-                &reliable(1000),
+                &reliable(EVENTS_DEPTH),
             )
             .map_err(dds("topic events"))?;
         let events = node
@@ -561,6 +562,3 @@ pub(crate) fn sensor_qos() -> QosProfile {
             depth: SENSOR_DEPTH,
         })
 }
-
-/// Writer history of the per-tick topics (see [`sensor_qos`]).
-pub(crate) const SENSOR_DEPTH: usize = 1000;
