@@ -52,7 +52,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Verb {
     /// Run paced in real time and print a summary (peaks, loop statistics).
-    Run(run::PacedArgs),
+    Run(Box<run::PacedArgs>),
     /// Run the same executive offline, as fast as the CPU allows.
     Sim(sim::SimArgs),
     /// Print the linearised model's natural frequencies, damping and dominant coordinates.
@@ -139,7 +139,7 @@ fn main() -> ExitCode {
         }
     }
     let result = match cli.command {
-        Verb::Run(a) => run::run(a),
+        Verb::Run(a) => run::run(*a),
         Verb::Sim(a) => sim::run(a),
         Verb::Modes(a) => modes::print(a),
         Verb::Profiles => {

@@ -48,6 +48,15 @@ const MAX_REPORTED_IMPACTS: usize = 10_000;
 /// A named overflow counter of some handoff, read for diagnostics.
 pub type OverflowCounter = (&'static str, Arc<dyn Fn() -> u64 + Send + Sync>);
 
+/// The counter of a handoff's overflows, named.
+pub fn overflow_counter<T: Send + 'static>(
+    name: &'static str,
+    h: &Arc<Handoff<T>>,
+) -> OverflowCounter {
+    let h = h.clone();
+    (name, Arc::new(move || h.overflows()))
+}
+
 /// Inputs and outputs of the control thread.
 pub struct ControlPortsSpec {
     /// The executive's events.
@@ -64,6 +73,8 @@ pub struct ControlPortsSpec {
     pub ros_diagnostics: Option<Arc<Handoff<Diagnostics>>>,
     /// Events to the recorder.
     pub recorder_events: Option<Arc<Handoff<EventRecord>>>,
+    /// Events to the live view (it counts what it could not take).
+    pub view_events: Option<Arc<Handoff<EventRecord>>>,
     /// Diagnostics to the recorder.
     pub recorder_diagnostics: Option<Arc<Handoff<Diagnostics>>>,
     /// The recorder's health (for `/diagnostics`).
@@ -128,6 +139,7 @@ struct Emitter {
     ports: Option<ControlPorts>,
     ros: Option<Arc<Handoff<EventRecord>>>,
     recorder: Option<Arc<Handoff<EventRecord>>>,
+    view: Option<Arc<Handoff<EventRecord>>>,
     report: ControlReport,
     dirty: bool,
 }
@@ -152,6 +164,10 @@ impl Emitter {
             && !h.push(r)
         {
             self.report.recorder_event_overflows += 1;
+        }
+        if let Some(h) = &self.view {
+            // Counted by the handoff itself (the summary's overflow lines).
+            let _ = h.push(r);
         }
         self.dirty = true;
     }
@@ -210,6 +226,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                 ports,
                 ros: spec.ros_events.clone(),
                 recorder: spec.recorder_events.clone(),
+                view: spec.view_events.clone(),
                 report: ControlReport::default(),
                 dirty: false,
             };

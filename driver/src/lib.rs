@@ -22,6 +22,7 @@ pub mod plan;
 pub mod replay;
 pub mod resim;
 pub mod signal;
+pub mod view;
 
 pub mod progress;
 

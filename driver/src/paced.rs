@@ -4,10 +4,9 @@
 //! collector — started, joined and reported in that order.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::time::Duration;
 
-use bridges::control::{self, ControlPortsSpec, ControlReport, OverflowCounter};
+use bridges::control::{self, ControlPortsSpec, ControlReport};
 use bridges::drain;
 use bridges::fanout::LoopSink;
 use bridges::intake::{Intake, IntakeConfig, NamedProgram};
@@ -52,6 +51,8 @@ pub struct PacedOptions {
     pub record: Option<RecordOptions>,
     /// Write every frame to this CSV file.
     pub csv: Option<PathBuf>,
+    /// Serve the live Foxglove view.
+    pub foxglove: Option<crate::view::ViewOptions>,
 }
 
 /// Where and how a paced run records.
@@ -84,6 +85,7 @@ struct PacedJob<'a> {
     intake: IntakeConfig,
     record: Option<RecorderConfig>,
     flight: Option<motion_profiles::RoundFlight>,
+    view: Option<stations::foxglove_view::ViewConfig>,
 }
 
 /// What a paced run reports besides the loop statistics.
@@ -92,12 +94,10 @@ struct BridgeReport {
     control: ControlReport,
     ros: Option<RosStats>,
     motion: Option<MotionThreadReport>,
+    view: Option<stations::foxglove_view::ViewReport>,
 }
 
-fn handoff_counter<T: Send + 'static>(name: &'static str, h: &Arc<Handoff<T>>) -> OverflowCounter {
-    let h = h.clone();
-    (name, Arc::new(move || h.overflows()))
-}
+use bridges::control::overflow_counter as handoff_counter;
 
 type LoopResult<M> = (Executive<M>, rt_core::rt_setup::RtReport);
 
@@ -145,6 +145,7 @@ impl ModelVisitor for PacedJob<'_> {
             ros_events: None,
             ros_diagnostics: None,
             recorder_events: None,
+            view_events: None,
             recorder_diagnostics: None,
             recorder_health: None,
             counters: Vec::new(),
@@ -222,6 +223,16 @@ impl ModelVisitor for PacedJob<'_> {
                 }
             }
         };
+        let view = self.view.and_then(|cfg| {
+            crate::view::start(
+                cfg,
+                &mut handoffs,
+                &mut counters,
+                &mut spec,
+                self.say,
+                self.warn,
+            )
+        });
         // Rounds fly on their own thread, off the loop and the control thread.
         let flights = match self.flight {
             None => None,
@@ -301,6 +312,11 @@ impl ModelVisitor for PacedJob<'_> {
             None => None,
         };
         let control_report = control.finish().map_err(|_| Error::Panicked("control"))?;
+        // After the control thread: every event is in the view's handoff.
+        let view_report = match view {
+            Some(v) => Some(v.finish().map_err(|_| Error::Panicked("Foxglove view"))?),
+            None => None,
+        };
         // A panicked flight thread must not keep the recorder from closing
         // its file: the run fails only once everything is finished.
         let flight_panicked = flights.is_some_and(|w| w.finish().is_err());
@@ -352,6 +368,7 @@ impl ModelVisitor for PacedJob<'_> {
                 control: control_report,
                 ros: ros_stats,
                 motion: motion_report,
+                view: view_report,
             },
         ))
     }
@@ -402,6 +419,9 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
                 r.frames_not_recorded
             );
         }
+    }
+    if let Some(v) = &b.view {
+        line!(out, "{}", crate::view::line(v));
     }
     line!(
         out,
@@ -522,6 +542,10 @@ pub fn paced(
         ros: o.ros.clone(),
         intake,
         flight: motion_profiles::flight_of(&plan.profile).filter(|_| plan.flights),
+        view: o.foxglove.as_ref().map(|v| {
+            let (ns, prefix) = topic_names(o.ros.as_ref(), o.record.as_ref());
+            crate::view::config(v, plan, ns, prefix)
+        }),
     };
     let (stats, collector, bridges) = motion_profiles::build(&plan.profile, plan.dt_ns, job)??;
     let mut out = String::new();
@@ -635,5 +659,19 @@ fn record_config(
         flush_every: Duration::from_millis(80),
         split_every_ticks: r.split_every_ns.map(|ns| (ns / plan.dt_ns).max(1)),
         indexer: r.indexer.clone(),
+    }
+}
+
+/// The topic namespace and frame-id prefix of a run's views: the ROS 2
+/// node's, else the recording's, else launchsim's defaults.
+fn topic_names(ros: Option<&RosConfig>, record: Option<&RecordOptions>) -> (String, String) {
+    match (ros, record) {
+        (Some(r), _) if r.namespace != "/" => (
+            format!("{}/{}", r.namespace.trim_end_matches('/'), r.node_name),
+            r.frame_prefix.clone(),
+        ),
+        (Some(r), _) => (format!("/{}", r.node_name), r.frame_prefix.clone()),
+        (None, Some(r)) => (format!("/{}", r.node_name), r.frame_prefix.clone()),
+        (None, None) => ("/launchsim".into(), "launchsim_".into()),
     }
 }
