@@ -36,6 +36,8 @@ pub struct ReplayArgs {
     pub no_iceoryx: bool,
     #[command(flatten)]
     pub ros: RosArgs,
+    #[command(flatten)]
+    pub foxglove: crate::run::FoxgloveArgs,
     /// Republish only these topics (recorded names, comma-separated or
     /// repeated: /launchsim/truck/imu,/launchsim/motion_frame); default: all.
     #[arg(long, value_delimiter = ',', value_name = "TOPIC")]
@@ -57,6 +59,7 @@ pub fn run(a: ReplayArgs) -> Result<()> {
         iceoryx: !a.no_iceoryx,
         ros,
         topics: a.topics,
+        foxglove: a.foxglove.options(dt_of(&rec))?,
     };
     let bar = crate::progress::time_bar("replay");
     let line = driver::replay::replay(
@@ -68,4 +71,14 @@ pub fn run(a: ReplayArgs) -> Result<()> {
     bar.finish_and_clear();
     out!("{}", line?);
     Ok(())
+}
+
+/// The recording's tick (its `dt_ns` metadata; 1 ms if it has none, which
+/// the replay itself then refuses with the reason).
+fn dt_of(rec: &recordings::reader::Recording) -> u64 {
+    rec.metadata
+        .get("launchsim")
+        .and_then(|m| m.get("dt_ns"))
+        .and_then(|d| d.parse().ok())
+        .unwrap_or(1_000_000)
 }

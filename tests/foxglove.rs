@@ -199,3 +199,86 @@ fn a_taken_port_leaves_the_run_without_a_view_and_says_why() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn a_replay_serves_the_recorded_frames_to_foxglove() {
+    let dir = temp_dir("foxglove_replay");
+    let rec_dir = dir.join("rec");
+    let file = record_quietly(
+        &rec_dir,
+        &[
+            "--duration",
+            "6s",
+            "--engage-at",
+            "0s",
+            "--fire-at",
+            "2s",
+            "--no-foxglove",
+        ],
+    );
+    let mut c = launchsim();
+    c.args(["replay", "--no-ros", "--no-iceoryx", "--foxglove-port", "0"])
+        .arg(&file);
+    let mut guard = spawn(c);
+    let mut child = guard.take();
+    let stderr = child.stderr.take().expect("stderr");
+    let (tx, rx) = mpsc::channel();
+    let reader = std::thread::spawn(move || {
+        let mut all = String::new();
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if let Some(i) = line.find("ws://") {
+                let _ = tx.send(
+                    line[i..]
+                        .split_whitespace()
+                        .next()
+                        .unwrap_or("")
+                        .to_string(),
+                );
+            }
+            all.push_str(&line);
+            all.push('\n');
+        }
+        all
+    });
+    let url = rx
+        .recv_timeout(Duration::from_secs(30))
+        .expect("the replay names its Foxglove address");
+    let out_json = dir.join("foxglove.json");
+    let o = python()
+        .arg(peer("foxglove_client.py"))
+        .arg(&url)
+        .arg("3")
+        .arg(&out_json)
+        .output()
+        .expect("python");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = child.wait_with_output().expect("replay");
+    let err = reader.join().expect("stderr");
+    assert!(out.status.success(), "{err}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("foxglove: "), "{stdout}");
+    let s = read(&out_json);
+    assert!(
+        s.contains("\"/launchsim/platform/scene\""),
+        "the recorded platform: {s}"
+    );
+    let rec = recordings::reader::read_file(&file).expect("recording");
+    let by_tick: std::collections::BTreeMap<u64, &rt_core::MotionFrame> =
+        rec.frames.iter().map(|f| (f.tick, f)).collect();
+    let samples = json_pairs(&s, "samples");
+    assert!(samples.len() > 100, "{} samples: {s}", samples.len());
+    for row in &samples {
+        let f = by_tick[&row[0]];
+        assert_eq!(
+            row[1],
+            f.truck.acceleration_m_per_s2[2].to_bits(),
+            "tick {}",
+            row[0]
+        );
+        assert_eq!(
+            row[2], f.wall_time_ns as u64,
+            "the recorded stamp, tick {}",
+            row[0]
+        );
+    }
+}

@@ -42,6 +42,8 @@ pub struct ReplayOptions {
     pub ros: Option<RosConfig>,
     /// Republish only these recorded topics; `None`: all.
     pub topics: Option<Vec<String>>,
+    /// Serve the live Foxglove view of the replayed frames and events.
+    pub foxglove: Option<crate::view::ViewOptions>,
 }
 
 /// Replays `rec` (read from `name`); `progress` hears (sim time replayed,
@@ -150,6 +152,12 @@ pub fn replay(
             Some((ros::spawn(cfg, ports)?, handles))
         }
     };
+    // A view that cannot start (its port taken) is a warning, as in a run.
+    let view = a.foxglove.as_ref().and_then(|o| {
+        replay_view(o, name, rec, dt_ns, frame_topic.as_deref(), a.ros.as_ref())
+            .map_err(|e| eprintln!("launchsim: no live view: {e}"))
+            .ok()
+    });
     let node = if a.iceoryx {
         Some(iox::node("launchsim-replay")?)
     } else {
@@ -222,6 +230,9 @@ pub fn replay(
         if let Some(h) = &ros_events {
             h.push(e);
         }
+        if let Some((_, ports)) = &view {
+            ports.events.push(e);
+        }
     };
     let mut paused = false;
     'outer: loop {
@@ -289,6 +300,9 @@ pub fn replay(
             {
                 lost += 1;
             }
+            if let Some((_, ports)) = &view {
+                ports.frames.push(*f);
+            }
             sent += 1;
             let now = monotonic_ns();
             if now >= next_progress {
@@ -304,12 +318,72 @@ pub fn replay(
     if let Some((b, _)) = ros_bridge {
         let _ = b.finish();
     }
-    let line = format!(
+    let mut line = format!(
         "replay: {sent} frames republished at {}× ({} iceoryx2 send failures, {lost} not taken by the ROS thread)",
         a.rate,
         publisher.as_ref().map_or(0, |p| p.send_failures)
     );
+    if let Some((v, ports)) = view {
+        let (frames_lost, events_lost) = (ports.frames.overflows(), ports.events.overflows());
+        let r = v.finish().map_err(|_| Error::Panicked("Foxglove view"))?;
+        line.push_str(&format!(
+            "\n{} ({frames_lost} frames and {events_lost} events not taken by it)",
+            crate::view::line(&r)
+        ));
+    }
     drop(publisher);
     drop(node);
     Ok(line)
+}
+
+/// The view of a replay: the platform from the recording's `platform.toml`
+/// (none if it has none), the topics under the recording's namespace.
+fn replay_view(
+    o: &crate::view::ViewOptions,
+    name: &str,
+    rec: &Recording,
+    dt_ns: u64,
+    frame_topic: Option<&str>,
+    ros: Option<&RosConfig>,
+) -> Result<(
+    stations::foxglove_view::FoxgloveView,
+    stations::foxglove_view::ViewPorts,
+)> {
+    let platform = rec
+        .attachments
+        .iter()
+        .find(|(n, _)| n == "platform.toml")
+        .map(|(_, d)| String::from_utf8_lossy(d).into_owned())
+        .map(|text| {
+            motion_profiles::platform::platform_from_text(
+                &format!("{name}: platform.toml"),
+                &text,
+                dt_ns,
+            )
+        })
+        .transpose()?;
+    let namespace = frame_topic
+        .and_then(|t| t.strip_suffix("/motion_frame"))
+        .unwrap_or("/launchsim")
+        .to_string();
+    let prefix = ros.map_or_else(|| "launchsim_".to_string(), |r| r.frame_prefix.clone());
+    let cfg = crate::view::config_for(
+        o,
+        dt_ns,
+        platform.as_ref().map(|p| &p.config),
+        namespace,
+        prefix,
+    );
+    let ports = stations::foxglove_view::ViewPorts {
+        frames: Handoff::new(2048),
+        events: Handoff::new(4096),
+    };
+    let handles = stations::foxglove_view::ViewPorts {
+        frames: ports.frames.clone(),
+        events: ports.events.clone(),
+    };
+    let v =
+        stations::foxglove_view::spawn(cfg, ports).map_err(|e| Error::Invalid(e.to_string()))?;
+    eprintln!("launchsim: Foxglove live view on ws://{}", v.addr());
+    Ok((v, handles))
 }

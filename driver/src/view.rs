@@ -25,15 +25,31 @@ pub struct ViewOptions {
 
 /// The view's settings for a plan.
 pub fn config(o: &ViewOptions, plan: &Plan, namespace: String, frame_prefix: String) -> ViewConfig {
-    let p = &plan.platform.config;
+    config_for(
+        o,
+        plan.dt_ns,
+        Some(&plan.platform.config),
+        namespace,
+        frame_prefix,
+    )
+}
+
+/// The view's settings for a tick and a platform (if any).
+pub fn config_for(
+    o: &ViewOptions,
+    dt_ns: u64,
+    platform: Option<&rt_core::cueing::PlatformConfig>,
+    namespace: String,
+    frame_prefix: String,
+) -> ViewConfig {
     ViewConfig {
         bind: o.bind.clone(),
         port: o.port,
         rate_hz: o.rate_hz,
-        dt_ns: plan.dt_ns,
+        dt_ns,
         namespace,
         frame_prefix,
-        platform: Some(PlatformShape {
+        platform: platform.map(|p| PlatformShape {
             base_m: p.geometry.base_m,
             top_m: p.geometry.top_m,
             min_length_m: p.actuators.min_length_m,
