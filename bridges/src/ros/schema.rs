@@ -328,7 +328,7 @@ mod tests {
         let mut k = 0.0_f64;
         let mut next = || {
             k += 1.0;
-            (k * 0.7071).sin() * 10f64.powi((k as i32 % 7) - 3)
+            (k * 0.713).sin() * 10f64.powi((k as i32 % 7) - 3)
         };
         let mut f = MotionFrame {
             flags: 0x55,
