@@ -103,9 +103,15 @@ clients = {"fire": 0, "acknowledged": 0, "rejected": 0, "unanswered": 0, "consol
 stop = threading.Event()
 
 
+def clients_may_go_on():
+    """Clients stop 2 s before the run's end: after its loop the driver
+    closes its services, then waits for its recording's indexer."""
+    return time.monotonic() - T0 < DURATION - 2
+
+
 def operator():
     k = 0
-    while not stop.wait(FIRE_EVERY):
+    while not stop.wait(FIRE_EVERY) and clients_may_go_on():
         args = [[], ["--program", "pair"], ["--program", "ripple-4"]][k % 3]
         k += 1
         r = subprocess.run([LS, "fire", *args], capture_output=True, text=True, env=env)
@@ -118,7 +124,7 @@ def operator():
 
 def consoles():
     k = 0
-    while not stop.wait(CONSOLE_EVERY):
+    while not stop.wait(CONSOLE_EVERY) and clients_may_go_on():
         cmd = [[LS, "echo", "--count", "300", "--every", "1000000", "--timeout", "2s"],
                [LS, "events", "--idle", "1s"],
                [PY, os.path.join(PEERS, "iox_frames.py"), os.devnull, "200", "2"]][k % 3]
@@ -183,7 +189,9 @@ try:
             reader = SeekingReader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
             if reader.get_summary() is None:
                 raise ValueError(f"{name}: no summary section")
-            if not all(c.message_index_offsets for c in reader.get_summary().chunk_indexes):
+            # Every chunk with messages (the first holds schemas and channels only).
+            if not all(c.message_index_offsets for c in reader.get_summary().chunk_indexes
+                       if c.message_end_time):
                 raise ValueError(f"{name}: chunks without message indexes (the indexer did not run)")
             for schema, channel, message in reader.iter_messages():
                 counts[channel.topic] = counts.get(channel.topic, 0) + 1

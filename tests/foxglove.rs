@@ -29,6 +29,44 @@ fn json_pairs(text: &str, key: &str) -> Vec<Vec<u64>> {
         .collect()
 }
 
+/// Reads `stream` line by line on a thread: the first `ws://…` address
+/// comes out of the receiver, all the text out of the handle.
+fn watch_for_url(
+    stream: impl std::io::Read + Send + 'static,
+) -> (mpsc::Receiver<String>, std::thread::JoinHandle<String>) {
+    let (tx, rx) = mpsc::channel();
+    let reader = std::thread::spawn(move || {
+        let mut all = String::new();
+        for line in BufReader::new(stream).lines().map_while(Result::ok) {
+            if let Some(i) = line.find("ws://") {
+                let _ = tx.send(
+                    line[i..]
+                        .split_whitespace()
+                        .next()
+                        .unwrap_or("")
+                        .to_string(),
+                );
+            }
+            all.push_str(&line);
+            all.push('\n');
+        }
+        all
+    });
+    (rx, reader)
+}
+
+/// Runs the Foxglove client against `url` for `seconds`; its JSON.
+fn client(url: &str, seconds: &str, out_json: &std::path::Path) {
+    let o = python()
+        .arg(peer("foxglove_client.py"))
+        .arg(url)
+        .arg(seconds)
+        .arg(out_json)
+        .output()
+        .expect("python");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 #[test]
 fn a_foxglove_client_sees_the_run_live_equal_to_its_recording() {
     let prefix = iox_prefix("foxglove");
@@ -55,38 +93,13 @@ fn a_foxglove_client_sees_the_run_live_equal_to_its_recording() {
     .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut drv = spawn(c);
     let mut child = drv.take();
-    let stdout = child.stdout.take().expect("stdout");
-    let (tx, rx) = mpsc::channel();
-    let reader = std::thread::spawn(move || {
-        let mut all = String::new();
-        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-            if let Some(i) = line.find("ws://") {
-                let _ = tx.send(
-                    line[i..]
-                        .split_whitespace()
-                        .next()
-                        .unwrap_or("")
-                        .to_string(),
-                );
-            }
-            all.push_str(&line);
-            all.push('\n');
-        }
-        all
-    });
+    let (rx, reader) = watch_for_url(child.stdout.take().expect("stdout"));
     let url = rx
         .recv_timeout(Duration::from_secs(30))
         .expect("the driver names its Foxglove address");
     assert!(url.starts_with("ws://127.0.0.1:"), "{url}");
     let out_json = dir.join("foxglove.json");
-    let o = python()
-        .arg(peer("foxglove_client.py"))
-        .arg(&url)
-        .arg("5")
-        .arg(&out_json)
-        .output()
-        .expect("python");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    client(&url, "5", &out_json);
     let status = child.wait().expect("driver");
     let out = reader.join().expect("stdout");
     assert!(status.success(), "{out}");
@@ -221,37 +234,12 @@ fn a_replay_serves_the_recorded_frames_to_foxglove() {
         .arg(&file);
     let mut guard = spawn(c);
     let mut child = guard.take();
-    let stderr = child.stderr.take().expect("stderr");
-    let (tx, rx) = mpsc::channel();
-    let reader = std::thread::spawn(move || {
-        let mut all = String::new();
-        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-            if let Some(i) = line.find("ws://") {
-                let _ = tx.send(
-                    line[i..]
-                        .split_whitespace()
-                        .next()
-                        .unwrap_or("")
-                        .to_string(),
-                );
-            }
-            all.push_str(&line);
-            all.push('\n');
-        }
-        all
-    });
+    let (rx, reader) = watch_for_url(child.stderr.take().expect("stderr"));
     let url = rx
         .recv_timeout(Duration::from_secs(30))
         .expect("the replay names its Foxglove address");
     let out_json = dir.join("foxglove.json");
-    let o = python()
-        .arg(peer("foxglove_client.py"))
-        .arg(&url)
-        .arg("3")
-        .arg(&out_json)
-        .output()
-        .expect("python");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    client(&url, "3", &out_json);
     let out = child.wait_with_output().expect("replay");
     let err = reader.join().expect("stderr");
     assert!(out.status.success(), "{err}");

@@ -68,39 +68,13 @@ pub(crate) fn transforms(f: &MotionFrame, prefix: &str, with_platform: bool) -> 
     FrameTransforms { transforms }
 }
 
-/// Rotation matrix (rows) of a unit quaternion (x, y, z, w).
-fn rotation(q: [f64; 4]) -> [[f64; 3]; 3] {
-    let [x, y, z, w] = q;
-    [
-        [
-            1.0 - 2.0 * (y * y + z * z),
-            2.0 * (x * y - z * w),
-            2.0 * (x * z + y * w),
-        ],
-        [
-            2.0 * (x * y + z * w),
-            1.0 - 2.0 * (x * x + z * z),
-            2.0 * (y * z - x * w),
-        ],
-        [
-            2.0 * (x * z - y * w),
-            2.0 * (y * z + x * w),
-            1.0 - 2.0 * (x * x + y * y),
-        ],
-    ]
-}
-
 /// The top joints in the base frame for the frame's platform pose.
 pub(crate) fn top_joints(shape: &PlatformShape, f: &MotionFrame) -> [[f64; 3]; 6] {
-    let r = rotation(f.platform.orientation_xyzw);
     let p = f.platform.position_m;
-    let mut out = [[0.0; 3]; 6];
-    for (o, t) in out.iter_mut().zip(&shape.top_m) {
-        for (i, oi) in o.iter_mut().enumerate() {
-            *oi = p[i] + r[i][0] * t[0] + r[i][1] * t[1] + r[i][2] * t[2];
-        }
-    }
-    out
+    shape.top_m.map(|t| {
+        let r = bridges::ros::rotate(f.platform.orientation_xyzw, t);
+        [p[0] + r[0], p[1] + r[1], p[2] + r[2]]
+    })
 }
 
 /// Share of the stroke in use, 0 (shortest) to 1 (longest).
