@@ -594,11 +594,7 @@ fn record_config(
         .unwrap_or("profile")
         .trim_end_matches(".toml")
         .to_string();
-    let namespace = match ros {
-        Some(r) if r.namespace != "/" => format!("{}/{}", r.namespace, r.node_name),
-        Some(r) => format!("/{}", r.node_name),
-        None => format!("/{}", r.node_name),
-    };
+    let (namespace, _) = topic_names(ros, Some(r));
     let mut m = std::collections::BTreeMap::new();
     m.insert("launchsim version".into(), env!("CARGO_PKG_VERSION").into());
     m.insert("profile".into(), plan.profile.source.clone());

@@ -14,7 +14,9 @@ use mcap::records::Record;
 use bridges::ros::msgs::LaunchEvent;
 use rt_core::frame::MotionFrame;
 
-use bridges::ros::schema::{MOTION_FRAME_CDR_LEN, MOTION_FRAME_SCHEMA, motion_frame_of_cdr};
+use bridges::ros::schema::{
+    MOTION_FRAME_CDR_LEN, MOTION_FRAME_SCHEMA, motion_frame_of_bytes, motion_frame_of_cdr,
+};
 
 /// Message encoding of the raw frame channel in recordings made before the
 /// `launchsim_msgs/msg/MotionFrame` schema (schemaless, the frame's 624
@@ -274,7 +276,10 @@ pub fn read_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                     let (f, want) = if enc == FRAME_CDR {
                         (motion_frame_of_cdr(&data), MOTION_FRAME_CDR_LEN)
                     } else {
-                        (frame_of(&data), std::mem::size_of::<MotionFrame>())
+                        (
+                            motion_frame_of_bytes(&data),
+                            std::mem::size_of::<MotionFrame>(),
+                        )
                     };
                     let f = f.ok_or_else(|| {
                         format!(
@@ -348,15 +353,6 @@ impl EventLayout {
             Self::V1
         }
     }
-}
-
-fn frame_of(data: &[u8]) -> Option<MotionFrame> {
-    if data.len() != std::mem::size_of::<MotionFrame>() {
-        return None;
-    }
-    // SAFETY: MotionFrame is repr(C) plain data of exactly these bytes
-    // (every bit pattern is a valid value); read_unaligned copies.
-    Some(unsafe { std::ptr::read_unaligned(data.as_ptr().cast::<MotionFrame>()) })
 }
 
 /// Decodes a CDR message with its 4-byte encapsulation header.

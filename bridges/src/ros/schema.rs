@@ -227,9 +227,17 @@ pub fn motion_frame_of_cdr(data: &[u8]) -> Option<MotionFrame> {
     if data.len() != MOTION_FRAME_CDR_LEN || data[..4] != CDR_LE_HEADER {
         return None;
     }
+    motion_frame_of_bytes(&data[4..])
+}
+
+/// The frame whose memory `data` is (its 624 bytes); `None` for another length.
+pub fn motion_frame_of_bytes(data: &[u8]) -> Option<MotionFrame> {
+    if data.len() != std::mem::size_of::<MotionFrame>() {
+        return None;
+    }
     // SAFETY: MotionFrame is repr(C) plain data of exactly these bytes (every
     // bit pattern is a valid value); read_unaligned copies.
-    Some(unsafe { std::ptr::read_unaligned(data[4..].as_ptr().cast::<MotionFrame>()) })
+    Some(unsafe { std::ptr::read_unaligned(data.as_ptr().cast::<MotionFrame>()) })
 }
 
 #[cfg(test)]
