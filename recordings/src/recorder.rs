@@ -317,10 +317,11 @@ impl State {
             .profile("ros2")
             .library(format!("launchsim {}", env!("CARGO_PKG_VERSION")))
             .compression(Some(mcap::Compression::Zstd))
-            // One thread: mcap's default (a zstd worker per CPU) kept 64 MiB
-            // more resident (177 against 113 MiB, locked under mlockall) for
-            // a stream of ~2.4 MB/s that one thread compresses with 0.2 % of
-            // a CPU (NOTES.md, issue 16).
+            // One thread: mcap's default (a zstd worker per CPU) kept ~60 MiB
+            // more resident, locked under mlockall (`scripts/soak 10min`: 172
+            // against 110 MiB after 30 s), for a stream one thread compresses
+            // with a fraction of a CPU (every run's summary: `recorder CPU`;
+            // NOTES.md, issue 16).
             .compression_threads(0)
             // Chunks close on the flush timer, not on size (unless huge).
             .chunk_size(Some(64 << 20))
