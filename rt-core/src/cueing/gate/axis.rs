@@ -19,6 +19,9 @@ const MARGIN_P: f64 = 1e-5;
 pub(super) struct Axis {
     pub(super) lim: AxisLimits,
     pub(super) dt: f64,
+    /// `1/dt`: the jerk clamps run in every step of every braking check,
+    /// where a division's latency is on the dependency chain.
+    inv_dt: f64,
     // Brake: the stop law with gains kb_a (acceleration loop) and kb_v
     // (velocity), poles kb_a and kb_v near rest.
     kb_a: f64,
@@ -62,6 +65,7 @@ impl Axis {
         let mut ax = Self {
             lim,
             dt,
+            inv_dt: 1.0 / dt,
             kb_a,
             kb_v,
             ks_a: kb_a.min(75.0),
@@ -96,8 +100,8 @@ impl Axis {
     /// |j| ≤ `j_lim`.
     #[inline]
     fn clamp_within(&self, s: AxisState, j: f64, a_lim: f64, j_lim: f64) -> f64 {
-        let lo = (-j_lim).max((-a_lim - s.a) / self.dt);
-        let hi = j_lim.min((a_lim - s.a) / self.dt);
+        let lo = (-j_lim).max((-a_lim - s.a) * self.inv_dt);
+        let hi = j_lim.min((a_lim - s.a) * self.inv_dt);
         if lo > hi {
             // |a| beyond the bound: move towards it.
             return if s.a > 0.0 { -j_lim } else { j_lim };
