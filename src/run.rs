@@ -142,7 +142,7 @@ pub fn run(a: PacedArgs) -> Result<()> {
             },
             Overrun::Skip => OverrunPolicy::Skip,
         },
-        rt: a.rt.config(),
+        rt: a.rt.config(plan.dt_ns)?,
         iceoryx: !a.bridges.no_iceoryx,
         ros: a.bridges.ros_config()?,
         record: (!a.bridges.no_record).then(|| RecordOptions {

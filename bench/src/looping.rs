@@ -180,7 +180,7 @@ pub fn run(a: LoopArgs) -> Result<()> {
     let (profile, launches, cueing, dt_ns) = setup(&a.launches)?;
     let job = Job {
         launches,
-        rt: a.rt.config(),
+        rt: a.rt.config(dt_ns)?,
         cueing,
     };
     let (stats, report) = motion_profiles::build(&profile, dt_ns, job)??;

@@ -16,7 +16,7 @@ use clap::Args;
 use bridges::iox::{self, Client, MotionSubscriber};
 use bridges::wire::{CommandRecord, command_flags, command_kind, timing};
 use rt_core::frame::MotionFrame;
-use rt_core::pacing::{monotonic_ns, realtime_ns, sleep_until_ns};
+use rt_core::pacing::{monotonic_ns, realtime_ns, sleep_until_ns, wait_until_ns};
 use rt_core::stats::Histogram;
 use rt_core::time::parse_duration_ns;
 
@@ -167,14 +167,15 @@ fn pace(a: &BarePubArgs, mut each: impl FnMut(u64, i64)) -> Result<()> {
     }
     let ns = parse_duration_ns(&a.duration).context("--duration")?;
     let period = 1_000_000_000 / a.rate_hz;
-    let report = rt_core::rt_setup::apply(&a.rt.config());
+    let rt = a.rt.config(period)?;
+    let report = rt_core::rt_setup::apply(&rt);
     if let Some(w) = report.warning() {
         eprintln!("launchsim: {w}");
     }
     let t0 = monotonic_ns() + 2 * period;
     let ticks = ns / period;
     for k in 0..ticks {
-        sleep_until_ns(t0 + k * period);
+        wait_until_ns(t0 + k * period, rt.spin_ns);
         each(k, realtime_ns());
     }
     Ok(())

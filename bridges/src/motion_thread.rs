@@ -103,6 +103,7 @@ pub fn spawn(dt_ns: u64, rt: &RtConfig) -> Result<(MotionThread, MotionOutlet), 
         cpu: rt.cpu,
         prefault_stack_bytes: 0,
         zero_wakeup_latency: false,
+        spin_ns: 0,
     };
     let (frames_in, stop_in) = (frames.clone(), stop.clone());
     let handle = std::thread::Builder::new()

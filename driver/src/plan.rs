@@ -99,20 +99,39 @@ pub struct RtArgs {
     /// Ask for no real-time measures at all (no SCHED_FIFO, mlockall, affinity).
     #[arg(long)]
     pub no_rt: bool,
+    /// Sleep until this many µs before each tick's release, then spin on the
+    /// clock to it: the tick starts on time however slowly the host wakes a
+    /// sleeping CPU (virtual machines), for this share of the loop's CPU.
+    /// Less than half a tick. 0: sleep to the release.
+    #[arg(long, default_value_t = 0)]
+    pub spin_us: u64,
 }
 
 impl RtArgs {
-    /// The loop thread's real-time setup these options ask for.
-    pub fn config(&self) -> RtConfig {
+    /// The loop thread's real-time setup these options ask for, at ticks
+    /// of `dt_ns`; refuses a spin of half a tick or more.
+    pub fn config(&self, dt_ns: u64) -> Result<RtConfig> {
+        let spin_ns = self.spin_us.saturating_mul(1_000);
+        if spin_ns.saturating_mul(2) >= dt_ns {
+            invalid!(
+                "--spin-us {}: must be less than half a tick ({} µs at this rate)",
+                self.spin_us,
+                dt_ns / 2_000
+            );
+        }
         if self.no_rt {
-            return RtConfig::none();
+            return Ok(RtConfig {
+                spin_ns,
+                ..RtConfig::none()
+            });
         }
         let last_cpu = std::thread::available_parallelism().map_or(0, |n| n.get() - 1);
-        RtConfig {
+        Ok(RtConfig {
             fifo_priority: Some(self.rt_priority),
             cpu: Some(self.cpu.unwrap_or(last_cpu)),
+            spin_ns,
             ..RtConfig::default()
-        }
+        })
     }
 }
 
@@ -270,4 +289,51 @@ pub fn schedule_commands(
 pub fn cueing(platform: &motion_profiles::PlatformProfile, dt_ns: u64) -> Result<Cueing> {
     Cueing::new(platform.config.clone(), dt_ns)
         .map_err(|e| Error::Invalid(format!("{}: `{}`: {}", platform.source, e.key, e.message)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(spin_us: u64, no_rt: bool) -> RtArgs {
+        RtArgs {
+            rt_priority: 80,
+            cpu: None,
+            no_rt,
+            spin_us,
+        }
+    }
+
+    #[test]
+    fn the_spin_reaches_the_loop_and_half_a_tick_is_refused() {
+        assert_eq!(
+            args(0, false).config(1_000_000).expect("accepted").spin_ns,
+            0
+        );
+        assert_eq!(
+            args(100, false)
+                .config(1_000_000)
+                .expect("accepted")
+                .spin_ns,
+            100_000
+        );
+        assert_eq!(
+            args(100, true).config(1_000_000).expect("accepted").spin_ns,
+            100_000
+        );
+        assert_eq!(
+            args(499, false)
+                .config(1_000_000)
+                .expect("accepted")
+                .spin_ns,
+            499_000
+        );
+        let e = args(500, false)
+            .config(1_000_000)
+            .expect_err("refused")
+            .to_string();
+        assert!(e.contains("--spin-us 500") && e.contains("500 µs"), "{e}");
+        assert!(args(300, false).config(500_000).is_err());
+        assert!(args(u64::MAX, false).config(1_000_000).is_err());
+    }
 }

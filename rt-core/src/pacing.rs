@@ -85,6 +85,24 @@ pub fn sleep_until_ns(abs_ns: u64) {
     }
 }
 
+/// Waits until CLOCK_MONOTONIC reaches `release` and returns the time it
+/// starts at: sleeps to `release - spin_ns`, then spins on the clock (vDSO,
+/// no system call) to `release`. With `spin_ns` 0 it only sleeps. A sleep
+/// that overshoots the spin window returns late, as a plain sleep would.
+#[inline]
+pub fn wait_until_ns(release: u64, spin_ns: u64) -> u64 {
+    let now = monotonic_ns();
+    if now + spin_ns < release {
+        sleep_until_ns(release - spin_ns);
+    }
+    let mut now = monotonic_ns();
+    while now < release {
+        std::hint::spin_loop();
+        now = monotonic_ns();
+    }
+    now
+}
+
 /// Runs the executive paced until its last tick or until `stop` is set.
 /// Call on the thread meant to be the loop thread: it applies `rt` first.
 pub fn run_paced<M: Model, S: FrameSink>(
@@ -125,8 +143,7 @@ pub fn run_paced<M: Model, S: FrameSink>(
         let mut start = monotonic_ns();
         let mut pacing_flags = 0;
         if start < release {
-            sleep_until_ns(release);
-            start = monotonic_ns();
+            start = wait_until_ns(release, rt.spin_ns);
             late_in_a_row = 0;
         } else if start >= deadline {
             if late_in_a_row < max_late {
@@ -166,4 +183,30 @@ pub fn run_paced<M: Model, S: FrameSink>(
     }
     crate::rt_alloc::leave_rt_thread();
     report
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_wait_never_returns_before_its_release() {
+        for spin_ns in [0, 50_000, 5_000_000] {
+            for ahead_ns in [0, 20_000, 200_000] {
+                let release = monotonic_ns() + ahead_ns;
+                let start = wait_until_ns(release, spin_ns);
+                assert!(start >= release, "spin {spin_ns}, ahead {ahead_ns}");
+                assert!(monotonic_ns() >= start);
+            }
+        }
+    }
+
+    #[test]
+    fn a_release_already_past_returns_at_once() {
+        let release = monotonic_ns();
+        std::thread::sleep(std::time::Duration::from_millis(1));
+        let before = monotonic_ns();
+        let start = wait_until_ns(release, 100_000);
+        assert!(start >= before && start >= release + 1_000_000);
+    }
 }

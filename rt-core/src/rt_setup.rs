@@ -18,6 +18,12 @@ pub struct RtConfig {
     pub prefault_stack_bytes: usize,
     /// Hold `/dev/cpu_dma_latency` at 0 µs for the run.
     pub zero_wakeup_latency: bool,
+    /// Sleep until this long before each release, then spin on the clock
+    /// to the release (0: sleep to the release). The core stays awake and
+    /// the tick starts on time however slowly the host wakes a sleeping
+    /// CPU, at the cost of this share of the loop's CPU (see
+    /// [`crate::pacing::wait_until_ns`]).
+    pub spin_ns: u64,
 }
 
 impl Default for RtConfig {
@@ -28,6 +34,7 @@ impl Default for RtConfig {
             cpu: None,
             prefault_stack_bytes: 256 * 1024,
             zero_wakeup_latency: true,
+            spin_ns: 0,
         }
     }
 }
@@ -41,6 +48,7 @@ impl RtConfig {
             cpu: None,
             prefault_stack_bytes: 0,
             zero_wakeup_latency: false,
+            spin_ns: 0,
         }
     }
 }
@@ -166,6 +174,12 @@ pub fn apply(cfg: &RtConfig) -> RtReport {
                 r.remedies.push(remedy::DMA);
             }
         }
+    }
+    if cfg.spin_ns > 0 {
+        r.granted.push(format!(
+            "spin {} µs before each release",
+            cfg.spin_ns / 1_000
+        ));
     }
     if cfg.prefault_stack_bytes > 0 {
         prefault(cfg.prefault_stack_bytes);
