@@ -13,12 +13,16 @@
 #     (part `flood`; part `floodpin` the same with the flooding process kept
 #     off the loop's CPU by taskset).
 #   bench/bridges.sh [SECONDS [PARTS [ROUNDS]]]
-#     SECONDS per run (default 20); PARTS a comma list of iox,ros,wake,flood
-#     (default all); ROUNDS of A B pairs (default 2).
+#  5. the loop's wake-up latency with a Foxglove client that subscribes to
+#     everything and never reads (tests/peers/foxglove_bad.py stall) vs the
+#     view with no client (part `fxstall`).
+#     SECONDS per run (default 20); PARTS a comma list of
+#     iox,ros,wake,flood,floodpin,fxstall (default iox,ros,wake,flood,fxstall);
+#     ROUNDS of A B pairs (default 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-20}
-parts=${2:-iox,ros,wake,flood}
+parts=${2:-iox,ros,wake,flood,fxstall}
 other_cpu=0  # the loop runs on the last CPU
 rounds=${3:-2}
 has() { [[ ",$parts," == *",$1,"* ]]; }
@@ -71,7 +75,15 @@ done
 '
 
 for round in $(seq "$rounds"); do
-  has flood || has floodpin || break
+  if has fxstall; then
+    # 5. the view without a client, then with a client that never reads.
+    port=$((18700 + round))
+    LAUNCHSIM_IOX_PREFIX=lsb_x${round}_ $LS run --no-ros --no-record --duration "${secs}s" --fire-at 1s --foxglove-port $port > "$out/fx_off.$round"
+    (sleep 2; .venv/bin/python tests/peers/foxglove_bad.py stall "ws://127.0.0.1:$port" "$((secs - 3))" > "$out/fx_client.$round") &
+    LAUNCHSIM_IOX_PREFIX=lsb_x${round}_ $LS run --no-ros --no-record --duration "${secs}s" --fire-at 1s --foxglove-port $port > "$out/fx_on.$round"
+    wait
+  fi
+  has flood || has floodpin || continue
   pin=""
   has floodpin && pin="taskset -c $other_cpu"
   # 4. quiet, then flooded.
@@ -127,6 +139,13 @@ for r in range(1, rounds + 1):
       row("quiet", a); row("100 000 bad commands/s", b); note("wake-up flood/quiet", b, a)
       f = result(f"{out}/flood_sender.{r}", "flood")
       print(f"  ratio flood/quiet: p50 {b['p50']/a['p50']:.2f}x, p99 {b['p99']/a['p99']:.2f}x; flood sent {int(f['sent'])} at {f['rate']:.0f}/s")
+    if os.path.exists(f"{out}/fx_on.{r}"):
+      print("5. loop wake-up latency, a Foxglove client that never reads")
+      a, b = result(f"{out}/fx_off.{r}", "wake_latency"), result(f"{out}/fx_on.{r}", "wake_latency")
+      a["n"], b["n"] = a["ticks"], b["ticks"]
+      row("view, no client", a); row("view, a stalled client", b); note("wake-up fxstall/none", b, a)
+      seen = [l.strip() for l in open(f"{out}/fx_on.{r}") if l.startswith("foxglove:")]
+      print(f"  client: {open(f'{out}/fx_client.{r}').read().strip()}; driver: {seen[0] if seen else '?'}")
 import statistics
 print("median over rounds of the per-round ratios (p50, p99):")
 for k, v in ratios.items():

@@ -17,6 +17,7 @@ macro_rules! out {
 
 mod args;
 mod client;
+mod console;
 mod cueing_report;
 mod echo;
 mod events;
@@ -24,6 +25,7 @@ mod fire;
 mod index;
 mod inspect;
 mod isolation;
+mod listing;
 mod modes;
 mod progress;
 mod recover;
@@ -101,19 +103,8 @@ enum Verb {
     Resume(client::ClientArgs),
     /// Publish the next frame of a paused replay.
     Step(client::ClientArgs),
-}
-
-/// Prints bundled profiles as `name[ (default)]<TAB>description`.
-fn list<E: std::fmt::Display>(
-    bundled: &[(&str, &str)],
-    default: &str,
-    describe: impl Fn(&str, &str) -> Result<String, E>,
-) {
-    for (name, text) in bundled {
-        let desc = describe(name, text).unwrap_or_else(|e| format!("(does not load: {e})"));
-        let mark = if *name == default { " (default)" } else { "" };
-        out!("{name}{mark}\t{desc}");
-    }
+    /// The operator's console: the running driver live in the terminal, fire, program, park, e-stop (Space) from the keyboard.
+    Console,
 }
 
 fn main() -> ExitCode {
@@ -142,21 +133,7 @@ fn main() -> ExitCode {
         Verb::Run(a) => run::run(*a),
         Verb::Sim(a) => sim::run(a),
         Verb::Modes(a) => modes::print(a),
-        Verb::Profiles => {
-            list(
-                motion_profiles::BUNDLED,
-                motion_profiles::DEFAULT_PROFILE,
-                |n, t| {
-                    motion_profiles::profile::from_text(n, t).map(|p| match p.model {
-                        motion_profiles::ModelProfile::Mfu(m) => m.description,
-                        motion_profiles::ModelProfile::Bm21(m) => m.description,
-                        motion_profiles::ModelProfile::Ags17(m) => m.description,
-                        motion_profiles::ModelProfile::Ww4(m) => m.description,
-                    })
-                },
-            );
-            Ok(())
-        }
+        Verb::Profiles => listing::profiles(),
         Verb::Bench(a) => launchsim_bench::run(a),
         Verb::Fire(a) => fire::run(a),
         Verb::SetIsolation(a) => isolation::run(a),
@@ -165,14 +142,7 @@ fn main() -> ExitCode {
         Verb::Engage(a) => client::simple(bridges::wire::command_kind::ENGAGE, a),
         Verb::Park(a) => client::simple(bridges::wire::command_kind::PARK, a),
         Verb::Estop(a) => client::simple(bridges::wire::command_kind::ESTOP, a),
-        Verb::Platforms => {
-            list(
-                motion_profiles::BUNDLED_PLATFORMS,
-                motion_profiles::DEFAULT_PLATFORM,
-                |n, _| motion_profiles::load_platform(n, 1_000_000).map(|p| p.description),
-            );
-            Ok(())
-        }
+        Verb::Platforms => listing::platforms(),
         Verb::CueingReport(a) => cueing_report::run(a),
         Verb::Sweep(a) => sweep::run(a),
         Verb::Echo(a) => echo::run(a),
@@ -185,6 +155,7 @@ fn main() -> ExitCode {
         Verb::Pause(a) => client::simple(bridges::wire::command_kind::PAUSE, a),
         Verb::Resume(a) => client::simple(bridges::wire::command_kind::RESUME, a),
         Verb::Step(a) => client::simple(bridges::wire::command_kind::STEP, a),
+        Verb::Console => console::run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -270,3 +270,71 @@ fn a_replay_serves_the_recorded_frames_to_foxglove() {
         );
     }
 }
+
+/// Starts a misbehaving client (tests/peers/foxglove_bad.py `mode`).
+fn bad_client(mode: &str, url: &str, seconds: &str) -> Guard {
+    let mut c = python();
+    c.arg(peer("foxglove_bad.py")).args([mode, url, seconds]);
+    spawn(c)
+}
+
+#[test]
+fn a_client_that_never_reads_and_one_that_floods_leave_the_run_whole() {
+    let prefix = iox_prefix("foxglove_bad");
+    let dir = temp_dir("foxglove_bad");
+    let rec_dir = dir.join("rec");
+    let mut c = launchsim();
+    c.args([
+        "run",
+        "--duration",
+        "12s",
+        "--no-ros",
+        "--no-rt",
+        "--max-late",
+        "100000",
+        "--engage-at",
+        "0s",
+        "--fire-at",
+        "6s",
+        "--foxglove-port",
+        "0",
+    ])
+    .arg("--record-dir")
+    .arg(&rec_dir)
+    .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut drv = spawn(c);
+    let mut child = drv.take();
+    let (rx, reader) = watch_for_url(child.stdout.take().expect("stdout"));
+    let url = rx
+        .recv_timeout(Duration::from_secs(30))
+        .expect("the driver names its Foxglove address");
+    let mut stall = bad_client("stall", &url, "8");
+    let mut flood = bad_client("flood", &url, "6");
+    // A well-behaved client beside them still gets the live view.
+    let out_json = dir.join("good.json");
+    std::thread::sleep(Duration::from_secs(2));
+    client(&url, "3", &out_json);
+    let (_, flooded, ferr) = output(flood.take());
+    let (_, stalled, serr) = output(stall.take());
+    let status = child.wait().expect("driver");
+    let out = reader.join().expect("stdout");
+    assert!(status.success(), "{out}");
+    assert!(flooded.starts_with("flood"), "{flooded}{ferr}");
+    assert!(stalled.starts_with("stall"), "{stalled}{serr}");
+    let good = read(&out_json);
+    assert!(
+        json_pairs(&good, "samples").len() > 50,
+        "the good client's samples: {good}"
+    );
+    // The loop and the recorder did not notice: every tick recorded, nothing
+    // dropped or refused, no heap on the loop.
+    assert!(out.contains("recording: "), "{out}");
+    assert!(out.contains(" 0 frames not taken"), "{out}");
+    assert!(out.contains("loop heap: 0 system allocations"), "{out}");
+    let rec = recordings::reader::read_file(&one_file(&rec_dir)).expect("recording");
+    assert_eq!(rec.frames.len(), 12_000, "{out}");
+    assert!(
+        rec.frames.windows(2).all(|w| w[1].tick == w[0].tick + 1),
+        "no tick missing from the recording"
+    );
+}

@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use std::mem::{align_of, offset_of, size_of};
 use std::process::Command;
 
+use bridges::status::{MAX_STATUS_PROGRAMS, STATUS_RECORD_VERSION, StatusRecord};
 use bridges::wire::{
     COMMAND_RECORD_VERSION, CommandRecord, EVENT_RECORD_VERSION, EVENT_TEXT_LEN, EventRecord,
     MAX_PROGRAM_SHOTS, PROGRAM_NAME_LEN,
@@ -44,6 +45,10 @@ fn tables() -> Vec<Table> {
             wall_time_ns, sender, request_id, command_kind, reason, count, shot, shots, tube,
             offset_ns, elevation_rad, traverse_rad, range_m, deviation_m, time_of_flight_s,
             muzzle_velocity_m_s, peak_pressure_pa, time_in_bore_s, reserved, text),
+        table!(StatusRecord, "launchsim_status_record_t": version, platform_state,
+            wall_time_ns, dt_ns, next_tick, ticks, late, overruns, dropped, sink_overflows,
+            event_overflows, rejected_commands, faults, wake_ns, compute_ns, limited_ticks,
+            park_bound_ns, estop_bound_ns, program_count, reserved, model, profile, programs),
     ]
 }
 
@@ -81,6 +86,7 @@ fn the_c_header_matches_the_rust_layout() {
             "launchsim_platform_setpoint_t" => "PlatformSetpoint",
             "launchsim_motion_frame_t" => "MotionFrame",
             "launchsim_command_record_t" => "CommandRecord",
+            "launchsim_status_record_t" => "StatusRecord",
             _ => "EventRecord",
         };
         src += &format!(
@@ -115,6 +121,8 @@ fn the_c_header_matches_the_rust_layout() {
         format!("#define LAUNCHSIM_MAX_PROGRAM_SHOTS {MAX_PROGRAM_SHOTS}\n"),
         format!("#define LAUNCHSIM_PROGRAM_NAME_LEN {PROGRAM_NAME_LEN}\n"),
         format!("#define LAUNCHSIM_EVENT_TEXT_LEN {EVENT_TEXT_LEN}\n"),
+        format!("#define LAUNCHSIM_STATUS_RECORD_VERSION {STATUS_RECORD_VERSION}u\n"),
+        format!("#define LAUNCHSIM_MAX_STATUS_PROGRAMS {MAX_STATUS_PROGRAMS}\n"),
         format!(
             "#define LAUNCHSIM_CMD_SET_ISOLATION {}u\n",
             bridges::wire::command_kind::SET_ISOLATION
@@ -132,6 +140,7 @@ fn the_c_header_matches_the_rust_layout() {
             MotionFrame::type_name(),
             CommandRecord::type_name(),
             EventRecord::type_name(),
+            StatusRecord::type_name(),
         ]
     } {
         assert!(
@@ -175,6 +184,7 @@ fn the_python_twins_match_the_rust_layout() {
             MotionFrame::type_name(),
             CommandRecord::type_name(),
             EventRecord::type_name(),
+            StatusRecord::type_name(),
         ]
     } {
         assert!(text.contains(&format!("type {name}")), "{name}: {text}");

@@ -8,6 +8,7 @@
  *   launchsim/motion   "launchsim_MotionFrame_v2"    launchsim_motion_frame_t
  *   launchsim/command  "launchsim_CommandRecord_v1"  launchsim_command_record_t
  *   launchsim/events   "launchsim_EventRecord_v3"    launchsim_event_record_t
+ *   launchsim/status   "launchsim_StatusRecord_v1"   launchsim_status_record_t
  * Little-endian; SI units; frames per ROS REP-103 (see frame.rs).
  */
 #ifndef LAUNCHSIM_H
@@ -21,6 +22,10 @@
 #define LAUNCHSIM_COMMAND_RECORD_TYPE_NAME "launchsim_CommandRecord_v1"
 #define LAUNCHSIM_EVENT_RECORD_VERSION 3u
 #define LAUNCHSIM_EVENT_RECORD_TYPE_NAME "launchsim_EventRecord_v3"
+#define LAUNCHSIM_STATUS_RECORD_VERSION 1u
+#define LAUNCHSIM_STATUS_RECORD_TYPE_NAME "launchsim_StatusRecord_v1"
+#define LAUNCHSIM_STATUS_NO_PLATFORM 0xffffffffu
+#define LAUNCHSIM_MAX_STATUS_PROGRAMS 16
 
 /* MotionFrame.flags */
 #define LAUNCHSIM_FLAG_LAUNCH_ACTIVE (1u << 0)
@@ -189,5 +194,33 @@ typedef struct {
     double reserved;            /* zero */
     uint8_t text[LAUNCHSIM_EVENT_TEXT_LEN]; /* NUL-padded UTF-8 */
 } launchsim_event_record_t;
+
+/* launchsim/status: what runs and the loop's statistics, once a second
+ * (history 1). 784 bytes, alignment 8. */
+typedef struct {
+    uint32_t version;           /* LAUNCHSIM_STATUS_RECORD_VERSION */
+    uint32_t platform_state;    /* PlatformSetpoint.state, or LAUNCHSIM_STATUS_NO_PLATFORM */
+    int64_t wall_time_ns;       /* system clock when published */
+    uint64_t dt_ns;             /* tick length */
+    uint64_t next_tick;         /* next tick to run at the snapshot */
+    uint64_t ticks;
+    uint64_t late;
+    uint64_t overruns;
+    uint64_t dropped;
+    uint64_t sink_overflows;    /* frames the sinks could not take */
+    uint64_t event_overflows;   /* events the loop could not hand off */
+    uint64_t rejected_commands; /* by the executive */
+    uint64_t faults;            /* model faults caught */
+    uint64_t wake_ns[4];        /* wake-up latency p50, p99, p99.9, max */
+    uint64_t compute_ns[4];     /* tick compute p50, p99, p99.9, max */
+    uint64_t limited_ticks;     /* ticks the platform's gate limited */
+    uint64_t park_bound_ns;     /* park to parked, at most */
+    uint64_t estop_bound_ns;    /* e-stop to parked, at most */
+    uint32_t program_count;     /* names in programs */
+    uint32_t reserved;          /* zero */
+    uint8_t model[16];          /* NUL-padded */
+    uint8_t profile[64];        /* the profile's source, NUL-padded */
+    uint8_t programs[LAUNCHSIM_MAX_STATUS_PROGRAMS][LAUNCHSIM_PROGRAM_NAME_LEN];
+} launchsim_status_record_t;
 
 #endif /* LAUNCHSIM_H */

@@ -169,6 +169,44 @@ class EventRecord(ctypes.Structure):
         return raw.split(b"\0", 1)[0].decode("utf-8", "replace")
 
 
+STATUS_RECORD_VERSION = 1
+STATUS_NO_PLATFORM = 0xFFFFFFFF
+MAX_STATUS_PROGRAMS = 16
+
+
+class StatusRecord(ctypes.Structure):
+    """launchsim/status: what runs and the loop's statistics (bridges/src/status.rs)."""
+    _fields_ = [
+        ("version", ctypes.c_uint32),
+        ("platform_state", ctypes.c_uint32),
+        ("wall_time_ns", ctypes.c_int64),
+        ("dt_ns", ctypes.c_uint64),
+        ("next_tick", ctypes.c_uint64),
+        ("ticks", ctypes.c_uint64),
+        ("late", ctypes.c_uint64),
+        ("overruns", ctypes.c_uint64),
+        ("dropped", ctypes.c_uint64),
+        ("sink_overflows", ctypes.c_uint64),
+        ("event_overflows", ctypes.c_uint64),
+        ("rejected_commands", ctypes.c_uint64),
+        ("faults", ctypes.c_uint64),
+        ("wake_ns", ctypes.c_uint64 * 4),
+        ("compute_ns", ctypes.c_uint64 * 4),
+        ("limited_ticks", ctypes.c_uint64),
+        ("park_bound_ns", ctypes.c_uint64),
+        ("estop_bound_ns", ctypes.c_uint64),
+        ("program_count", ctypes.c_uint32),
+        ("reserved", ctypes.c_uint32),
+        ("model", ctypes.c_uint8 * 16),
+        ("profile", ctypes.c_uint8 * 64),
+        ("programs", (ctypes.c_uint8 * PROGRAM_NAME_LEN) * MAX_STATUS_PROGRAMS),
+    ]
+
+    @staticmethod
+    def type_name() -> str:
+        return "launchsim_StatusRecord_v1"
+
+
 def node(name: str = "launchsim-py"):
     """An iceoryx2 node in launchsim's domain (LAUNCHSIM_IOX_PREFIX, as the driver)."""
     cfg = iox2.config.default()

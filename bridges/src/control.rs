@@ -83,6 +83,9 @@ pub struct ControlPortsSpec {
     pub counters: Vec<OverflowCounter>,
     /// Serve iceoryx2 commands and events.
     pub iceoryx: bool,
+    /// What runs, for the status on iceoryx2 ([`crate::status`]; with
+    /// `iceoryx`).
+    pub status: Option<crate::status::StatusRecord>,
     /// The flight thread, for models whose rounds fly.
     pub flights: Option<crate::flights::FlightPorts>,
 }
@@ -98,6 +101,8 @@ pub struct ControlReport {
     pub iox_event_failures: u64,
     /// iceoryx2 receive errors on the command service.
     pub iox_receive_failures: u64,
+    /// Statuses iceoryx2 could not send.
+    pub iox_status_failures: u64,
     /// Events the collector handoff could not take.
     pub collector_overflows: u64,
     /// Events the ROS handoff could not take.
@@ -205,7 +210,11 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
             let ports = if spec.iceoryx {
                 match iox::node("launchsim-control").and_then(|n| {
                     let p = ControlPorts::create(&n)?;
-                    Ok((n, p))
+                    let s = match &spec.status {
+                        Some(_) => Some(crate::status::StatusPublisher::create(&n)?),
+                        None => None,
+                    };
+                    Ok((n, (p, s)))
                 }) {
                     Ok(np) => Some(np),
                     Err(e) => {
@@ -216,9 +225,13 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
             } else {
                 None
             };
-            let (_node, ports) = match ports {
-                Some((n, p)) => (Some(n), Some(p)),
-                None => (None, None),
+            let (_node, ports, status) = match ports {
+                Some((n, (p, s))) => (Some(n), Some(p), s),
+                None => (None, None, None),
+            };
+            let identity = crate::status::StatusRecord {
+                dt_ns: intake.dt_ns(),
+                ..spec.status.unwrap_or_default()
             };
             let _ = ready_tx.send(Ok(()));
             let mut em = Emitter {
@@ -231,6 +244,11 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                 dirty: false,
             };
             em.state(state::RUNNING, 0, "driver running");
+            if let Some(s) = &status {
+                if s.publish(&identity).is_err() {
+                    em.report.iox_status_failures += 1;
+                }
+            }
             let mut last_overflows: Vec<(&'static str, u64)> = Vec::new();
             let mut stopping_since: Option<std::time::Instant> = None;
             loop {
@@ -305,6 +323,12 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                     }
                     if let Some(h) = &spec.recorder_diagnostics {
                         h.push(d.clone());
+                    }
+                    if let Some(s) = &status {
+                        let wall = rt_core::pacing::realtime_ns();
+                        if s.publish(&identity.with_live(&l, em.dt_ns, wall)).is_err() {
+                            em.report.iox_status_failures += 1;
+                        }
                     }
                     em.report.last_diagnostics = Some(d);
                 }

@@ -129,7 +129,7 @@ pub fn domain(node: &Node<ipc::Service>) -> String {
     format!("{PREFIX_ENV}={}", node.config().global.prefix)
 }
 
-fn service_name(s: &str) -> Result<ServiceName, IoxError> {
+pub(crate) fn service_name(s: &str) -> Result<ServiceName, IoxError> {
     ServiceName::new(s).map_err(err(format!("service name {s}")))
 }
 
@@ -489,7 +489,8 @@ impl Client {
         Ok(out)
     }
 
-    fn take_events(&self) -> Result<Vec<EventRecord>, IoxError> {
+    /// The events waiting, without waiting.
+    pub fn take_events(&self) -> Result<Vec<EventRecord>, IoxError> {
         let mut out = Vec::new();
         while let Some(s) = self
             .events

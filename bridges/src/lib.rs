@@ -15,4 +15,5 @@ pub mod intake;
 pub mod iox;
 pub mod motion_thread;
 pub mod ros;
+pub mod status;
 pub mod wire;

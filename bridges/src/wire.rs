@@ -534,7 +534,7 @@ pub fn command_kind_name(kind: u32) -> &'static str {
     }
 }
 
-fn copy_truncated(s: &str, out: &mut [u8]) {
+pub(crate) fn copy_truncated(s: &str, out: &mut [u8]) {
     let mut n = s.len().min(out.len());
     while !s.is_char_boundary(n) {
         n -= 1;

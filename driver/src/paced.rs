@@ -85,6 +85,8 @@ struct PacedJob<'a> {
     intake: IntakeConfig,
     record: Option<RecorderConfig>,
     flight: Option<motion_profiles::RoundFlight>,
+    /// What runs, for the status on iceoryx2.
+    status: bridges::status::StatusRecord,
     view: Option<stations::foxglove_view::ViewConfig>,
 }
 
@@ -150,6 +152,7 @@ impl ModelVisitor for PacedJob<'_> {
             recorder_health: None,
             counters: Vec::new(),
             iceoryx: self.iceoryx,
+            status: Some(self.status),
             flights: None,
         };
         let ros_bridge = match self.ros {
@@ -429,6 +432,13 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
         rt_core::rt_alloc::system_allocations_on_rt_threads(),
         rt_core::rt_alloc::pool_allocations()
     );
+    let (heap, in_use) = rt_core::rt_setup::heap_usage();
+    line!(
+        out,
+        "process heap: {} KiB, {} KiB of it in use at the end",
+        heap / 1024,
+        in_use / 1024
+    );
     line!(out, "bridges:");
     line!(
         out,
@@ -528,6 +538,12 @@ pub fn paced(
         .record
         .as_ref()
         .map(|r| record_config(&o, r, plan, o.ros.as_ref()));
+    if let Some(r) = record.as_ref().filter(|r| r.split_every_ticks.is_none()) {
+        warn_fn(&format!(
+            "warning: recording {} as one file: its chunk index grows ~1.7 KB/s (~6 MiB an hour) until the file closes; --split-every bounds it",
+            r.path.display()
+        ));
+    }
     let job = PacedJob {
         say,
         warn: warn_fn,
@@ -542,6 +558,16 @@ pub fn paced(
         ros: o.ros.clone(),
         intake,
         flight: motion_profiles::flight_of(&plan.profile).filter(|_| plan.flights),
+        status: bridges::status::StatusRecord::identity(
+            plan.profile.model_name(),
+            &plan.profile.source,
+            &plan
+                .profile
+                .programs
+                .iter()
+                .map(|p| p.name.clone())
+                .collect::<Vec<_>>(),
+        ),
         view: o.foxglove.as_ref().map(|v| {
             let (ns, prefix) = topic_names(o.ros.as_ref(), o.record.as_ref());
             crate::view::config(v, plan, ns, prefix)

@@ -109,6 +109,13 @@ fn prefault(bytes: usize) {
     }
 }
 
+/// The heap's size and what of it is in use (glibc's `mallinfo2`), bytes.
+pub fn heap_usage() -> (usize, usize) {
+    // SAFETY: mallinfo2 reads the allocator's statistics.
+    let m = unsafe { libc::mallinfo2() };
+    (m.arena, m.uordblks)
+}
+
 /// Applies `cfg` to the calling thread. Call it on the loop thread before the loop.
 pub fn apply(cfg: &RtConfig) -> RtReport {
     let mut r = RtReport::default();

@@ -27,7 +27,8 @@ if sys.argv[1:2] == ["event"]:
     print(f"EVENT_TEXT_LEN {t.EVENT_TEXT_LEN}")
     sys.exit(0)
 
-for cls in (t.BodyKinematics, t.PlatformSetpoint, t.MotionFrame, t.CommandRecord, t.EventRecord):
+for cls in (t.BodyKinematics, t.PlatformSetpoint, t.MotionFrame, t.CommandRecord, t.EventRecord,
+            t.StatusRecord):
     print(f"{cls.__name__} size {ctypes.sizeof(cls)} align {ctypes.alignment(cls)} type {cls.type_name()}")
     for name, _ in cls._fields_:
         print(f"{cls.__name__}.{name} {getattr(cls, name).offset}")
