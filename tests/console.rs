@@ -159,7 +159,7 @@ fn keys_engage_fire_and_e_stop_the_driver_and_a_refusal_shows_its_reason() {
 fn without_a_driver_it_says_so_and_finds_one_that_starts_and_stops() {
     let prefix = iox_prefix("console_nodriver");
     let t = Tmux::console("nodriver", &prefix, 100, 30);
-    let s = t.wait_for("no driver", Duration::from_secs(10));
+    let s = t.wait_for("· no driver: ", Duration::from_secs(10));
     assert!(s.contains("no launchsim driver is running"), "{s}");
     // A key without a driver is refused on the screen, not lost silently.
     t.keys(&["f"]);
@@ -168,7 +168,9 @@ fn without_a_driver_it_says_so_and_finds_one_that_starts_and_stops() {
     t.wait_for("platform parked", Duration::from_secs(20));
     let (ok, out, err) = common::output(driver.take());
     assert!(ok, "{out}{err}");
-    let s = t.wait_for("the driver stopped answering", Duration::from_secs(10));
+    // The state line (after the title's "·"): the stop noticed, then the
+    // services gone.
+    let s = t.wait_for("· no driver: ", Duration::from_secs(10));
     assert!(!s.contains("platform parked"), "{s}");
     let mut again = spawn(iox_driver(&prefix, "4s", &["--no-foxglove", "--no-record"]));
     t.wait_for("platform parked", Duration::from_secs(20));
