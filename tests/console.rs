@@ -88,6 +88,14 @@ impl Drop for Tmux {
     }
 }
 
+/// Ctrl-C to the driver: it parks and ends cleanly.
+fn interrupt(driver: &mut Guard) {
+    if let Some(c) = driver.0.as_mut() {
+        // SAFETY: kill(2) with the pid of a child this test started.
+        unsafe { libc::kill(c.id() as i32, libc::SIGINT) };
+    }
+}
+
 fn events_witness(prefix: &str) -> Guard {
     let mut c = launchsim();
     c.args(["events", "--idle", "60s"])
@@ -132,10 +140,7 @@ fn keys_engage_fire_and_e_stop_the_driver_and_a_refusal_shows_its_reason() {
         Duration::from_secs(5),
     );
     t.keys(&["q"]);
-    let _ = driver.0.as_mut().map(|c| {
-        // SAFETY: kill(2) with a pid this test started.
-        unsafe { libc::kill(c.id() as i32, libc::SIGINT) };
-    });
+    interrupt(&mut driver);
     let (_, out, _) = common::output(driver.take());
     assert!(out.contains("parked"), "{out}");
     let (_, events, _) = common::output(witness.take());
@@ -196,10 +201,7 @@ fn a_terminal_of_20_by_8_says_it_is_too_small_and_keeps_the_e_stop() {
     t.keys(&["Space"]);
     std::thread::sleep(Duration::from_millis(1500));
     t.keys(&["q"]);
-    let _ = driver.0.as_mut().map(|c| {
-        // SAFETY: kill(2) with a pid this test started.
-        unsafe { libc::kill(c.id() as i32, libc::SIGINT) };
-    });
+    interrupt(&mut driver);
     let _ = common::output(driver.take());
     let (_, events, _) = common::output(witness.take());
     assert!(

@@ -67,36 +67,44 @@ fn client(url: &str, seconds: &str, out_json: &std::path::Path) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
-#[test]
-fn a_foxglove_client_sees_the_run_live_equal_to_its_recording() {
-    let prefix = iox_prefix("foxglove");
-    let dir = temp_dir("foxglove");
-    let rec_dir = dir.join("rec");
+/// A paced run with the view on a free port, recording to `rec_dir`; the
+/// child, the view's address and the reader of its stdout.
+fn view_run(
+    test: &str,
+    rec_dir: &std::path::Path,
+    args: &[&str],
+) -> (std::process::Child, String, std::thread::JoinHandle<String>) {
     let mut c = launchsim();
-    c.args([
-        "run",
-        "--duration",
-        "9s",
-        "--no-ros",
-        "--no-rt",
-        "--engage-at",
-        "0s",
-        "--fire-at",
-        "5s",
-        "--foxglove-port",
-        "0",
-        "--foxglove-rate",
-        "50",
-    ])
-    .arg("--record-dir")
-    .arg(&rec_dir)
-    .env("LAUNCHSIM_IOX_PREFIX", &prefix);
-    let mut drv = spawn(c);
-    let mut child = drv.take();
+    c.args(["run", "--no-ros", "--no-rt", "--engage-at", "0s"])
+        .args(["--foxglove-port", "0"])
+        .args(args)
+        .arg("--record-dir")
+        .arg(rec_dir)
+        .env("LAUNCHSIM_IOX_PREFIX", iox_prefix(test));
+    let mut child = spawn(c).take();
     let (rx, reader) = watch_for_url(child.stdout.take().expect("stdout"));
     let url = rx
         .recv_timeout(Duration::from_secs(30))
         .expect("the driver names its Foxglove address");
+    (child, url, reader)
+}
+
+#[test]
+fn a_foxglove_client_sees_the_run_live_equal_to_its_recording() {
+    let dir = temp_dir("foxglove");
+    let rec_dir = dir.join("rec");
+    let (mut child, url, reader) = view_run(
+        "foxglove",
+        &rec_dir,
+        &[
+            "--duration",
+            "9s",
+            "--fire-at",
+            "5s",
+            "--foxglove-rate",
+            "50",
+        ],
+    );
     assert!(url.starts_with("ws://127.0.0.1:"), "{url}");
     let out_json = dir.join("foxglove.json");
     client(&url, "5", &out_json);
@@ -280,34 +288,20 @@ fn bad_client(mode: &str, url: &str, seconds: &str) -> Guard {
 
 #[test]
 fn a_client_that_never_reads_and_one_that_floods_leave_the_run_whole() {
-    let prefix = iox_prefix("foxglove_bad");
     let dir = temp_dir("foxglove_bad");
     let rec_dir = dir.join("rec");
-    let mut c = launchsim();
-    c.args([
-        "run",
-        "--duration",
-        "12s",
-        "--no-ros",
-        "--no-rt",
-        "--max-late",
-        "100000",
-        "--engage-at",
-        "0s",
-        "--fire-at",
-        "6s",
-        "--foxglove-port",
-        "0",
-    ])
-    .arg("--record-dir")
-    .arg(&rec_dir)
-    .env("LAUNCHSIM_IOX_PREFIX", &prefix);
-    let mut drv = spawn(c);
-    let mut child = drv.take();
-    let (rx, reader) = watch_for_url(child.stdout.take().expect("stdout"));
-    let url = rx
-        .recv_timeout(Duration::from_secs(30))
-        .expect("the driver names its Foxglove address");
+    let (mut child, url, reader) = view_run(
+        "foxglove_bad",
+        &rec_dir,
+        &[
+            "--duration",
+            "12s",
+            "--max-late",
+            "100000",
+            "--fire-at",
+            "6s",
+        ],
+    );
     let mut stall = bad_client("stall", &url, "8");
     let mut flood = bad_client("flood", &url, "6");
     // A well-behaved client beside them still gets the live view.

@@ -460,13 +460,14 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
     if let Some(m) = &b.motion {
         line!(
             out,
-            "  iceoryx2: {} frames sent by the motion thread ({} waited a tick or more, at most {} at once), frame send failures {}, notify failures {}, event send failures {}",
+            "  iceoryx2: {} frames sent by the motion thread ({} waited a tick or more, at most {} at once), frame send failures {}, notify failures {}, event send failures {}, status send failures {}",
             m.sent,
             m.delayed,
             m.max_batch,
             m.send_failures,
             m.notify_failures,
-            c.iox_event_failures
+            c.iox_event_failures,
+            c.iox_status_failures
         );
     }
     if let Some(r) = &b.ros {
