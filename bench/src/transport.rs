@@ -175,7 +175,7 @@ fn pace(a: &BarePubArgs, mut each: impl FnMut(u64, i64)) -> Result<()> {
     let t0 = monotonic_ns() + 2 * period;
     let ticks = ns / period;
     for k in 0..ticks {
-        wait_until_ns(t0 + k * period, rt.spin_ns);
+        wait_until_ns(monotonic_ns(), t0 + k * period, rt.spin_ns);
         each(k, realtime_ns());
     }
     Ok(())

@@ -64,7 +64,7 @@ pub const MAX_SUBSCRIBERS: usize = 16;
 #[error("iceoryx2: {0}")]
 pub struct IoxError(pub String);
 
-fn err<E: std::fmt::Debug>(what: impl std::fmt::Display) -> impl FnOnce(E) -> IoxError {
+pub(crate) fn err<E: std::fmt::Debug>(what: impl std::fmt::Display) -> impl FnOnce(E) -> IoxError {
     move |e| IoxError(format!("{what}: {e:?}"))
 }
 

@@ -29,8 +29,8 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
-use crate::iox::{IoxError, MAX_SUBSCRIBERS, service_name};
-use crate::wire::{PROGRAM_NAME_LEN, copy_truncated};
+use crate::iox::{IoxError, MAX_SUBSCRIBERS, err, service_name};
+use crate::wire::{PROGRAM_NAME_LEN, copy_truncated, nul_padded_text};
 use rt_core::stats::LiveStats;
 
 /// The service.
@@ -127,11 +127,6 @@ impl Default for StatusRecord {
     }
 }
 
-fn text_of(b: &[u8]) -> String {
-    let end = b.iter().position(|&c| c == 0).unwrap_or(b.len());
-    String::from_utf8_lossy(&b[..end]).into_owned()
-}
-
 impl StatusRecord {
     /// What runs: the model, the profile's source and its programs (the
     /// first [`MAX_STATUS_PROGRAMS`]); the statistics empty.
@@ -173,18 +168,21 @@ impl StatusRecord {
 
     /// The model.
     pub fn model(&self) -> String {
-        text_of(&self.model)
+        nul_padded_text(&self.model)
     }
 
     /// The profile's source.
     pub fn profile(&self) -> String {
-        text_of(&self.profile)
+        nul_padded_text(&self.profile)
     }
 
     /// The program names.
     pub fn programs(&self) -> Vec<String> {
         let n = (self.program_count as usize).min(MAX_STATUS_PROGRAMS);
-        self.programs[..n].iter().map(|p| text_of(p)).collect()
+        self.programs[..n]
+            .iter()
+            .map(|p| nul_padded_text(p))
+            .collect()
     }
 }
 
@@ -206,11 +204,11 @@ impl StatusPublisher {
             .history_size(1)
             .enable_safe_overflow(true)
             .open_or_create()
-            .map_err(|e| IoxError(format!("service {STATUS_SERVICE}: {e:?}")))?
+            .map_err(err(format!("service {STATUS_SERVICE}")))?
             .publisher_builder()
             .max_loaned_samples(2)
             .create()
-            .map_err(|e| IoxError(format!("publisher on {STATUS_SERVICE}: {e:?}")))?;
+            .map_err(err(format!("publisher on {STATUS_SERVICE}")))?;
         Ok(Self { publisher })
     }
 
@@ -219,7 +217,7 @@ impl StatusPublisher {
         self.publisher
             .send_copy(*s)
             .map(|_| ())
-            .map_err(|e| IoxError(format!("sending on {STATUS_SERVICE}: {e:?}")))
+            .map_err(err(format!("sending on {STATUS_SERVICE}")))
     }
 }
 
@@ -236,10 +234,10 @@ impl StatusSubscriber {
             .service_builder(&name)
             .publish_subscribe::<StatusRecord>()
             .open()
-            .map_err(|e| IoxError(format!("service {STATUS_SERVICE}: {e:?}")))?
+            .map_err(err(format!("service {STATUS_SERVICE}")))?
             .subscriber_builder()
             .create()
-            .map_err(|e| IoxError(format!("subscriber on {STATUS_SERVICE}: {e:?}")))?;
+            .map_err(err(format!("subscriber on {STATUS_SERVICE}")))?;
         Ok(Self { subscriber })
     }
 
@@ -249,7 +247,7 @@ impl StatusSubscriber {
         while let Some(s) = self
             .subscriber
             .receive()
-            .map_err(|e| IoxError(format!("receiving from {STATUS_SERVICE}: {e:?}")))?
+            .map_err(err(format!("receiving from {STATUS_SERVICE}")))?
         {
             last = Some(*s.payload());
         }

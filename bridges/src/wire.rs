@@ -400,12 +400,7 @@ impl Default for EventRecord {
 impl EventRecord {
     /// The text, up to its first NUL (invalid UTF-8 replaced).
     pub fn text(&self) -> String {
-        let end = self
-            .text
-            .iter()
-            .position(|&b| b == 0)
-            .unwrap_or(EVENT_TEXT_LEN);
-        String::from_utf8_lossy(&self.text[..end]).into_owned()
+        nul_padded_text(&self.text)
     }
 
     /// Sets the text, truncated at a character boundary to fit.
@@ -532,6 +527,12 @@ pub fn command_kind_name(kind: u32) -> &'static str {
         command_kind::SET_ISOLATION => "set-isolation",
         _ => "unknown",
     }
+}
+
+/// NUL-padded UTF-8 up to its first NUL (invalid UTF-8 replaced).
+pub(crate) fn nul_padded_text(b: &[u8]) -> String {
+    let end = b.iter().position(|&c| c == 0).unwrap_or(b.len());
+    String::from_utf8_lossy(&b[..end]).into_owned()
 }
 
 pub(crate) fn copy_truncated(s: &str, out: &mut [u8]) {

@@ -89,9 +89,9 @@ pub fn sleep_until_ns(abs_ns: u64) {
 /// starts at: sleeps to `release - spin_ns`, then spins on the clock (vDSO,
 /// no system call) to `release`. With `spin_ns` 0 it only sleeps. A sleep
 /// that overshoots the spin window returns late, as a plain sleep would.
+/// `now` is the clock as the caller last read it.
 #[inline]
-pub fn wait_until_ns(release: u64, spin_ns: u64) -> u64 {
-    let now = monotonic_ns();
+pub fn wait_until_ns(now: u64, release: u64, spin_ns: u64) -> u64 {
     if now + spin_ns < release {
         sleep_until_ns(release - spin_ns);
     }
@@ -143,7 +143,7 @@ pub fn run_paced<M: Model, S: FrameSink>(
         let mut start = monotonic_ns();
         let mut pacing_flags = 0;
         if start < release {
-            start = wait_until_ns(release, rt.spin_ns);
+            start = wait_until_ns(start, release, rt.spin_ns);
             late_in_a_row = 0;
         } else if start >= deadline {
             if late_in_a_row < max_late {
@@ -193,8 +193,9 @@ mod tests {
     fn a_wait_never_returns_before_its_release() {
         for spin_ns in [0, 50_000, 5_000_000] {
             for ahead_ns in [0, 20_000, 200_000] {
-                let release = monotonic_ns() + ahead_ns;
-                let start = wait_until_ns(release, spin_ns);
+                let now = monotonic_ns();
+                let release = now + ahead_ns;
+                let start = wait_until_ns(now, release, spin_ns);
                 assert!(start >= release, "spin {spin_ns}, ahead {ahead_ns}");
                 assert!(monotonic_ns() >= start);
             }
@@ -206,7 +207,7 @@ mod tests {
         let release = monotonic_ns();
         std::thread::sleep(std::time::Duration::from_millis(1));
         let before = monotonic_ns();
-        let start = wait_until_ns(release, 100_000);
+        let start = wait_until_ns(before, release, 100_000);
         assert!(start >= before && start >= release + 1_000_000);
     }
 }
