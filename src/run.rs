@@ -69,6 +69,16 @@ pub struct BridgeArgs {
     pub ros_decimation: u32,
     #[command(flatten)]
     pub foxglove: FoxgloveArgs,
+    /// Drive a platform controller (repeatable): `moog:HOST:PORT`,
+    /// `motion4sim-position:udp:HOST:PORT`, `motion4sim-direct:serial:PATH@BAUD`,
+    /// `template:TO,bits=10,frame=…`; keys after commas as in the platform
+    /// profile's [output.NAME] tables (README, "Outputs").
+    #[arg(long = "output", value_name = "KIND:TO[,KEY=VALUE…]", value_parser = parse_output)]
+    pub outputs: Vec<motion_profiles::output::OutputDecl>,
+}
+
+fn parse_output(s: &str) -> std::result::Result<motion_profiles::output::OutputDecl, String> {
+    motion_profiles::output::OutputDecl::from_cli(s).map_err(|e| e.message)
 }
 
 /// The live Foxglove view.
@@ -160,6 +170,7 @@ pub fn run(a: PacedArgs) -> Result<()> {
         }),
         csv: a.common.csv.clone(),
         foxglove: a.bridges.foxglove.options(plan.dt_ns)?,
+        outputs: a.bridges.outputs.clone(),
     };
     print_report(driver::paced::paced(
         &plan,

@@ -128,6 +128,14 @@ fn the_c_header_matches_the_rust_layout() {
             bridges::wire::command_kind::SET_ISOLATION
         ),
         format!(
+            "#define LAUNCHSIM_CMD_OUTPUT {}u ",
+            bridges::wire::command_kind::OUTPUT
+        ),
+        format!(
+            "#define LAUNCHSIM_FLAG_DESCENDING (1u << {})",
+            rt_core::frame::flags::DESCENDING.trailing_zeros()
+        ),
+        format!(
             "#define LAUNCHSIM_CMD_HAS_GAINS (1u << {})",
             bridges::wire::command_flags::HAS_GAINS.trailing_zeros()
         ),
@@ -168,6 +176,11 @@ fn the_python_twins_match_the_rust_layout() {
         format!(
             "CMD_SET_ISOLATION = {}\n",
             bridges::wire::command_kind::SET_ISOLATION
+        ),
+        format!("CMD_OUTPUT = {} ", bridges::wire::command_kind::OUTPUT),
+        format!(
+            "FLAG_DESCENDING = 1 << {}\n",
+            rt_core::frame::flags::DESCENDING.trailing_zeros()
         ),
         format!(
             "CMD_HAS_GAINS = 1 << {}\n",

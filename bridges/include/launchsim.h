@@ -34,7 +34,8 @@
 #define LAUNCHSIM_FLAG_AFTER_DROP (1u << 3)
 #define LAUNCHSIM_FLAG_LIMIT_ACTIVE (1u << 4)   /* platform gate limited */
 #define LAUNCHSIM_FLAG_PARKED (1u << 5)         /* platform parked */
-#define LAUNCHSIM_FLAG_PLATFORM_FAULT (1u << 6) /* invalid motion input */
+#define LAUNCHSIM_FLAG_PLATFORM_FAULT (1u << 6) /* invalid motion input, or a controller fault */
+#define LAUNCHSIM_FLAG_DESCENDING (1u << 7)     /* platform on its way down to park */
 /* PlatformSetpoint.state */
 #define LAUNCHSIM_PLATFORM_PARKED 0u
 #define LAUNCHSIM_PLATFORM_ENGAGING 1u
@@ -57,6 +58,7 @@
    2 off-faulted); with LAUNCHSIM_CMD_HAS_GAINS the gains k_s1 front, k_s1
    rear, k_s2 front, k_s2 rear as double bit patterns in shot_offsets_ns[0..4] */
 #define LAUNCHSIM_CMD_SET_ISOLATION 11u
+#define LAUNCHSIM_CMD_OUTPUT 12u /* events only: an output's report on its controller (count = output, shot = health | cause << 8) */
 /* CommandRecord.timing */
 #define LAUNCHSIM_TIMING_NOW 0u
 #define LAUNCHSIM_TIMING_AT 1u

@@ -34,6 +34,7 @@ FLAG_AFTER_DROP = 1 << 3
 FLAG_LIMIT_ACTIVE = 1 << 4
 FLAG_PARKED = 1 << 5
 FLAG_PLATFORM_FAULT = 1 << 6
+FLAG_DESCENDING = 1 << 7
 PLATFORM_PARKED, PLATFORM_ENGAGING, PLATFORM_ACTIVE, PLATFORM_PARKING, PLATFORM_ESTOP = range(5)
 
 CMD_FIRE, CMD_ABORT, CMD_RESET, CMD_PROGRAM, CMD_PAUSE, CMD_RESUME, CMD_STEP = 1, 2, 3, 4, 5, 6, 7
@@ -42,6 +43,7 @@ CMD_ENGAGE, CMD_PARK, CMD_ESTOP = 8, 9, 10
 # 2 off-faulted); with CMD_HAS_GAINS the gains k_s1 front, k_s1 rear, k_s2
 # front, k_s2 rear as float64 bit patterns in shot_offsets_ns[0:4].
 CMD_SET_ISOLATION = 11
+CMD_OUTPUT = 12  # events only: an output's report on its controller
 TIMING_NOW, TIMING_AT, TIMING_AFTER = 0, 1, 2
 CMD_HAS_ELEVATION = 1 << 0
 CMD_HAS_GAINS = 1 << 1

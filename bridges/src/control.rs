@@ -79,6 +79,8 @@ pub struct ControlPortsSpec {
     pub recorder_diagnostics: Option<Arc<Handoff<Diagnostics>>>,
     /// The recorder's health (for `/diagnostics`).
     pub recorder_health: Option<Arc<crate::diag::RecorderHealth>>,
+    /// The outputs to platform controllers, for `/diagnostics`.
+    pub outputs: Vec<Arc<crate::diag::OutputBoard>>,
     /// Overflow counters reported in diagnostics.
     pub counters: Vec<OverflowCounter>,
     /// Serve iceoryx2 commands and events.
@@ -310,6 +312,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                         intake: intake.stats(),
                         overflows: overflow_counts(&spec.counters, &em.report),
                         recorder: spec.recorder_health.as_ref().map(|h| h.status()),
+                        outputs: spec.outputs.iter().map(|o| o.get()).collect(),
                     };
                     // Every loss also becomes an event (and so is in the recording).
                     let mut counted = d.overflows.clone();

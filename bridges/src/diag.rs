@@ -32,6 +32,71 @@ pub struct Diagnostics {
     pub overflows: Vec<(&'static str, u64)>,
     /// The recorder's health, when the run records.
     pub recorder: Option<RecorderStatus>,
+    /// Each output to a platform controller (issue 18), in the run's order.
+    pub outputs: Vec<OutputStatus>,
+}
+
+/// What an output thread tells `/diagnostics` about its controller.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct OutputStatus {
+    /// `NAME (KIND → WHERE)`.
+    pub name: String,
+    /// `waiting`, `ready` or `fault`.
+    pub health: String,
+    /// Why (the cause's text), and the controller's last state.
+    pub message: String,
+    /// Packets sent.
+    pub sent: u64,
+    /// Sends that failed.
+    pub send_failures: u64,
+    /// Valid answers (outputs with answers).
+    pub answers: u64,
+    /// Malformed answers.
+    pub malformed: u64,
+    /// Faults so far.
+    pub faults: u64,
+}
+
+/// Shared between an output thread (writes on change and every second)
+/// and the control thread (reads at 1 Hz); never on the tick.
+#[derive(Debug, Default)]
+pub struct OutputBoard(Mutex<OutputStatus>);
+
+impl OutputBoard {
+    /// Replaces the status.
+    pub fn set(&self, s: OutputStatus) {
+        if let Ok(mut g) = self.0.lock() {
+            *g = s;
+        }
+    }
+
+    /// The current status.
+    pub fn get(&self) -> OutputStatus {
+        self.0.lock().map(|g| g.clone()).unwrap_or_default()
+    }
+}
+
+/// An output's status: ERROR while faulted, WARN while waiting for the
+/// controller, OK when ready.
+fn output_status(o: &OutputStatus) -> DiagnosticStatus {
+    DiagnosticStatus {
+        level: match o.health.as_str() {
+            "fault" => level::ERROR,
+            "ready" => level::OK,
+            _ => level::WARN,
+        },
+        name: format!("launchsim: output {}", o.name),
+        message: format!("{}: {}", o.health, o.message),
+        hardware_id: "launchsim".into(),
+        values: vec![
+            kv("health", &o.health),
+            kv("packets sent", o.sent),
+            kv("send failures", o.send_failures),
+            kv("answers", o.answers),
+            kv("malformed answers", o.malformed),
+            kv("faults", o.faults),
+        ],
+    }
 }
 
 /// What the recorder thread tells the control thread (and so `/diagnostics`)
@@ -249,6 +314,7 @@ impl Diagnostics {
                 if let Some(r) = &self.recorder {
                     v.push(recorder_status(r));
                 }
+                v.extend(self.outputs.iter().map(output_status));
                 v
             },
         }

@@ -13,7 +13,6 @@ pub mod fanout;
 pub mod flights;
 pub mod intake;
 pub mod iox;
-pub mod moog;
 pub mod motion_thread;
 pub mod ros;
 pub mod status;

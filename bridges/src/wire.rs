@@ -113,6 +113,13 @@ pub mod command_kind {
     /// `elevation_rad`, `traverse_rad`, `range_m`, `deviation_m` (in that
     /// order; for `resim`).
     pub const SET_ISOLATION: u32 = 11;
+    /// An output's report on its platform controller (issue 18). Never a
+    /// command a client may send (the intake refuses it as unknown): only
+    /// its `APPLIED` events carry it, with the output's index in `count`
+    /// and, in `shot`, the health (bits 0-7: 0 waiting, 1 ready, 2 fault)
+    /// and the cause (bits 8-15, `rt_core::cueing::OutputCause`), for
+    /// `resim`.
+    pub const OUTPUT: u32 = 12;
 }
 
 /// Values of [`CommandRecord::timing`].
@@ -440,7 +447,24 @@ pub fn command_kind_code(kind: rt_core::CommandKind) -> u32 {
         K::Park => command_kind::PARK,
         K::EStop => command_kind::ESTOP,
         K::SetIsolation(_) => command_kind::SET_ISOLATION,
+        K::Output(_) => command_kind::OUTPUT,
     }
+}
+
+/// The `shot` field of an `OUTPUT` command's `APPLIED` event.
+pub fn output_event_shot(c: rt_core::cueing::OutputChange) -> u32 {
+    u32::from(c.health.code()) | (c.cause as u32) << 8
+}
+
+/// The output report of an `OUTPUT` command's `APPLIED` event (`None`: codes
+/// this build does not know).
+pub fn output_of_event(count: u64, shot: u32) -> Option<rt_core::cueing::OutputChange> {
+    use rt_core::cueing::{OutputCause, OutputChange, OutputHealth};
+    Some(OutputChange {
+        output: u8::try_from(count).ok()?,
+        health: OutputHealth::of_code((shot & 0xFF) as u8)?,
+        cause: OutputCause::of_code((shot >> 8 & 0xFF) as u8)?,
+    })
 }
 
 impl CommandRecord {
@@ -525,6 +549,7 @@ pub fn command_kind_name(kind: u32) -> &'static str {
         command_kind::PARK => "park",
         command_kind::ESTOP => "estop",
         command_kind::SET_ISOLATION => "set-isolation",
+        command_kind::OUTPUT => "output",
         _ => "unknown",
     }
 }

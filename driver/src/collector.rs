@@ -82,6 +82,7 @@ impl Consumer for Collector {
             Event::Applied(s) => {
                 let what = match s.kind {
                     rt_core::CommandKind::SetIsolation(i) => i.to_string(),
+                    rt_core::CommandKind::Output(o) => o.to_string(),
                     k => k.to_string(),
                 };
                 self.notes

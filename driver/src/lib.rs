@@ -8,6 +8,7 @@
 //! - [`collector`]: what the drain thread gathers and the run's report;
 //! - [`resim`] and [`replay`]: a recording re-simulated bit for bit, or
 //!   republished as recorded;
+//! - [`outputs`]: the outputs to platform controllers of a paced run;
 //! - [`signal`]: SIGINT/SIGTERM as a stop flag that every runner polls.
 //!
 //! Nothing here parses a command line or prints: the binary does (it hands
@@ -17,6 +18,7 @@
 pub mod collector;
 pub mod error;
 pub mod offline;
+pub mod outputs;
 pub mod paced;
 pub mod plan;
 pub mod replay;

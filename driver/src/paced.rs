@@ -53,6 +53,9 @@ pub struct PacedOptions {
     pub csv: Option<PathBuf>,
     /// Serve the live Foxglove view.
     pub foxglove: Option<crate::view::ViewOptions>,
+    /// Outputs to platform controllers named on the command line (the
+    /// platform profile's `[output]` tables come first).
+    pub outputs: Vec<motion_profiles::output::OutputDecl>,
 }
 
 /// Where and how a paced run records.
@@ -88,10 +91,12 @@ struct PacedJob<'a> {
     /// What runs, for the status on iceoryx2.
     status: bridges::status::StatusRecord,
     view: Option<stations::foxglove_view::ViewConfig>,
+    outputs: Vec<stations::outputs::spec::OutputSpec>,
 }
 
 /// What a paced run reports besides the loop statistics.
 struct BridgeReport {
+    outputs: Vec<stations::outputs::thread::OutputReport>,
     record: Option<RecordReport>,
     control: ControlReport,
     ros: Option<RosStats>,
@@ -114,6 +119,8 @@ impl ModelVisitor for PacedJob<'_> {
         let live = Handoff::<LiveStats>::new(4);
         let (tx, rx) = command_queue(256);
         schedule_commands(&tx, &self.commands)?;
+        let output_tx = tx.clone();
+        let platform_cfg = self.cueing.config().clone();
         let mut exec = Executive::new(model, self.plan_ticks - 1, Some(rx), exec_events.clone())
             .with_platform(self.cueing)?;
         exec.set_live_stats(live.clone(), (NS_PER_S / dt_ns).max(1));
@@ -150,11 +157,23 @@ impl ModelVisitor for PacedJob<'_> {
             view_events: None,
             recorder_diagnostics: None,
             recorder_health: None,
+            outputs: Vec::new(),
             counters: Vec::new(),
             iceoryx: self.iceoryx,
             status: Some(self.status),
             flights: None,
         };
+        // Outputs first: a link that cannot open stops the run before any
+        // other thread has started (the motion thread stops when dropped).
+        let outputs = crate::outputs::start(
+            self.outputs,
+            &platform_cfg,
+            &output_tx,
+            &mut handoffs,
+            &mut counters,
+            &mut spec,
+            self.say,
+        )?;
         let ros_bridge = match self.ros {
             None => None,
             Some(cfg) => {
@@ -314,6 +333,8 @@ impl ModelVisitor for PacedJob<'_> {
             Some(t) => Some(t.finish().map_err(|_| Error::Panicked("iceoryx2 motion"))?),
             None => None,
         };
+        // The outputs park their controllers (the platform is parked).
+        let output_reports = crate::outputs::finish(outputs);
         let control_report = control.finish().map_err(|_| Error::Panicked("control"))?;
         // After the control thread: every event is in the view's handoff.
         let view_report = match view {
@@ -367,6 +388,7 @@ impl ModelVisitor for PacedJob<'_> {
             exec.stats().clone(),
             collector,
             BridgeReport {
+                outputs: output_reports?,
                 record: record_report,
                 control: control_report,
                 ros: ros_stats,
@@ -379,6 +401,9 @@ impl ModelVisitor for PacedJob<'_> {
 
 fn write_bridges(out: &mut String, b: &BridgeReport) {
     let c = &b.control;
+    for o in &b.outputs {
+        line!(out, "{}", crate::outputs::line(o));
+    }
     if let Some(r) = &b.record {
         line!(
             out,
@@ -569,6 +594,7 @@ pub fn paced(
                 .map(|p| p.name.clone())
                 .collect::<Vec<_>>(),
         ),
+        outputs: crate::outputs::specs(&plan.platform.outputs, &o.outputs, plan.dt_ns)?,
         view: o.foxglove.as_ref().map(|v| {
             let (ns, prefix) = topic_names(o.ros.as_ref(), o.record.as_ref());
             crate::view::config(v, plan, ns, prefix)

@@ -35,6 +35,13 @@ pub fn run_log(events: &[bridges::ros::msgs::LaunchEvent]) -> RunLog {
                             [e.elevation_rad, e.traverse_rad, e.range_m, e.deviation_m],
                         ))
                     }
+                    // An output's report (wire.rs, `command_kind::OUTPUT`).
+                    None if e.command_kind as u32 == bridges::wire::command_kind::OUTPUT => {
+                        match bridges::wire::output_of_event(e.count, e.shot) {
+                            Some(o) => CommandKind::Output(o),
+                            None => continue,
+                        }
+                    }
                     k => k.unwrap_or(CommandKind::Fire),
                 },
                 id: log.commands.len() as u64 + 1,

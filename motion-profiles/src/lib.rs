@@ -5,6 +5,7 @@ pub mod ags17;
 pub mod bm21;
 pub mod check;
 pub mod mfu;
+pub mod output;
 pub mod platform;
 pub mod profile;
 pub mod program;

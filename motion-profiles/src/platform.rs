@@ -46,6 +46,9 @@ struct File {
     cueing: CueingToml,
     washout: WashoutToml,
     tilt: TiltToml,
+    /// Outputs to platform controllers (issue 18), by name.
+    #[serde(default)]
+    output: crate::output::OutputSection,
 }
 
 #[derive(Deserialize)]
@@ -191,6 +194,8 @@ pub struct PlatformProfile {
     pub description: String,
     /// The numbers, validated for the tick it was loaded for.
     pub config: PlatformConfig,
+    /// Its `[output.NAME]` tables (checked when the run starts them).
+    pub outputs: crate::output::OutputSection,
 }
 
 fn lin(l: &Linear) -> AxisLimits {
@@ -370,5 +375,6 @@ pub fn platform_from_text(
         text: text.to_string(),
         description: f.description,
         config,
+        outputs: f.output,
     })
 }

@@ -302,3 +302,84 @@ fn engage_waits_for_a_park_to_finish_and_for_an_estop_to_park() {
         .expect("parks");
     assert!(parked > 1000 && (parked - 1002) as f64 * 1e-3 <= c.bounds().estop_s());
 }
+
+/// Issue 18: an output's controller in the safety loop. Waiting holds
+/// engage back without a fault; a fault while the MFU's launch moves the
+/// platform e-stops it and it parks within the e-stop bound, every frame
+/// from the fault on flagged PLATFORM_FAULT; engage is refused, naming the
+/// output, until the output reports ready; then it engages again.
+#[test]
+fn a_controller_fault_estops_flags_and_holds_engage_until_ready() {
+    use rt_core::cueing::{OutputCause, OutputChange, OutputHealth, PlatformRefusal};
+    use rt_core::frame::flags;
+    let dt_ns = 1_000_000;
+    let p = platform_from_text("bundled.toml", bundled(), dt_ns).expect("accepted");
+    let ModelProfile::Mfu(m) = motion_profiles::load("mfu").expect("mfu").model else {
+        panic!("mfu")
+    };
+    let mut model = MfuModel::new(&m, dt_ns).expect("model");
+    let mut c = Cueing::new(p.config.clone(), dt_ns).expect("stage");
+    let mut chk = Checker::new(&p.config, dt_ns as f64 * 1e-9);
+    let mut out = ModelOutput::default();
+    let change = |health, cause| OutputChange {
+        output: 2,
+        health,
+        cause,
+    };
+    c.output(change(OutputHealth::Waiting, OutputCause::Connecting));
+    assert_eq!(
+        c.command(PlatformCommand::Engage),
+        Err(PlatformRefusal::Output {
+            output: 2,
+            fault: false,
+            cause: OutputCause::Connecting
+        })
+    );
+    c.output(change(OutputHealth::Ready, OutputCause::Healthy));
+    c.command(PlatformCommand::Engage)
+        .expect("engages once ready");
+    let (fire, fault) = (6000, 6100);
+    let mut parked_at = None;
+    for k in 0..20_000u64 {
+        if k == fire {
+            model.fire().expect("fires");
+        }
+        if k == fault {
+            assert_eq!(c.state(), PlatformState::Active);
+            c.output(change(OutputHealth::Fault, OutputCause::Silent));
+            assert_eq!(c.state(), PlatformState::EStop);
+        }
+        model.step(&mut out);
+        let (sp, f) = c.tick(&out.truck, &out.launcher, out.shot_index, true);
+        chk.check(k, &sp).expect("within every limit");
+        assert_eq!(f & flags::PLATFORM_FAULT != 0, k >= fault, "tick {k}");
+        if k > fault && parked_at.is_none() && c.state() == PlatformState::Parked {
+            parked_at = Some(k);
+        }
+    }
+    let parked_at = parked_at.expect("parks after the fault");
+    assert!((parked_at - fault) as f64 * 1e-3 <= c.bounds().estop_s());
+    let refused = c.command(PlatformCommand::Engage);
+    assert_eq!(
+        refused,
+        Err(PlatformRefusal::Output {
+            output: 2,
+            fault: true,
+            cause: OutputCause::Silent
+        })
+    );
+    assert!(
+        refused
+            .expect_err("refused")
+            .to_string()
+            .contains("output 3's controller faulted"),
+        "the reason names the output"
+    );
+    c.output(change(OutputHealth::Ready, OutputCause::Healthy));
+    c.command(PlatformCommand::Engage)
+        .expect("engages once healthy");
+    model.step(&mut out);
+    let (_, f) = c.tick(&out.truck, &out.launcher, out.shot_index, true);
+    assert_eq!(f & flags::PLATFORM_FAULT, 0);
+    assert_eq!(c.state(), PlatformState::Engaging);
+}

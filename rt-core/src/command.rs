@@ -6,7 +6,7 @@
 //! (plus dropped ticks) is the run log that makes a run reproducible.
 //!
 //! Order at one tick: commands due at the same tick apply sorted by
-//! `(kind, id)` — `EStop`, `Reset`, `Abort`, `Engage`, `Park`, `Fire`, then by the sender's
+//! `(kind, id)` — `EStop`, `Output`, `Reset`, `Abort`, `Engage`, `Park`, `Fire`, then by the sender's
 //! id — so the result does not depend on which thread sent first. An `Abort`
 //! cancels every pending fire, including one due at the same tick (abort
 //! wins). A `Reset` cancels the fires scheduled for later ticks; fires due at
@@ -27,6 +27,11 @@ pub enum CommandKind {
     /// Platform emergency stop: ramp to neutral, then down to park; engage
     /// is refused until parked. Applies first at its tick.
     EStop,
+    /// An output's report on its platform controller (issue 18; sent by the
+    /// output threads only, never from the command services): a fault
+    /// e-stops the platform, and engage is refused until the output reports
+    /// ready ([`crate::cueing::interlock`]). Applies right after `EStop`.
+    Output(crate::cueing::OutputChange),
     /// Return the model to rest and cancel fires scheduled for later ticks.
     Reset,
     /// Stop launch programs and cancel every pending fire.
@@ -60,6 +65,7 @@ impl std::fmt::Display for CommandKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
             Self::EStop => "estop",
+            Self::Output(_) => "output",
             Self::Reset => "reset",
             Self::Abort => "abort",
             Self::Engage => "engage",

@@ -338,6 +338,16 @@ impl<M: Model> Executive<M> {
                 self.model.abort();
                 true
             }
+            CommandKind::Output(change) => match self.cueing.as_mut() {
+                Some(c) => {
+                    c.output(change);
+                    true
+                }
+                None => {
+                    self.reject(command, RejectReason::Platform(PlatformRefusal::NoPlatform));
+                    false
+                }
+            },
             CommandKind::Engage | CommandKind::Park | CommandKind::EStop => {
                 let pc = match command.kind {
                     CommandKind::Engage => PlatformCommand::Engage,

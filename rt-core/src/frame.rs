@@ -48,8 +48,13 @@ pub mod flags {
     pub const PARKED: u32 = 1 << 5;
     /// The cueing stage got invalid (non-finite) motion in this tick, or
     /// braked from a state it could not prove safe; the platform is being
-    /// held or ramped to neutral.
+    /// held or ramped to neutral; or an output's controller faulted and has
+    /// not reported healthy since (`cueing::interlock`).
     pub const PLATFORM_FAULT: u32 = 1 << 6;
+    /// The platform is on its planned way down to the park pose (the last
+    /// phase of a park or an e-stop): an output to a controller that parks
+    /// itself hands over to the controller's own park here.
+    pub const DESCENDING: u32 = 1 << 7;
 }
 
 /// Platform setpoint from the cueing stage and its safety gate. Pose in the

@@ -4,4 +4,5 @@
 
 pub mod console;
 pub mod foxglove_view;
+pub mod outputs;
 mod scene;

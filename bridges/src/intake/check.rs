@@ -65,6 +65,11 @@ impl Intake {
                     crate::wire::command_kind_name(rec.kind)
                 )));
             }
+            (None, command_kind::OUTPUT) => {
+                return Err(malformed(
+                    "output reports come only from launchsim's own output threads, never from a client".into(),
+                ));
+            }
             (None, k) => return Err(malformed(format!("unknown command kind {k}"))),
         };
         // A profile program with its own laying fires at it.
@@ -436,6 +441,25 @@ mod tests {
         let mut m = CommandRecord::set_isolation(3, 12, timing::NOW, 0, bad);
         m.reserved = 1;
         assert_eq!(submit(&mut i, &m, 0)[0].reason, reason::MALFORMED);
+        assert!(rx.pop().is_none());
+    }
+
+    #[test]
+    fn a_client_cannot_send_an_output_report() {
+        let (tx, rx) = command_queue(16);
+        let mut i = Intake::new(
+            IntakeConfig::new(1_000_000, 10_000, 0.0),
+            tx,
+            Arc::new(AtomicU64::new(0)),
+        );
+        let r = CommandRecord::new(command_kind::OUTPUT, 3, 1, timing::NOW, 0);
+        let e = submit(&mut i, &r, 0);
+        assert_eq!(e[0].reason, reason::MALFORMED);
+        assert!(
+            e[0].text().contains("never from a client"),
+            "{}",
+            e[0].text()
+        );
         assert!(rx.pop().is_none());
     }
 

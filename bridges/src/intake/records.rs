@@ -97,8 +97,18 @@ impl Intake {
                     CommandKind::Park => "platform park",
                     CommandKind::EStop => "platform e-stop",
                     CommandKind::SetIsolation(_) => "set-isolation",
+                    CommandKind::Output(_) => "output",
                 };
+                if let CommandKind::Output(o) = s.kind {
+                    // The report, for the run log (resim): see
+                    // `command_kind::OUTPUT`.
+                    r.count = u64::from(o.output);
+                    r.shot = crate::wire::output_event_shot(o);
+                }
                 match s.kind {
+                    CommandKind::Output(o) => {
+                        r.set_text(&format!("{o} at {} (tick {})", at(s.tick), s.tick))
+                    }
                     CommandKind::SetIsolation(i) => {
                         r.set_text(&format!("{i} at {} (tick {})", at(s.tick), s.tick))
                     }

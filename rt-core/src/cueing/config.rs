@@ -159,15 +159,40 @@ pub enum PlatformRefusal {
     InputFault,
     /// The run has no platform.
     NoPlatform,
+    /// An output's controller is not ready or has faulted
+    /// ([`super::interlock`]).
+    Output {
+        /// Index of the output.
+        output: u8,
+        /// It faulted (rather than not being ready yet).
+        fault: bool,
+        /// Why.
+        cause: super::interlock::OutputCause,
+    },
 }
 
 impl std::fmt::Display for PlatformRefusal {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if let Self::Output {
+            output,
+            fault,
+            cause,
+        } = self
+        {
+            let what = if *fault { "faulted" } else { "not ready" };
+            return write!(
+                f,
+                "output {}'s controller {what} ({}): engage once it is healthy",
+                u32::from(*output) + 1,
+                cause.text()
+            );
+        }
         f.write_str(match self {
             Self::EStopActive => "e-stop in progress: engage once parked",
             Self::Parking => "park in progress: engage once parked",
             Self::InputFault => "motion input is invalid",
             Self::NoPlatform => "this run has no motion platform",
+            Self::Output { .. } => "",
         })
     }
 }

@@ -40,6 +40,7 @@ mod config;
 pub mod filter;
 pub mod gate;
 pub mod geometry;
+pub mod interlock;
 mod motion;
 pub mod plan;
 pub mod show;
@@ -54,6 +55,7 @@ pub use gate::{
     ActuatorLimits, AxisLimits, AxisState, Drive, Gate, GateReport, StopBounds, Target,
 };
 pub use geometry::{Geometry, Pose};
+pub use interlock::{Interlock, MAX_OUTPUTS, OutputCause, OutputChange, OutputHealth};
 pub use motion::{VehicleMotion, vehicle_motion};
 pub use stage::{BLEND_S, Cueing, ParkReport, StopCause};
 pub use validate::PlatformBounds;

@@ -44,6 +44,7 @@ use super::filter::{Cue, Lti};
 use super::gate::AxisLimits;
 use super::gate::{Drive, Gate, GateReport, Target};
 use super::geometry::{self, Pose};
+use super::interlock::{Interlock, OutputChange};
 use super::motion::vehicle_motion;
 use super::plan::{self, LinePlan};
 use super::validate::PlatformBounds;
@@ -143,6 +144,8 @@ pub struct Cueing {
     park_pose: Pose,
     tick: u64,
     active_since: u64,
+    /// The outputs' controllers ([`super::interlock`]).
+    interlock: Interlock,
 }
 
 impl Cueing {
@@ -206,6 +209,7 @@ impl Cueing {
             park_pose: park,
             tick: 0,
             active_since: 0,
+            interlock: Interlock::default(),
             cfg,
         })
     }
@@ -262,6 +266,19 @@ impl Cueing {
         self.parked.take()
     }
 
+    /// An output's report on its controller, at a tick boundary: a fault
+    /// e-stops the platform (module [`super::interlock`]).
+    pub fn output(&mut self, change: OutputChange) {
+        if self.interlock.apply(change) {
+            let _ = self.command(PlatformCommand::EStop);
+        }
+    }
+
+    /// The outputs' controllers as the stage knows them.
+    pub fn interlock(&self) -> &Interlock {
+        &self.interlock
+    }
+
     fn begin_park(&mut self, cause: StopCause) {
         self.mode = Mode::SoftStop {
             deadline: self.tick + self.bounds.soft_ticks,
@@ -280,6 +297,13 @@ impl Cueing {
                 _ if self.invalid_ticks > 0 => Err(PlatformRefusal::InputFault),
                 Mode::Engaging(_) | Mode::Active => Ok(()),
                 Mode::Parked => {
+                    if let Some((output, fault, cause)) = self.interlock.holding() {
+                        return Err(PlatformRefusal::Output {
+                            output,
+                            fault,
+                            cause,
+                        });
+                    }
                     self.mode =
                         Mode::Engaging(LinePlan::new(self.park_pose, [0.0; 6], self.bounds.engage));
                     Ok(())
@@ -477,6 +501,12 @@ impl Cueing {
         }
         if matches!(self.mode, Mode::Parked) {
             out_flags |= flags::PARKED;
+        }
+        if matches!(self.mode, Mode::Descending(_)) {
+            out_flags |= flags::DESCENDING;
+        }
+        if self.interlock.faulted() {
+            out_flags |= flags::PLATFORM_FAULT;
         }
         self.tick += 1;
         (self.setpoint(report), out_flags)

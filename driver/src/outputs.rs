@@ -1,0 +1,142 @@
+//! The outputs to platform controllers of a paced run (issue 18,
+//! `stations::outputs`): the platform profile's `[output.NAME]` tables and
+//! the command line's `--output`s, checked before the loop starts (an
+//! error names the key), one thread each with its own frame handoff, and
+//! their lines in the summary.
+
+use std::sync::Arc;
+
+use bridges::control::{ControlPortsSpec, OverflowCounter, overflow_counter};
+use motion_profiles::output::OutputDecl;
+use rt_core::command::{CommandSender, Handoff};
+use rt_core::cueing::{MAX_OUTPUTS, PlatformConfig};
+use rt_core::frame::MotionFrame;
+use stations::outputs::spec::OutputSpec;
+use stations::outputs::thread::{self, OutputReport, OutputStart, OutputThread};
+
+use crate::error::{Error, Result, invalid};
+
+/// The run's outputs: the profile's first (by name), then the command
+/// line's in order (`--output 1`, …), checked for a loop of `dt_ns`.
+pub fn specs(
+    profile: &motion_profiles::output::OutputSection,
+    cli: &[OutputDecl],
+    dt_ns: u64,
+) -> Result<Vec<OutputSpec>> {
+    let loop_hz = 1e9 / dt_ns as f64;
+    let mut v = Vec::new();
+    for (name, d) in profile {
+        v.push(
+            OutputSpec::build(name, &format!("output.{name}"), d, loop_hz)
+                .map_err(|e| Error::Invalid(format!("platform profile: {e}")))?,
+        );
+    }
+    for (i, d) in cli.iter().enumerate() {
+        let origin = format!("--output {}", i + 1);
+        v.push(
+            OutputSpec::build(&origin, &origin, d, loop_hz)
+                .map_err(|e| Error::Invalid(e.to_string()))?,
+        );
+    }
+    if v.len() > MAX_OUTPUTS {
+        invalid!("{} outputs: at most {MAX_OUTPUTS}", v.len());
+    }
+    Ok(v)
+}
+
+/// Starts every output; a link that cannot be opened (a port in use, a
+/// serial device missing) stops the run before its loop, naming the key.
+pub fn start(
+    specs: Vec<OutputSpec>,
+    platform: &PlatformConfig,
+    commands: &CommandSender,
+    handoffs: &mut Vec<Arc<Handoff<MotionFrame>>>,
+    counters: &mut Vec<OverflowCounter>,
+    spec: &mut ControlPortsSpec,
+    say: &dyn Fn(&str),
+) -> Result<Vec<OutputThread>> {
+    let mut threads = Vec::new();
+    for (i, s) in specs.into_iter().enumerate() {
+        let line = format!(
+            "output {} ({}): {} to {} at {} Hz",
+            i + 1,
+            s.name,
+            s.kind(),
+            s.transport,
+            s.rate_hz
+        );
+        let start = OutputStart {
+            geometry: platform.geometry.clone(),
+            index: i as u8,
+            commands: commands.clone(),
+            stroke_m: (
+                platform.actuators.min_length_m,
+                platform.actuators.max_length_m,
+            ),
+            ranges: std::array::from_fn(|k| (platform.dof[k].min, platform.dof[k].max)),
+            spec: s,
+        };
+        match thread::spawn(start) {
+            Ok((t, frames, board)) => {
+                counters.push(overflow_counter(
+                    if i == 0 {
+                        "frames not taken by output 0"
+                    } else {
+                        "frames not taken by an output"
+                    },
+                    &frames,
+                ));
+                handoffs.push(frames);
+                spec.outputs.push(board);
+                threads.push(t);
+                say(&line);
+            }
+            Err(e) => {
+                for t in threads {
+                    let _ = t.finish();
+                }
+                invalid!("{e}");
+            }
+        }
+    }
+    Ok(threads)
+}
+
+/// Stops the outputs after the loop (each parks its controller first).
+pub fn finish(threads: Vec<OutputThread>) -> Result<Vec<OutputReport>> {
+    let mut v = Vec::new();
+    let mut panicked = false;
+    for t in threads {
+        match t.finish() {
+            Ok(r) => v.push(r),
+            Err(_) => panicked = true,
+        }
+    }
+    if panicked {
+        return Err(Error::Panicked("output"));
+    }
+    Ok(v)
+}
+
+/// The summary's line of one output.
+pub fn line(r: &OutputReport) -> String {
+    let changes: Vec<String> = r
+        .changes
+        .iter()
+        .map(|(h, c)| format!("{} ({})", h.name(), c.text()))
+        .collect();
+    format!(
+        "output {}: {} packets ({} after the loop), {} send failures, {} samples (at most {} at once), answers {} valid / {} malformed, {} fault(s), controller {} at the end; health: {}",
+        r.name,
+        r.sent,
+        r.sent_after_loop,
+        r.send_failures,
+        r.samples,
+        r.max_batch,
+        r.answers.0,
+        r.answers.1,
+        r.faults,
+        if r.settled { "down" } else { "NOT down" },
+        changes.join(" → ")
+    )
+}
