@@ -39,8 +39,10 @@ pub struct Diagnostics {
 /// What an output thread tells `/diagnostics` about its controller.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct OutputStatus {
-    /// `NAME (KIND → WHERE)`.
-    pub name: String,
+    /// Its number in the run (1-based).
+    pub number: u32,
+    /// `NAME, KIND → WHERE`.
+    pub what: String,
     /// `waiting`, `ready` or `fault`.
     pub health: String,
     /// Why (the cause's text), and the controller's last state.
@@ -85,10 +87,11 @@ fn output_status(o: &OutputStatus) -> DiagnosticStatus {
             "ready" => level::OK,
             _ => level::WARN,
         },
-        name: format!("launchsim: output {}", o.name),
+        name: format!("launchsim: output {}", o.number),
         message: format!("{}: {}", o.health, o.message),
         hardware_id: "launchsim".into(),
         values: vec![
+            kv("output", &o.what),
             kv("health", &o.health),
             kv("packets sent", o.sent),
             kv("send failures", o.send_failures),

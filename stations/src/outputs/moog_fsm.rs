@@ -79,6 +79,10 @@ pub struct MoogFsm {
     garbage_run: u32,
     controller: Option<MachineState>,
     latched: u32,
+    /// Engaged, and launchsim's platform has been active since: its
+    /// samples go to the controller (before, its own engage ramp runs below
+    /// neutral, where the controller already is).
+    following: bool,
     /// Answers seen.
     pub answers: AnswerCounts,
     /// The last malformed answer's error.
@@ -99,6 +103,7 @@ impl MoogFsm {
             garbage_run: 0,
             controller: None,
             latched: 0,
+            following: false,
             answers: AnswerCounts::default(),
             last_error: None,
         }
@@ -135,6 +140,7 @@ impl MoogFsm {
     }
 
     fn fault(&mut self, cause: OutputCause) {
+        self.following = false;
         if !matches!(self.phase, Phase::Fault(_)) {
             self.phase = Phase::Fault(cause);
         }
@@ -221,14 +227,16 @@ impl MoogFsm {
                 (mcw::START, neutral)
             }
             Phase::Engaged => {
-                if going_down || sample.is_none() {
+                self.following |= state == PlatformState::Active as u32;
+                if going_down || sample.is_none() || (!rising && !self.following) {
+                    // Down: the controller's own park (from neutral when
+                    // launchsim's platform never got to follow).
+                    self.following = false;
                     self.phase = Phase::Parking { since: now };
                     return (mcw::PARK, neutral);
                 }
                 match sample {
-                    Some(s) if state != PlatformState::Engaging as u32 => {
-                        (mcw::NEW_POSITION, self.dofs(&s.pose))
-                    }
+                    Some(s) if self.following => (mcw::NEW_POSITION, self.dofs(&s.pose)),
                     _ => (mcw::NEW_POSITION, neutral),
                 }
             }
@@ -366,6 +374,19 @@ mod tests {
         assert_eq!(m.phase(), Phase::Idle);
         assert!(m.settled());
         assert_eq!(m.packet(Some(&parked), 0.16).0, mcw::NEW_POSITION);
+    }
+
+    #[test]
+    fn a_park_during_launchsims_engage_ramp_parks_the_controller_from_neutral() {
+        let mut m = MoogFsm::new(opts(), [false; 6]);
+        m.on_answer(&answer(1, 0), 0.0);
+        let eng = sample(PlatformState::Engaging, [0.0, 0.0, -0.1, 0.0, 0.0, 0.0], 0);
+        assert_eq!(m.packet(Some(&eng), 0.0).0, mcw::START);
+        m.on_answer(&answer(3, 0), 0.01);
+        assert_eq!(m.packet(Some(&eng), 0.02), (mcw::NEW_POSITION, [0.0; 6]));
+        // Parked from the ramp: soft stop below neutral, never followed.
+        let soft = sample(PlatformState::Parking, [0.0, 0.0, -0.09, 0.0, 0.0, 0.0], 0);
+        assert_eq!(m.packet(Some(&soft), 0.03), (mcw::PARK, [0.0; 6]));
     }
 
     #[test]

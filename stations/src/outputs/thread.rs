@@ -260,7 +260,13 @@ impl Worker {
             _ => (0, 0, String::new()),
         };
         self.board.set(OutputStatus {
-            name: self.report.name.clone(),
+            number: u32::from(self.index) + 1,
+            what: format!(
+                "{}, {} → {}",
+                self.spec.name,
+                self.spec.kind(),
+                self.spec.transport
+            ),
             health: h.0.name().into(),
             message: format!("{}{state}", h.1.text()),
             sent: self.report.sent,
