@@ -16,8 +16,11 @@
 #  5. the loop's wake-up latency with a Foxglove client that subscribes to
 #     everything and never reads (tests/peers/foxglove_bad.py stall) vs the
 #     view with no client (part `fxstall`).
+#  6. the loop's wake-up latency with a Moog output whose controller never
+#     answers (a UDP socket that only reads; the output sends DOF_MODE at
+#     60 Hz and waits) vs no output (part `outputs`, issue 18).
 #     SECONDS per run (default 20); PARTS a comma list of
-#     iox,ros,wake,flood,floodpin,fxstall (default iox,ros,wake,flood,fxstall);
+#     iox,ros,wake,flood,floodpin,fxstall,outputs (default iox,ros,wake,flood,fxstall);
 #     ROUNDS of A B pairs (default 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -75,6 +78,22 @@ done
 '
 
 for round in $(seq "$rounds"); do
+  if has outputs; then
+    # 6. no output, then a Moog output to a controller that never answers.
+    LAUNCHSIM_IOX_PREFIX=lsb_o${round}_ $LS run --no-ros --no-record --no-foxglove --duration "${secs}s" --fire-at 1s > "$out/out_off.$round"
+    python3 -c '
+import socket, sys, time
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0))
+open(sys.argv[1], "w").write(str(s.getsockname()[1])); s.settimeout(float(sys.argv[2]))
+n = 0
+try:
+    while True: s.recv(2048); n += 1
+except OSError: pass
+print(n, "packets read, none answered")' "$out/out_port.$round" 5 > "$out/out_sink.$round" &
+    sleep 0.5
+    LAUNCHSIM_IOX_PREFIX=lsb_o${round}_ $LS run --no-ros --no-record --no-foxglove --duration "${secs}s" --fire-at 1s --output "moog:127.0.0.1:$(cat "$out/out_port.$round")" > "$out/out_on.$round"
+    wait
+  fi
   if has fxstall; then
     # 5. the view without a client, then with a client that never reads.
     port=$((18700 + round))
@@ -146,6 +165,13 @@ for r in range(1, rounds + 1):
       row("view, no client", a); row("view, a stalled client", b); note("wake-up fxstall/none", b, a)
       seen = [l.strip() for l in open(f"{out}/fx_on.{r}") if l.startswith("foxglove:")]
       print(f"  client: {open(f'{out}/fx_client.{r}').read().strip()}; driver: {seen[0] if seen else '?'}")
+    if os.path.exists(f"{out}/out_on.{r}"):
+      print("6. loop wake-up latency, a Moog output whose controller never answers")
+      a, b = result(f"{out}/out_off.{r}", "wake_latency"), result(f"{out}/out_on.{r}", "wake_latency")
+      a["n"], b["n"] = a["ticks"], b["ticks"]
+      row("no output", a); row("Moog output, silent controller", b); note("wake-up output/none", b, a)
+      seen = [l.strip() for l in open(f"{out}/out_on.{r}") if l.startswith("output 1 (")]
+      print(f"  controller: {open(f'{out}/out_sink.{r}').read().strip()}; driver: {seen[0][:120] if seen else '?'}")
 import statistics
 print("median over rounds of the per-round ratios (p50, p99):")
 for k, v in ratios.items():
