@@ -126,7 +126,7 @@ pub fn line(r: &OutputReport) -> String {
         .map(|(h, c)| format!("{} ({})", h.name(), c.text()))
         .collect();
     format!(
-        "output {}: {} packets ({} after the loop), {} send failures, {} samples (at most {} at once), answers {} valid / {} malformed, {} fault(s), controller {} at the end; health: {}",
+        "output {}: {} packets ({} after the loop), {} send failures, {} samples (at most {} at once), answers {} valid / {} malformed, {} fault(s), controller {}{}; health: {}",
         r.name,
         r.sent,
         r.sent_after_loop,
@@ -136,7 +136,14 @@ pub fn line(r: &OutputReport) -> String {
         r.answers.0,
         r.answers.1,
         r.faults,
-        if r.settled { "down" } else { "NOT down" },
+        if r.never_answered {
+            "never answered"
+        } else if r.settled {
+            "down"
+        } else {
+            "NOT down"
+        },
+        if r.never_answered { "" } else { " at the end" },
         changes.join(" → ")
     )
 }

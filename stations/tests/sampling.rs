@@ -89,30 +89,58 @@ fn consecutive_samples_imply_motion_within_the_limits_at_any_rate() {
         for f in &frames {
             s.push(f, |x| samples.push(x));
         }
-        assert_eq!(samples.len() as f64, (8.999 * rate).floor() + 1.0, "{rate} Hz");
+        assert_eq!(
+            samples.len() as f64,
+            (8.999 * rate).floor() + 1.0,
+            "{rate} Hz"
+        );
         let (dof, act) = implied(&samples, rate, &cfg);
         // Velocity between ticks may exceed its tick value by j·dt²/2 at
         // most (module doc): 1e-3 covers it.
-        assert!(dof[0] <= 1.0 + 1e-3, "{rate} Hz: DOF velocity ratio {}", dof[0]);
-        assert!(dof[1] <= 1.0 + 1e-9, "{rate} Hz: DOF acceleration ratio {}", dof[1]);
-        assert!(act[0] <= 1.0, "{rate} Hz: actuator velocity ratio {}", act[0]);
-        assert!(act[1] <= 1.0, "{rate} Hz: actuator acceleration ratio {}", act[1]);
+        assert!(
+            dof[0] <= 1.0 + 1e-3,
+            "{rate} Hz: DOF velocity ratio {}",
+            dof[0]
+        );
+        assert!(
+            dof[1] <= 1.0 + 1e-9,
+            "{rate} Hz: DOF acceleration ratio {}",
+            dof[1]
+        );
+        assert!(
+            act[0] <= 1.0,
+            "{rate} Hz: actuator velocity ratio {}",
+            act[0]
+        );
+        assert!(
+            act[1] <= 1.0,
+            "{rate} Hz: actuator acceleration ratio {}",
+            act[1]
+        );
         // Meaningful: the motion came close to the limits.
-        assert!(dof[1] > 0.5, "{rate} Hz: acceleration ratio only {}", dof[1]);
+        assert!(
+            dof[1] > 0.5,
+            "{rate} Hz: acceleration ratio only {}",
+            dof[1]
+        );
     }
 }
 
-/// The check can fail: a heave at constant acceleration 0.99 a_max (frames
-/// consistent to the last bit), sent the naive way — the newest frame at
-/// each send instant, 17 then 16 ticks apart at 60 Hz, taken as a period
-/// apart by the controller — implies more than a_max; the exact samples do
-/// not.
+/// The check can fail: a heave oscillation at 99 % of both the velocity
+/// and the acceleration limit (frames consistent to the last bit), sent the
+/// naive way — the newest frame at each send instant, 17 then 16 ticks
+/// apart at 60 Hz, taken as a period apart by the controller — implies more
+/// than the limits (2 % more acceleration, 0.7 % more velocity: a tick of
+/// timing error in 16.7 ms, and one tick of velocity turned into apparent
+/// acceleration, v·dt/T²). The exact samples stay within.
 #[test]
 fn the_newest_frame_at_each_instant_breaks_the_limits() {
     let (_, cfg) = hard_run();
-    let a = 0.99 * cfg.dof[2].acceleration;
+    let l = &cfg.dof[2];
+    let w = l.acceleration / l.velocity;
+    let amp = 0.99 * l.velocity / w;
     let h = cfg.geometry.neutral_height_m;
-    let frames: Vec<MotionFrame> = (0..200u64)
+    let frames: Vec<MotionFrame> = (0..2000u64)
         .map(|k| {
             let t = k as f64 * 1e-3;
             let mut f = MotionFrame {
@@ -120,26 +148,36 @@ fn the_newest_frame_at_each_instant_breaks_the_limits() {
                 sim_time_ns: k * DT_NS,
                 ..MotionFrame::default()
             };
-            f.platform.position_m[2] = h + 0.5 * a * t * t;
-            f.platform.velocity_m_per_s[2] = a * t;
+            f.platform.position_m[2] = h + amp * (w * t).sin();
+            f.platform.velocity_m_per_s[2] = amp * w * (w * t).cos();
             f
         })
         .collect();
     let rate = 60.0;
-    let heave_accel = |samples: &[Sample]| {
+    let heave = |samples: &[Sample]| {
         let t = 1.0 / rate;
-        samples
-            .windows(3)
-            .map(|w| (w[2].pose[2] - 2.0 * w[1].pose[2] + w[0].pose[2]) / (t * t))
-            .fold(0.0f64, |m, x| m.max(x.abs()))
-            / cfg.dof[2].acceleration
+        let mut m = [0.0f64; 2];
+        for x in samples.windows(3) {
+            let v = (x[2].pose[2] - x[1].pose[2]) / t;
+            let a = (x[2].pose[2] - 2.0 * x[1].pose[2] + x[0].pose[2]) / (t * t);
+            m[0] = m[0].max(v.abs() / l.velocity);
+            m[1] = m[1].max(a.abs() / l.acceleration);
+        }
+        m
     };
     let naive: Vec<Sample> = (0..)
         .map(|k: u64| ((k as f64 * 1000.0 / rate).floor()) as usize)
         .take_while(|&i| i < frames.len())
         .map(|i| Sample {
             k: 0,
-            pose: [0.0, 0.0, frames[i].platform.position_m[2] - h, 0.0, 0.0, 0.0],
+            pose: [
+                0.0,
+                0.0,
+                frames[i].platform.position_m[2] - h,
+                0.0,
+                0.0,
+                0.0,
+            ],
             lengths: [0.0; 6],
             state: 0,
             flags: 0,
@@ -150,7 +188,11 @@ fn the_newest_frame_at_each_instant_breaks_the_limits() {
     for f in &frames {
         s.push(f, |x| exact.push(x));
     }
-    let (n, e) = (heave_accel(&naive), heave_accel(&exact));
-    assert!(n > 1.02, "naive acceleration ratio {n}");
-    assert!(e <= 0.99 + 1e-9, "exact acceleration ratio {e}");
+    let (n, e) = (heave(&naive), heave(&exact));
+    eprintln!("heave velocity, acceleration ratios: naive {n:.4?}, exact {e:.4?}");
+    assert!(n[0] > 1.0 && n[1] > 1.01, "naive ratios {n:?}");
+    assert!(
+        e[0] <= 0.99 + 1e-9 && e[1] <= 0.99 + 1e-9,
+        "exact ratios {e:?}"
+    );
 }

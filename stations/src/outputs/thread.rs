@@ -69,6 +69,8 @@ pub struct OutputReport {
     pub settled: bool,
     /// Packets sent after the loop ended (the park on exit).
     pub sent_after_loop: u64,
+    /// A controller with answers (Moog) never answered.
+    pub never_answered: bool,
 }
 
 /// A running output.
@@ -406,6 +408,7 @@ impl Worker {
                     self.report.settled = settled;
                     if let Coder::Moog(m) = &self.coder {
                         self.report.answers = (m.answers.valid, m.answers.malformed);
+                        self.report.never_answered = m.answers == Default::default();
                     }
                     self.report_health();
                     return self.report;
