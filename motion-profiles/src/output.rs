@@ -23,7 +23,8 @@ use serde::Deserialize;
 pub struct OutputDecl {
     /// `moog`, `motion4sim-position`, `motion4sim-direct` or `template`.
     pub kind: String,
-    /// `udp:HOST:PORT`, `HOST:PORT` (UDP) or `serial:PATH@BAUD`.
+    /// `udp:HOST:PORT`, `HOST:PORT` (UDP), `PORT` (UDP on 127.0.0.1, the
+    /// only default address) or `serial:PATH@BAUD`.
     pub to: String,
     /// UDP: the local address to send from (`HOST:PORT`; default any port
     /// on the interface towards `to`).

@@ -24,7 +24,9 @@ mod common;
 use common::{Checker, Promises, Rng, Worst};
 use motion_profiles::platform::platform_from_text;
 use motion_profiles::{BUNDLED_PLATFORMS, DEFAULT_PLATFORM};
-use rt_core::cueing::{Cueing, PlatformCommand, PlatformState};
+use rt_core::cueing::{
+    Cueing, OutputCause, OutputChange, OutputHealth, PlatformCommand, PlatformState,
+};
 use rt_core::frame::BodyKinematics;
 
 /// Seeds of failures found, run first in every run: 22603 (an e-stop's
@@ -285,6 +287,22 @@ fn case(seed: u64, keys: &[String]) -> Result<Outcome, String> {
         if rng.chance(0.5) {
             shots += 1; // a "launch": the onset window
         }
+        // An output's controller (issue 18): now and then it faults (an
+        // e-stop, engage held back) or reports waiting, and later ready.
+        let report = match rng.below(12) {
+            0 => Some(OutputHealth::Fault),
+            1 => Some(OutputHealth::Waiting),
+            2..=4 => Some(OutputHealth::Ready),
+            _ => None,
+        };
+        if let Some(health) = report {
+            let change = OutputChange {
+                output: rng.below(3) as u8,
+                health,
+                cause: OutputCause::Silent,
+            };
+            pr.output(&mut c, k, change)?;
+        }
         for t in 0..ticks {
             if let Some(cmd) = cmd
                 && (t == 0 || every_tick)
@@ -311,6 +329,14 @@ fn case(seed: u64, keys: &[String]) -> Result<Outcome, String> {
         m => m,
     };
     run(&mut c, &mut pr, &mut chk, &mut k, &m, true, shots, &mut rng)?;
+    for output in 0..3 {
+        let ready = OutputChange {
+            output,
+            health: OutputHealth::Ready,
+            cause: OutputCause::Healthy,
+        };
+        pr.output(&mut c, k, ready)?;
+    }
     pr.command(&mut c, k, PlatformCommand::Engage)?;
     let engage = c.bounds().engage_ticks() + 2;
     for _ in 0..engage {

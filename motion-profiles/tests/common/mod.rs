@@ -328,8 +328,38 @@ impl Promises {
     /// Applies `cmd` to `c` at tick `k` and checks the answer against the
     /// state it met.
     pub fn command(&mut self, c: &mut Cueing, k: u64, cmd: PlatformCommand) -> Result<(), String> {
+        self.checked(c, k, cmd, |c| c.command(cmd))
+    }
+
+    /// Applies an output's report on its controller (issue 18): a fault is
+    /// an e-stop and keeps the e-stop's promises; waiting and ready change
+    /// only whether engage is refused.
+    pub fn output(
+        &mut self,
+        c: &mut Cueing,
+        k: u64,
+        change: rt_core::cueing::OutputChange,
+    ) -> Result<(), String> {
+        if change.health != rt_core::cueing::OutputHealth::Fault {
+            c.output(change);
+            return Ok(());
+        }
+        self.checked(c, k, PlatformCommand::EStop, |c| {
+            c.output(change);
+            Ok(())
+        })
+    }
+
+    fn checked(
+        &mut self,
+        c: &mut Cueing,
+        k: u64,
+        cmd: PlatformCommand,
+        apply: impl FnOnce(&mut Cueing) -> Result<(), PlatformRefusal>,
+    ) -> Result<(), String> {
         let before = c.state();
-        let r = c.command(cmd);
+        let holding = c.interlock().holding().is_some();
+        let r = apply(c);
         use PlatformState::*;
         match cmd {
             PlatformCommand::Engage => match before {
@@ -340,6 +370,13 @@ impl Promises {
                 Parking => ensure!(
                     r == Err(PlatformRefusal::Parking),
                     "tick {k}: engage while parking gave {r:?}"
+                ),
+                Parked if holding => ensure!(
+                    matches!(
+                        r,
+                        Err(PlatformRefusal::Output { .. } | PlatformRefusal::InputFault)
+                    ),
+                    "tick {k}: engage with an output not ready gave {r:?}"
                 ),
                 _ => ensure!(
                     r.is_ok() || r == Err(PlatformRefusal::InputFault),

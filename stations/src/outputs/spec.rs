@@ -325,6 +325,14 @@ fn transport(
         });
     }
     let addr = to.strip_prefix("udp:").unwrap_or(to);
+    // A port alone is on this host: the only default address there is.
+    let local;
+    let addr = if addr.parse::<u16>().is_ok() {
+        local = format!("127.0.0.1:{addr}");
+        local.as_str()
+    } else {
+        addr
+    };
     if addr
         .rsplit_once(':')
         .is_none_or(|(_, p)| p.parse::<u16>().is_err())
@@ -375,6 +383,21 @@ mod tests {
                 from: None
             }
         );
+    }
+
+    #[test]
+    fn a_port_alone_is_on_this_host() {
+        for to in ["991", "udp:991"] {
+            let s =
+                OutputSpec::build("m", "--output 1", &decl("moog", to), 1000.0).expect("builds");
+            assert_eq!(
+                s.transport,
+                Transport::Udp {
+                    to: "127.0.0.1:991".parse().expect("addr"),
+                    from: None
+                }
+            );
+        }
     }
 
     #[test]
