@@ -207,8 +207,20 @@ fn a_moog_is_engaged_driven_through_a_launch_and_parked_with_every_packet_valid(
         })
         .map(|e| e.text.clone())
         .collect();
-    assert_eq!(reports.len(), 2, "{reports:?}");
-    assert!(reports[1].starts_with("output 1 ready"), "{reports:?}");
+    let heads: Vec<&str> = reports
+        .iter()
+        .map(|r| r.split(" at ").next().unwrap_or(""))
+        .collect();
+    assert_eq!(
+        heads,
+        [
+            "output 1 waiting: waiting for the controller's first answer",
+            "output 1 ready: controller healthy",
+            "output 1 waiting: the controller is still parking",
+            "output 1 ready: controller healthy",
+        ],
+        "{reports:?}"
+    );
     common::resim_ok(&file);
     let d = diagnostics(&file, "launchsim: output 1");
     assert!(!d.is_empty() && d.iter().all(|(l, _)| *l <= 1), "{d:?}");
@@ -273,15 +285,17 @@ fn a_controller_fault_estops_flags_refuses_engage_until_cleared_and_resimulates(
     let fault_tick = rec
         .events
         .iter()
+        .filter(|e| e.kind as u32 == bridges::wire::event_kind::APPLIED)
         .find(|e| e.text.starts_with("output 1 fault"))
         .map(|e| e.tick)
         .expect("a fault event");
     let ready_tick = rec
         .events
         .iter()
-        .filter(|e| e.text.starts_with("output 1 ready"))
+        .filter(|e| e.kind as u32 == bridges::wire::event_kind::APPLIED)
+        .filter(|e| e.text.starts_with("output 1 ready") && e.tick > fault_tick)
         .map(|e| e.tick)
-        .max()
+        .min()
         .expect("ready again");
     assert!(ready_tick > fault_tick);
     for f in &rec.frames {
@@ -378,8 +392,6 @@ fn motion4sim_and_a_template_run_at_once_over_udp_and_serial_ptys() {
             "0.3s",
             "--fire-at",
             "3s",
-            "--park-at",
-            "4s",
             "--output",
             &format!("motion4sim-position:{}", pos.target()),
             "--output",
@@ -389,9 +401,21 @@ fn motion4sim_and_a_template_run_at_once_over_udp_and_serial_ptys() {
         ],
     );
     assert!(ok, "{out}{err}");
+    let park = motion_profiles::load_platform("hexapod-6dof", 1_000_000)
+        .expect("platform")
+        .config
+        .park_heave_m;
+    let mut last_heave = -2.0;
     for (name, s) in [("position", pos), ("direct", direct), ("template", tpl)] {
         let r = s.finish();
         assert_clean(&r, name);
+        if name == "position" {
+            last_heave = r["last_values"]["heave"].as_f64().expect("last heave");
+            assert!(
+                (last_heave - park).abs() < 1e-4,
+                "ends at the park pose: heave {last_heave} vs {park}"
+            );
+        }
         if name != "position" {
             assert_eq!(r["resyncs"], 0, "{name}: a clean byte stream");
         }
@@ -404,7 +428,10 @@ fn motion4sim_and_a_template_run_at_once_over_udp_and_serial_ptys() {
         assert!(v > 0.01 && v <= 1.0, "{name}: {table} velocity ratio {v}");
     }
     assert_eq!(out.matches("send failures").count(), 3, "{out}");
-    assert!(!out.contains("NOT down"), "{out}");
+    // The planned end parked the platform first (no park was asked for):
+    // the last packets are the park pose.
+    assert!(out.contains("platform parked: park took"), "{out}");
+    assert!((last_heave - park).abs() < 1e-4);
 }
 
 #[test]
@@ -444,6 +471,40 @@ fn sigterm_parks_the_controller_before_the_driver_stops() {
     assert!(out.contains("stopped by signal"), "{out}");
     assert!(out.contains("controller down at the end"), "{out}");
     assert!(out.contains("platform parked"), "{out}");
+}
+
+#[test]
+fn engage_waits_for_a_controller_that_never_answered() {
+    let dir = temp_dir("out_silent_start");
+    let sink = std::net::UdpSocket::bind("127.0.0.1:0").expect("bind");
+    let port = sink.local_addr().expect("addr").port();
+    // Many commands queued ahead of the engage at tick 0: the output's
+    // first report still comes first.
+    let mut args: Vec<String> = vec!["--duration".into(), "2s".into()];
+    for k in 0..31 {
+        args.push("--fire-at".into());
+        args.push(format!("{}ms", 1000 + 10 * k));
+    }
+    args.extend(["--engage-at", "0s", "--output"].map(String::from));
+    args.push(format!("moog:127.0.0.1:{port}"));
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (ok, out, err) = run(&dir, &refs);
+    assert!(ok, "{out}{err}");
+    assert!(
+        out.contains("output 1's controller not ready (waiting for the controller's first answer)"),
+        "{out}"
+    );
+    assert!(out.contains("parked at the end"), "{out}");
+    assert!(out.contains("controller never answered"), "{out}");
+    let mut buf = [0u8; 64];
+    sink.set_nonblocking(true).expect("nonblocking");
+    let n = sink.recv(&mut buf).expect("DOF_MODE packets arrived");
+    assert_eq!(n, 32);
+    assert_eq!(
+        u32::from_be_bytes([buf[0], buf[1], buf[2], buf[3]]),
+        170,
+        "DOF_MODE"
+    );
 }
 
 #[test]

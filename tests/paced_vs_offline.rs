@@ -147,3 +147,80 @@ fn fire_at_commands_give_the_same_frames_paced_and_offline() {
     );
     assert_same_frames(&paced, &offline);
 }
+
+/// Issue 18: an output's report never waits in the table of scheduled
+/// commands. With the table full (64 fires scheduled far ahead), a
+/// controller fault still e-stops the platform at the tick it arrives; an
+/// output's first "waiting", queued before an engage at tick 0, refuses it.
+#[test]
+fn an_output_fault_applies_with_the_command_table_full() {
+    use rt_core::cueing::{OutputCause, OutputChange, OutputHealth, PlatformState};
+    use rt_core::executive::PENDING_CAPACITY;
+    let frames = Handoff::<MotionFrame>::new(8192);
+    let events = Handoff::<Event>::new(8192);
+    let (tx, rx) = command_queue(256);
+    let report = |health, cause| Command {
+        kind: CommandKind::Output(OutputChange {
+            output: 0,
+            health,
+            cause,
+        }),
+        when: When::Now,
+        id: u64::MAX - 1,
+    };
+    tx.send(report(OutputHealth::Waiting, OutputCause::Connecting))
+        .expect("room");
+    let engage = |id, tick| Command {
+        kind: CommandKind::Engage,
+        when: When::AtTick(tick),
+        id,
+    };
+    tx.send(engage(1, 0)).expect("room");
+    let mut exec = Executive::new(model(), 6000, Some(rx), events.clone())
+        .with_platform(common::default_cueing())
+        .expect("platform");
+    let mut sink = frames.clone();
+    exec.tick(0, 0, &mut sink);
+    tx.send(report(OutputHealth::Ready, OutputCause::Healthy))
+        .expect("room");
+    tx.send(engage(2, 10)).expect("room");
+    for id in 0..PENDING_CAPACITY as u64 + 8 {
+        tx.send(Command {
+            kind: CommandKind::Fire,
+            when: When::AtTick(5000),
+            id: 100 + id,
+        })
+        .expect("room");
+    }
+    for k in 1..3000 {
+        exec.tick(k as i64, 0, &mut sink);
+        while frames.pop().is_some() {}
+    }
+    assert_eq!(
+        exec.cueing().map(|c| c.state()),
+        Some(PlatformState::Active)
+    );
+    tx.send(report(OutputHealth::Fault, OutputCause::Silent))
+        .expect("room");
+    exec.tick(3000, 0, &mut sink);
+    assert_eq!(exec.cueing().map(|c| c.state()), Some(PlatformState::EStop));
+    let mut full = 0;
+    let mut refused_first = false;
+    for e in std::iter::from_fn(|| events.pop()) {
+        if let Event::Rejected {
+            command, reason, ..
+        } = e
+        {
+            if command.id == 1 {
+                refused_first = reason
+                    .to_string()
+                    .contains("output 1's controller not ready");
+            }
+            if matches!(reason, rt_core::command::RejectReason::PendingFull { .. }) {
+                full += 1;
+            }
+        }
+    }
+    assert!(refused_first, "the engage at tick 0 was refused: not ready");
+    assert!(full >= 8, "the table was full ({full} refused)");
+}

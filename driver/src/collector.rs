@@ -92,12 +92,12 @@ impl Consumer for Collector {
                 tick,
                 command,
                 reason,
-            } => self.notes.push(format!(
-                "{} rejected {} #{}: {reason}",
-                t(tick),
-                command.kind,
-                command.id
-            )),
+            } => self.notes.push(match command.kind {
+                rt_core::CommandKind::Output(o) => {
+                    format!("{} rejected {o}: {reason}", t(tick))
+                }
+                k => format!("{} rejected {k} #{}: {reason}", t(tick), command.id),
+            }),
             Event::Cancelled { tick, command } => self.notes.push(format!(
                 "{} cancelled {} #{}",
                 t(tick),

@@ -46,8 +46,10 @@ pub fn specs(
 
 /// Starts every output; a link that cannot be opened (a port in use, a
 /// serial device missing) stops the run before its loop, naming the key.
+#[allow(clippy::too_many_arguments)] // the run's ports, passed once
 pub fn start(
     specs: Vec<OutputSpec>,
+    dt_s: f64,
     platform: &PlatformConfig,
     commands: &CommandSender,
     handoffs: &mut Vec<Arc<Handoff<MotionFrame>>>,
@@ -66,6 +68,7 @@ pub fn start(
             s.rate_hz
         );
         let start = OutputStart {
+            dt_s,
             geometry: platform.geometry.clone(),
             index: i as u8,
             commands: commands.clone(),
@@ -78,14 +81,10 @@ pub fn start(
         };
         match thread::spawn(start) {
             Ok((t, frames, board)) => {
-                counters.push(overflow_counter(
-                    if i == 0 {
-                        "frames not taken by output 0"
-                    } else {
-                        "frames not taken by an output"
-                    },
-                    &frames,
-                ));
+                // One name per output (at most MAX_OUTPUTS per run, once).
+                let label: &'static str =
+                    Box::leak(format!("frames not taken by output {}", i + 1).into_boxed_str());
+                counters.push(overflow_counter(label, &frames));
                 handoffs.push(frames);
                 spec.outputs.push(board);
                 threads.push(t);
@@ -126,16 +125,19 @@ pub fn line(r: &OutputReport) -> String {
         .map(|(h, c)| format!("{} ({})", h.name(), c.text()))
         .collect();
     format!(
-        "output {}: {} packets ({} after the loop), {} send failures, {} samples (at most {} at once), answers {} valid / {} malformed, {} fault(s), controller {}{}; health: {}",
+        "output {}: {} packets ({} after the loop), {} send failures, {} samples (at most {} at once; {} frames lost, {} not finite), answers {} valid / {} malformed, {} fault(s), {} health reports retried (queue full), controller {}{}; health: {}",
         r.name,
         r.sent,
         r.sent_after_loop,
         r.send_failures,
         r.samples,
         r.max_batch,
+        r.frames_lost,
+        r.not_finite,
         r.answers.0,
         r.answers.1,
         r.faults,
+        r.reports_retried,
         if r.never_answered {
             "never answered"
         } else if r.settled {

@@ -118,12 +118,13 @@ impl ModelVisitor for PacedJob<'_> {
         let collector_frames = Handoff::<MotionFrame>::new(8192);
         let live = Handoff::<LiveStats>::new(4);
         let (tx, rx) = command_queue(256);
-        schedule_commands(&tx, &self.commands)?;
         let output_tx = tx.clone();
         let platform_cfg = self.cueing.config().clone();
         let mut exec = Executive::new(model, self.plan_ticks - 1, Some(rx), exec_events.clone())
             .with_platform(self.cueing)?;
         exec.set_live_stats(live.clone(), (NS_PER_S / dt_ns).max(1));
+        // Outputs drive a real platform: a planned end parks it first.
+        exec.set_park_at_end(!self.outputs.is_empty());
         let mut intake_cfg = self.intake;
         intake_cfg.first_id = self.commands.len() as u64 + 1;
         let intake = Intake::new(intake_cfg, tx, exec.progress());
@@ -167,6 +168,7 @@ impl ModelVisitor for PacedJob<'_> {
         // other thread has started (the motion thread stops when dropped).
         let outputs = crate::outputs::start(
             self.outputs,
+            dt_ns as f64 * 1e-9,
             &platform_cfg,
             &output_tx,
             &mut handoffs,
@@ -174,6 +176,9 @@ impl ModelVisitor for PacedJob<'_> {
             &mut spec,
             self.say,
         )?;
+        // After the outputs' first reports (a Moog's "waiting"): the queue
+        // is first in, first out, so they apply at tick 0 before any engage.
+        schedule_commands(&output_tx, &self.commands)?;
         let ros_bridge = match self.ros {
             None => None,
             Some(cfg) => {
@@ -362,6 +367,13 @@ impl ModelVisitor for PacedJob<'_> {
                     end.insert("tick compute".into(), st.compute_ns.summary());
                 }
                 end.insert("stopped by signal".into(), stopped().to_string());
+                // What the outputs did after the loop (their final park) is
+                // in no event: it is in the recording's end record.
+                if let Ok(reports) = output_reports.as_ref() {
+                    for (i, o) in reports.iter().enumerate() {
+                        end.insert(format!("output {}", i + 1), crate::outputs::line(o));
+                    }
+                }
                 Some(r.finish(end).map_err(|_| Error::Panicked("recorder"))?)
             }
             None => None,

@@ -15,7 +15,7 @@ use crate::progress::Progress;
 
 /// The run log of a recording: the commands as they took effect, in order,
 /// and the dropped tick ranges, from its event stream.
-pub fn run_log(events: &[bridges::ros::msgs::LaunchEvent]) -> RunLog {
+pub fn run_log(events: &[bridges::ros::msgs::LaunchEvent]) -> Result<RunLog> {
     let mut log = RunLog::default();
     for e in events {
         match e.kind as u32 {
@@ -37,9 +37,17 @@ pub fn run_log(events: &[bridges::ros::msgs::LaunchEvent]) -> RunLog {
                     }
                     // An output's report (wire.rs, `command_kind::OUTPUT`).
                     None if e.command_kind as u32 == bridges::wire::command_kind::OUTPUT => {
-                        match bridges::wire::output_of_event(e.count, e.shot) {
+                        match bridges::wire::output_of_event(e.count, e.shot)
+                            .filter(|o| (o.output as usize) < rt_core::cueing::MAX_OUTPUTS)
+                        {
                             Some(o) => CommandKind::Output(o),
-                            None => continue,
+                            None => invalid!(
+                                "the output report applied at tick {} (event {}: output {}, code {:#x}) is not one this build knows",
+                                e.tick,
+                                e.seq,
+                                e.count,
+                                e.shot
+                            ),
                         }
                     }
                     k => k.unwrap_or(CommandKind::Fire),
@@ -50,7 +58,7 @@ pub fn run_log(events: &[bridges::ros::msgs::LaunchEvent]) -> RunLog {
             _ => {}
         }
     }
-    log
+    Ok(log)
 }
 
 struct Resim<'a> {
@@ -340,7 +348,7 @@ pub fn resim(name: &str, rec: &Recording, progress: Progress<'_>) -> Result<Stri
             None => invalid!("{name}: no frames recorded"),
         }
     }
-    let log = run_log(&rec.events);
+    let log = run_log(&rec.events)?;
     let job = Resim {
         progress,
         // To the last recorded frame: a run stopped by a signal ran on until

@@ -113,10 +113,16 @@ impl OutputDecl {
             frame,
             ..Self::default()
         };
+        let mut seen = Vec::new();
         for kv in parts {
             let (k, v) = kv
                 .split_once('=')
                 .ok_or_else(|| bad(format!("{kv:?}: expected KEY=VALUE")))?;
+            let k = if k == "rate" { "rate_hz" } else { k };
+            if seen.contains(&k) {
+                return Err(bad(format!("{k} given twice")));
+            }
+            seen.push(k);
             let num = |v: &str| {
                 v.parse::<f64>()
                     .map_err(|_| bad(format!("{k}: {v:?} is not a number")))
@@ -127,7 +133,7 @@ impl OutputDecl {
             };
             match k {
                 "from" => d.from = Some(v.to_string()),
-                "rate_hz" | "rate" => d.rate_hz = Some(num(v)?),
+                "rate_hz" => d.rate_hz = Some(num(v)?),
                 "watchdog_ms" => d.watchdog_ms = Some(num(v)?),
                 "garbage_limit" => d.garbage_limit = Some(int(v)?),
                 "engage_timeout_s" => d.engage_timeout_s = Some(num(v)?),
@@ -174,6 +180,8 @@ mod tests {
         assert!(e.to_string().contains("KIND:TO"), "{e}");
         let e = OutputDecl::from_cli("moog:1.2.3.4:5,rate_hz=fast").expect_err("bad number");
         assert!(e.to_string().contains("rate_hz"), "{e}");
+        let e = OutputDecl::from_cli("moog:1.2.3.4:5,rate=50,rate_hz=60").expect_err("twice");
+        assert!(e.to_string().contains("given twice"), "{e}");
         let e = OutputDecl::from_cli("moog:1.2.3.4:5,colour=red").expect_err("unknown key");
         assert!(e.to_string().contains("unknown key \"colour\""), "{e}");
     }

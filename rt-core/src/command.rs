@@ -30,7 +30,10 @@ pub enum CommandKind {
     /// An output's report on its platform controller (issue 18; sent by the
     /// output threads only, never from the command services): a fault
     /// e-stops the platform, and engage is refused until the output reports
-    /// ready ([`crate::cueing::interlock`]). Applies right after `EStop`.
+    /// ready ([`crate::cueing::interlock`]). Applied as the executive takes
+    /// it from the queue, before the tick's scheduled commands and never
+    /// through their table (so a full table cannot drop a fault); when
+    /// scheduled directly it applies right after `EStop`.
     Output(crate::cueing::OutputChange),
     /// Return the model to rest and cancel fires scheduled for later ticks.
     Reset,

@@ -76,6 +76,7 @@ pub struct Executive<M: Model> {
     progress: Arc<AtomicU64>,
     live: Option<(Arc<Handoff<LiveStats>>, u64)>,
     cueing: Option<Box<Cueing>>,
+    park_at_end: bool,
 }
 
 impl<M: Model> Executive<M> {
@@ -100,7 +101,20 @@ impl<M: Model> Executive<M> {
             progress: Arc::new(AtomicU64::new(0)),
             live: None,
             cueing: None,
+            park_at_end: false,
         }
+    }
+
+    /// At its planned last tick a paced run parks the platform first, as a
+    /// stop does (`begin_stop`): the runs that drive a real platform's
+    /// controller (issue 18) end with it down.
+    pub fn set_park_at_end(&mut self, on: bool) {
+        self.park_at_end = on;
+    }
+
+    /// See [`Self::set_park_at_end`].
+    pub fn park_at_end(&self) -> bool {
+        self.park_at_end
     }
 
     /// Adds the motion-platform cueing stage. Without one, frames carry a
@@ -280,6 +294,13 @@ impl<M: Model> Executive<M> {
             let Some(c) = self.intake.as_ref().and_then(|q| q.pop()) else {
                 break;
             };
+            // An output's report on its controller applies as it arrives,
+            // never through the table of scheduled commands (which clients
+            // can fill): a fault e-stops at this tick, whatever is pending.
+            if let CommandKind::Output(_) = c.kind {
+                self.apply(c);
+                continue;
+            }
             self.schedule(c);
         }
     }

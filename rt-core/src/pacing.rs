@@ -103,7 +103,9 @@ pub fn wait_until_ns(now: u64, release: u64, spin_ns: u64) -> u64 {
     now
 }
 
-/// Runs the executive paced until its last tick or until `stop` is set.
+/// Runs the executive paced until its last tick or until `stop` is set
+/// (then, and at the last tick with `Executive::set_park_at_end`, it parks
+/// the platform first).
 /// Call on the thread meant to be the loop thread: it applies `rt` first.
 pub fn run_paced<M: Model, S: FrameSink>(
     exec: &mut Executive<M>,
@@ -136,6 +138,11 @@ pub fn run_paced<M: Model, S: FrameSink>(
         }
         if stopping && exec.platform_parked() {
             break;
+        }
+        // The planned end parks first too when asked (outputs to a real
+        // controller): the run is extended by the park's bound.
+        if !stopping && exec.park_at_end() && exec.next_tick() == exec.last_tick() {
+            stopping = exec.begin_stop();
         }
         let k = exec.next_tick();
         let release = t0 + k * period;

@@ -84,7 +84,7 @@ fn consecutive_samples_imply_motion_within_the_limits_at_any_rate() {
         .count();
     assert!(limited > 100, "the gate limited hard: {limited} ticks");
     for rate in [60.0, 50.0, 100.0, 120.0, 33.0] {
-        let mut s = Sampler::new(rate, cfg.geometry.clone());
+        let mut s = Sampler::new(rate, 1e-3, cfg.geometry.clone());
         let mut samples = Vec::new();
         for f in &frames {
             s.push(f, |x| samples.push(x));
@@ -184,7 +184,7 @@ fn the_newest_frame_at_each_instant_breaks_the_limits() {
         })
         .collect();
     let mut exact = Vec::new();
-    let mut s = Sampler::new(rate, cfg.geometry.clone());
+    let mut s = Sampler::new(rate, 1e-3, cfg.geometry.clone());
     for f in &frames {
         s.push(f, |x| exact.push(x));
     }

@@ -81,11 +81,20 @@ pub enum OutputCause {
     ParkTimeout = 8,
     /// The platform moved before the controller was engaged.
     NotEngaged = 9,
+    /// Frames were lost before the output took them (its thread stalled
+    /// for its handoff's whole depth).
+    FramesLost = 10,
+    /// A sample was not a finite number.
+    NotFinite = 11,
+    /// The output's thread stopped (panicked).
+    OutputStopped = 12,
+    /// The controller is still parking.
+    ControllerBusy = 13,
 }
 
 impl OutputCause {
     /// All causes, in code order.
-    pub const ALL: [Self; 10] = [
+    pub const ALL: [Self; 14] = [
         Self::Connecting,
         Self::Healthy,
         Self::ControllerFault,
@@ -96,6 +105,10 @@ impl OutputCause {
         Self::EngageTimeout,
         Self::ParkTimeout,
         Self::NotEngaged,
+        Self::FramesLost,
+        Self::NotFinite,
+        Self::OutputStopped,
+        Self::ControllerBusy,
     ];
 
     /// From the wire code.
@@ -116,6 +129,10 @@ impl OutputCause {
             Self::EngageTimeout => "the controller did not engage in time",
             Self::ParkTimeout => "the controller did not park in time",
             Self::NotEngaged => "the platform moved before the controller was engaged",
+            Self::FramesLost => "frames were lost before the output took them",
+            Self::NotFinite => "a sample was not a finite number",
+            Self::OutputStopped => "the output's thread stopped",
+            Self::ControllerBusy => "the controller is still parking",
         }
     }
 }

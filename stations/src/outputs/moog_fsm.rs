@@ -83,11 +83,17 @@ pub struct MoogFsm {
     /// samples go to the controller (before, its own engage ramp runs below
     /// neutral, where the controller already is).
     following: bool,
+    /// Valid answers without a malformed one or a silence since this time.
+    healthy_since: Option<f64>,
     /// Answers seen.
     pub answers: AnswerCounts,
     /// The last malformed answer's error.
     pub last_error: Option<String>,
 }
+
+/// A faulted controller is healthy again after this long of valid
+/// answers, s (a garbling one must not flap between fault and ready).
+pub const HEALTHY_S: f64 = 1.0;
 
 /// How far from neutral still counts as neutral (m, rad).
 const NEUTRAL_EPS: f64 = 1e-6;
@@ -104,6 +110,7 @@ impl MoogFsm {
             controller: None,
             latched: 0,
             following: false,
+            healthy_since: None,
             answers: AnswerCounts::default(),
             last_error: None,
         }
@@ -125,22 +132,37 @@ impl MoogFsm {
         match self.phase {
             Phase::Connecting => (OutputHealth::Waiting, OutputCause::Connecting),
             Phase::Fault(c) => (OutputHealth::Fault, c),
+            // Not ready for an engage until it is down again.
+            Phase::Parking { .. } => (OutputHealth::Waiting, OutputCause::ControllerBusy),
             _ => (OutputHealth::Ready, OutputCause::Healthy),
         }
     }
 
-    /// The controller is down and idle (nothing left to park).
+    /// Nothing left to wait for at the end: the controller is idle (or
+    /// never answered), or faulted and down, or it stopped answering
+    /// sensibly (silent, garbage: `PARK` has gone out since the fault, and
+    /// no answer will confirm it).
     pub fn settled(&self) -> bool {
-        matches!(self.phase, Phase::Idle | Phase::Connecting)
-            || (matches!(self.phase, Phase::Fault(_))
-                && matches!(
-                    self.controller,
-                    Some(MachineState::Idle | MachineState::Fault(_) | MachineState::Disabled)
-                ))
+        match self.phase {
+            Phase::Idle | Phase::Connecting => true,
+            Phase::Fault(OutputCause::Silent | OutputCause::Garbage) => true,
+            Phase::Fault(_) => matches!(
+                self.controller,
+                Some(MachineState::Idle | MachineState::Fault(_) | MachineState::Disabled)
+            ),
+            _ => false,
+        }
+    }
+
+    /// A fault the output thread found (lost frames, a sample not finite):
+    /// the controller is parked like for its own.
+    pub fn fault_from_outside(&mut self, cause: OutputCause) {
+        self.fault(cause);
     }
 
     fn fault(&mut self, cause: OutputCause) {
         self.following = false;
+        self.healthy_since = None;
         if !matches!(self.phase, Phase::Fault(_)) {
             self.phase = Phase::Fault(cause);
         }
@@ -153,6 +175,7 @@ impl MoogFsm {
             other => {
                 self.answers.malformed += 1;
                 self.garbage_run += 1;
+                self.healthy_since = None;
                 self.last_error = Some(match other {
                     Err(e) => e.to_string(),
                     Ok(r) => format!("undefined machine state {:#x}", r.state_word & 0xf),
@@ -165,6 +188,13 @@ impl MoogFsm {
         };
         self.answers.valid += 1;
         self.garbage_run = 0;
+        if self
+            .last_ok
+            .is_none_or(|t| now - t > self.opts.watchdog.as_secs_f64())
+        {
+            self.healthy_since = None; // after a silence
+        }
+        self.healthy_since.get_or_insert(now);
         self.last_ok = Some(now);
         let s = r.state();
         self.controller = Some(s);
@@ -206,6 +236,12 @@ impl MoogFsm {
             state == PlatformState::Engaging as u32 || state == PlatformState::Active as u32;
         let away = sample.is_some_and(|s| s.pose.iter().any(|v| v.abs() > NEUTRAL_EPS));
         match self.phase {
+            Phase::Connecting if !parked => {
+                // Engage is held back until the first answer: a platform
+                // that moves anyway is not followed.
+                self.fault(OutputCause::NotEngaged);
+                (mcw::PARK, neutral)
+            }
             Phase::Connecting => (mcw::DOF_MODE, neutral),
             Phase::Idle => {
                 if rising && !going_down {
@@ -254,11 +290,14 @@ impl MoogFsm {
             Phase::Connecting => {}
             // Healthy again: answering, idle, no latched faults, and
             // launchsim's platform parked.
+            // For a second of valid answers without a malformed one.
             Phase::Fault(_)
                 if parked
                     && !silent
                     && self.controller == Some(MachineState::Idle)
-                    && self.latched == 0 =>
+                    && self.latched == 0
+                    && self.garbage_run == 0
+                    && self.healthy_since.is_some_and(|t| now - t >= HEALTHY_S) =>
             {
                 self.phase = Phase::Idle;
             }
@@ -419,15 +458,26 @@ mod tests {
             (OutputHealth::Fault, OutputCause::ControllerFault)
         );
         assert_eq!(m.packet(Some(&act), 0.1).0, mcw::PARK);
-        // Back when idle, clear and answering.
-        m.on_answer(&answer(1, 0), 0.2);
-        m.packet(None, 0.2);
+        // Back when idle, clear and answering for a second.
+        for k in 2..=11 {
+            let t = k as f64 * 0.1;
+            m.on_answer(&answer(1, 0), t);
+            m.packet(None, t);
+            assert_eq!(
+                m.health().0,
+                OutputHealth::Fault,
+                "not before a second: {t}"
+            );
+        }
+        m.on_answer(&answer(1, 0), 1.25);
+        m.packet(None, 1.25);
         assert_eq!(m.health().0, OutputHealth::Ready);
 
         let mut m = MoogFsm::new(opts(), [false; 6]);
         engaged(&mut m);
         m.packet(Some(&act), 0.3);
         assert_eq!(m.health(), (OutputHealth::Fault, OutputCause::Silent));
+        assert!(m.settled(), "nothing to wait for from a silent controller");
 
         let mut m = MoogFsm::new(opts(), [false; 6]);
         engaged(&mut m);
@@ -467,11 +517,50 @@ mod tests {
     }
 
     #[test]
+    fn a_garbling_controller_does_not_flap_back_to_ready_while_parked() {
+        let mut m = MoogFsm::new(opts(), [false; 6]);
+        m.on_answer(&answer(1, 0), 0.0);
+        let parked = sample(PlatformState::Parked, [0.0; 6], flags::PARKED);
+        let mut health = Vec::new();
+        for k in 0..400 {
+            let t = k as f64 / 60.0;
+            // Garbage in a row (a fault), then every other answer.
+            if (60..70).contains(&k) || (k >= 70 && k % 2 == 0) {
+                m.on_answer(&[0u8; 13], t);
+            } else {
+                m.on_answer(&answer(1, 0), t);
+            }
+            m.packet(Some(&parked), t);
+            health.push(m.health().0);
+        }
+        let first = health
+            .iter()
+            .position(|h| *h == OutputHealth::Fault)
+            .expect("faults");
+        assert!(
+            health[first..].iter().all(|h| *h == OutputHealth::Fault),
+            "never ready again while it garbles"
+        );
+    }
+
+    #[test]
+    fn a_platform_moving_before_the_first_answer_is_a_fault() {
+        let mut m = MoogFsm::new(opts(), [false; 6]);
+        let eng = sample(PlatformState::Engaging, [0.0, 0.0, -0.1, 0.0, 0.0, 0.0], 0);
+        assert_eq!(m.packet(Some(&eng), 0.0).0, mcw::PARK);
+        assert_eq!(m.health(), (OutputHealth::Fault, OutputCause::NotEngaged));
+    }
+
+    #[test]
     fn a_controller_left_engaged_is_parked_first() {
         let mut m = MoogFsm::new(opts(), [false; 6]);
         m.on_answer(&answer(3, 0), 0.0);
         let parked = sample(PlatformState::Parked, [0.0; 6], flags::PARKED);
         assert_eq!(m.packet(Some(&parked), 0.0).0, mcw::PARK);
+        assert_eq!(
+            m.health(),
+            (OutputHealth::Waiting, OutputCause::ControllerBusy)
+        );
         m.on_answer(&answer(1, 0), 0.1);
         assert_eq!(m.phase(), Phase::Idle);
     }

@@ -28,9 +28,18 @@
 //!
 //! Sampling at an instant between ticks needs the frame after it: a sample
 //! leaves at most one tick after its instant.
+//!
+//! Time here is the loop's executed time: ticks run, `dt` each. Ticks the
+//! loop dropped (a frame flagged `AFTER_DROP` follows them) did not move the
+//! gate, so they are not time here: the samples stay on the gate's
+//! trajectory, a period of its motion apart, and a stalled loop only delays
+//! them. Frames lost before this thread took them (its handoff full: the
+//! thread stalled for its whole depth) are steps the gate took unseen:
+//! [`Sampler::push`] says so, and the output faults (the interpolant across
+//! them is smooth but not the gate's own).
 
 use rt_core::cueing::{Geometry, Pose};
-use rt_core::frame::MotionFrame;
+use rt_core::frame::{MotionFrame, flags};
 
 /// One sample of the platform's setpoint.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,10 +65,10 @@ struct Knot {
     v: Pose,
 }
 
-fn knot(f: &MotionFrame, neutral_h: f64) -> Knot {
+fn knot(f: &MotionFrame, t: f64, neutral_h: f64) -> Knot {
     let s = &f.platform;
     Knot {
-        t: f.sim_time_ns as f64 * 1e-9,
+        t,
         p: [
             s.position_m[0],
             s.position_m[1],
@@ -97,23 +106,30 @@ fn hermite(a: &Knot, b: &Knot, t: f64) -> Pose {
 #[derive(Clone, Debug)]
 pub struct Sampler {
     rate_hz: f64,
+    dt_s: f64,
     geometry: Geometry,
     prev: Option<Knot>,
+    prev_tick: u64,
+    /// Ticks the loop dropped so far (not executed: not time here).
+    dropped: u64,
     next_k: u64,
 }
 
 impl Sampler {
-    /// Samples at `rate_hz` a platform of `geometry`.
-    pub fn new(rate_hz: f64, geometry: Geometry) -> Self {
+    /// Samples at `rate_hz` a platform of `geometry` run at ticks of `dt_s`.
+    pub fn new(rate_hz: f64, dt_s: f64, geometry: Geometry) -> Self {
         Self {
             rate_hz,
+            dt_s,
             geometry,
             prev: None,
+            prev_tick: 0,
+            dropped: 0,
             next_k: 0,
         }
     }
 
-    /// The instant of sample `k`, s of simulation time.
+    /// The instant of sample `k`, s of the loop's executed time.
     pub fn instant(&self, k: u64) -> f64 {
         k as f64 / self.rate_hz
     }
@@ -121,12 +137,26 @@ impl Sampler {
     /// Takes the next frame (in tick order) and hands every sample whose
     /// instant lies after the previous frame and at or before this one to
     /// `out`, in order. The first frame starts the samples at the first
-    /// instant at or after it.
-    pub fn push(&mut self, frame: &MotionFrame, mut out: impl FnMut(Sample)) {
-        let b = knot(frame, self.geometry.neutral_height_m);
+    /// instant at or after it. Returns how many frames before this one were
+    /// lost (ticks skipped without the loop's `AFTER_DROP`).
+    pub fn push(&mut self, frame: &MotionFrame, mut out: impl FnMut(Sample)) -> u64 {
+        let mut lost = 0;
+        if self.prev.is_some() {
+            if frame.tick <= self.prev_tick {
+                return 0; // not after the last: ignore
+            }
+            let skipped = frame.tick - self.prev_tick - 1;
+            if frame.flags & flags::AFTER_DROP != 0 {
+                self.dropped += skipped;
+            } else {
+                lost = skipped;
+            }
+        }
+        self.prev_tick = frame.tick;
+        let t = (frame.tick - self.dropped) as f64 * self.dt_s;
+        let b = knot(frame, t, self.geometry.neutral_height_m);
         let a = match self.prev {
-            Some(a) if a.t < b.t => a,
-            Some(_) => return, // not after the last: ignore
+            Some(a) => a,
             None => {
                 self.next_k = (b.t * self.rate_hz - 1e-9).ceil().max(0.0) as u64;
                 b
@@ -145,6 +175,7 @@ impl Sampler {
             self.next_k += 1;
         }
         self.prev = Some(b);
+        lost
     }
 }
 
@@ -172,7 +203,7 @@ mod tests {
 
     #[test]
     fn samples_fall_on_exact_instants_between_ticks() {
-        let mut s = Sampler::new(60.0, geometry());
+        let mut s = Sampler::new(60.0, 1e-3, geometry());
         let mut got = Vec::new();
         for tick in 0..1001 {
             s.push(&frame(tick), |x| got.push(x));
@@ -195,12 +226,32 @@ mod tests {
 
     #[test]
     fn the_first_frame_starts_at_the_next_instant_and_repeats_are_ignored() {
-        let mut s = Sampler::new(60.0, geometry());
+        let mut s = Sampler::new(60.0, 1e-3, geometry());
         let mut got = Vec::new();
         s.push(&frame(20), |x| got.push(x.k));
         s.push(&frame(20), |x| got.push(x.k));
-        s.push(&frame(40), |x| got.push(x.k));
+        assert_eq!(s.push(&frame(40), |x| got.push(x.k)), 19, "19 frames lost");
         // 20 ms: the first instant at or after it is 2/60 s = 33.3 ms.
         assert_eq!(got, [2]);
+    }
+
+    #[test]
+    fn dropped_ticks_are_not_time_and_not_lost() {
+        let mut s = Sampler::new(100.0, 1e-3, geometry());
+        let mut got = Vec::new();
+        for tick in 0..=20 {
+            s.push(&frame(tick), |x| got.push(x));
+        }
+        // Ticks 21-49 dropped by the loop; tick 50 carries AFTER_DROP and
+        // is 21 ms of executed time.
+        let mut f = frame(50);
+        f.flags |= rt_core::frame::flags::AFTER_DROP;
+        assert_eq!(s.push(&f, |x| got.push(x)), 0);
+        assert_eq!(got.iter().map(|x| x.k).collect::<Vec<_>>(), [0, 1, 2]);
+        for tick in 51..=59 {
+            s.push(&frame(tick), |x| got.push(x));
+        }
+        // 30 ms of executed time at tick 59: sample 3.
+        assert_eq!(got.last().map(|x| x.k), Some(3));
     }
 }

@@ -170,11 +170,11 @@ impl OutputSpec {
             }
         }
         let rate_hz = d.rate_hz.unwrap_or(if moog { 60.0 } else { 100.0 });
-        if !(rate_hz.is_finite() && rate_hz > 0.0 && rate_hz <= loop_hz / 2.0) {
+        if !(rate_hz.is_finite() && rate_hz >= 1.0 && rate_hz <= loop_hz / 2.0) {
             return Err(bad(
                 "rate_hz",
                 format!(
-                    "{rate_hz} Hz: must lie in (0, {}] Hz, half the loop's rate",
+                    "{rate_hz} Hz: must lie in [1, {}] Hz (half the loop's rate)",
                     loop_hz / 2.0
                 ),
             ));
@@ -259,6 +259,58 @@ impl OutputSpec {
         let transport = transport(&d.to, d.from.as_deref(), &bad)?;
         if moog && matches!(transport, Transport::Serial { .. }) {
             return Err(bad("to", "the Moog speaks UDP only".into()));
+        }
+        // The Moog's axes and heave origin are not confirmed by a manual
+        // here: a real controller (not on this host) must have them stated.
+        if let Transport::Udp { to, .. } = &transport
+            && moog
+            && !to.ip().is_loopback()
+        {
+            for (k, set) in [
+                ("axes", d.axes.is_some()),
+                ("heave_offset_m", d.heave_offset_m.is_some()),
+            ] {
+                if !set {
+                    return Err(bad(
+                        k,
+                        format!(
+                            "required for a controller at {to}: the Moog's axes and heave origin are unconfirmed (README, Outputs); state them"
+                        ),
+                    ));
+                }
+            }
+        }
+        // A serial line must carry the packets at the rate (10 bits a byte).
+        if let Transport::Serial { baud, .. } = &transport {
+            let len = match &protocol {
+                Protocol::M4sPosition => super::motion4sim::POSITION_LEN,
+                Protocol::M4sDirect => super::motion4sim::DIRECT_LEN,
+                Protocol::Template(t) => t.max_len(),
+                Protocol::Moog(_) => super::moog::COMMAND_LEN,
+            };
+            let needed = len as f64 * 10.0 * rate_hz * 1.25;
+            if f64::from(*baud) < needed {
+                return Err(bad(
+                    "to",
+                    format!(
+                        "{baud} Bd cannot carry {len}-byte packets at {rate_hz} Hz: at least {} Bd (10 bits a byte, 25 % spare)",
+                        needed.ceil()
+                    ),
+                ));
+            }
+        }
+        // Signs flip on the pose: an output that sends only actuator
+        // lengths has none to flip.
+        let pose_free = match &protocol {
+            Protocol::M4sDirect => true,
+            Protocol::Template(t) => !t.uses_dofs(),
+            _ => false,
+        };
+        if pose_free && !d.invert.is_empty() {
+            return Err(bad(
+                "invert",
+                "this output sends actuator lengths only: nothing to invert".into(),
+            ));
         }
         let mut invert = [false; 6];
         for n in &d.invert {
@@ -435,5 +487,21 @@ mod tests {
         d.watchdog_ms = None;
         d.invert = vec!["wobble".into()];
         assert_eq!(err(&d).key, "output.x.invert");
+        let mut d = decl("motion4sim-direct", "127.0.0.1:5000");
+        d.invert = vec!["sway".into()];
+        assert!(err(&d).message.contains("nothing to invert"), "{}", err(&d));
+        let d = decl("motion4sim-position", "serial:/dev/ttyS0@9600");
+        let e = err(&d);
+        assert!(
+            e.message.contains("cannot carry 36-byte packets at 100 Hz"),
+            "{e}"
+        );
+        let e = err(&decl("moog", "192.0.2.1:991"));
+        assert_eq!(e.key, "output.x.axes");
+        let mut d = decl("moog", "192.0.2.1:991");
+        d.axes = Some("frd".into());
+        assert_eq!(err(&d).key, "output.x.heave_offset_m");
+        d.heave_offset_m = Some(0.0);
+        assert!(OutputSpec::build("x", "output.x", &d, 1000.0).is_ok());
     }
 }

@@ -464,6 +464,22 @@ impl Template {
             .any(|i| matches!(i, Item::Value(Placeholder::Actuator(_))))
     }
 
+    /// The longest packet this template renders, bytes (decimal values at
+    /// their most digits).
+    pub fn max_len(&self) -> usize {
+        let value = match self.encoding {
+            Encoding::Binary => self.binary_len(),
+            Encoding::Decimal => self.max_code().to_string().len(),
+        };
+        self.items
+            .iter()
+            .map(|i| match i {
+                Item::Literal(l) => l.len(),
+                Item::Value(_) => value,
+            })
+            .sum()
+    }
+
     /// Whether the frame names a degree of freedom (`<Surge>` …).
     pub fn uses_dofs(&self) -> bool {
         self.items

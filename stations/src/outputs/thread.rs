@@ -27,15 +27,16 @@ use rt_core::frame::MotionFrame;
 
 use super::link::Link;
 use super::moog;
-use super::moog_fsm::MoogFsm;
+use super::moog_fsm::{MoogFsm, Phase};
 use super::motion4sim::{self, PositionValues};
 use super::sample::{Sample, Sampler};
 use super::spec::{OutputError, OutputSpec, Protocol};
 use super::template::Values;
 
-/// Frames the handoff holds: 0.5 s at 1 kHz (the thread takes them every
-/// 2 ms at most).
-pub const OUTPUT_HANDOFF: usize = 512;
+/// Frames the handoff holds: 8 s at 1 kHz (the thread takes them every
+/// millisecond; only a thread stopped that long loses frames, and that is a
+/// fault).
+pub const OUTPUT_HANDOFF: usize = 8192;
 
 /// The executive's command id of output `i`'s reports (well above any
 /// sender's).
@@ -69,6 +70,10 @@ pub struct OutputReport {
     pub settled: bool,
     /// Packets sent after the loop ended (the park on exit).
     pub sent_after_loop: u64,
+    /// Frames lost before the thread took them.
+    pub frames_lost: u64,
+    /// Samples not sent because they were not finite.
+    pub not_finite: u64,
     /// A controller with answers (Moog) never answered.
     pub never_answered: bool,
 }
@@ -100,6 +105,8 @@ pub struct OutputStart {
     pub index: u8,
     /// The executive's command queue.
     pub commands: CommandSender,
+    /// The loop's tick, s.
+    pub dt_s: f64,
     /// Actuator stroke (min, max), m (Direct mode and templates).
     pub stroke_m: (f64, f64),
     /// The platform's DOF ranges (min, max) in DOF order (templates).
@@ -127,9 +134,28 @@ pub fn spawn(start: OutputStart) -> Result<Started, OutputError> {
     );
     w.report_health();
     let name = format!("launchsim-out{}", w.index);
+    let (tx, index) = (w.commands.clone(), w.index);
     let handle = std::thread::Builder::new()
         .name(name)
-        .spawn(move || w.run())
+        .spawn(move || {
+            match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| w.run())) {
+                Ok(r) => r,
+                Err(e) => {
+                    // The platform must not go on without its output: a
+                    // fault (e-stop), then the panic to `finish`.
+                    let _ = tx.send(Command {
+                        kind: CommandKind::Output(OutputChange {
+                            output: index,
+                            health: OutputHealth::Fault,
+                            cause: OutputCause::OutputStopped,
+                        }),
+                        when: When::Now,
+                        id: command_id(index),
+                    });
+                    std::panic::resume_unwind(e)
+                }
+            }
+        })
         .map_err(|e| OutputError {
             key: "output".into(),
             message: format!("cannot start its thread: {e}"),
@@ -157,9 +183,10 @@ struct Worker {
     stroke: (f64, f64),
     ranges: [(f64, f64); 6],
     reported: Option<(OutputHealth, OutputCause)>,
-    /// Health of a link without answers: a failed send is a fault.
-    link_fault: Option<f64>,
-    last_ok_send: f64,
+    /// A fault of this thread's own finding (a failed send for outputs
+    /// without answers; lost frames, a sample not finite for all): the
+    /// cause and the last time it happened.
+    own_fault: Option<(OutputCause, f64)>,
     last: Option<Sample>,
     epoch: Instant,
     report: OutputReport,
@@ -188,7 +215,7 @@ impl Worker {
             s.spec.transport
         );
         Self {
-            sampler: Sampler::new(s.spec.rate_hz, s.geometry),
+            sampler: Sampler::new(s.spec.rate_hz, s.dt_s, s.geometry),
             index: s.index,
             link,
             frames,
@@ -199,8 +226,7 @@ impl Worker {
             stroke: s.stroke_m,
             ranges: s.ranges,
             reported: None,
-            link_fault: None,
-            last_ok_send: 0.0,
+            own_fault: None,
             last: None,
             epoch: Instant::now(),
             report: OutputReport {
@@ -217,12 +243,22 @@ impl Worker {
     }
 
     fn health(&self) -> (OutputHealth, OutputCause) {
-        match &self.coder {
-            Coder::Moog(m) => m.health(),
-            _ => match self.link_fault {
-                Some(_) => (OutputHealth::Fault, OutputCause::SendFailed),
-                None => (OutputHealth::Ready, OutputCause::Healthy),
-            },
+        match (&self.coder, self.own_fault) {
+            (Coder::Moog(m), _) => m.health(),
+            (_, Some((cause, _))) => (OutputHealth::Fault, cause),
+            (_, None) => (OutputHealth::Ready, OutputCause::Healthy),
+        }
+    }
+
+    /// A fault this thread found: the Moog parks its controller; the
+    /// others report it until a second without one, parked.
+    fn problem(&mut self, cause: OutputCause, now: f64) {
+        match &mut self.coder {
+            Coder::Moog(m) => m.fault_from_outside(cause),
+            _ => {
+                let first = self.own_fault.map_or(cause, |(c, _)| c);
+                self.own_fault = Some((first, now));
+            }
         }
     }
 
@@ -328,30 +364,39 @@ impl Worker {
     }
 
     fn send(&mut self, sample: Option<&Sample>, now: f64) {
-        self.encode(sample, now);
+        let sample = match sample {
+            Some(s) if !finite(s) => {
+                // Never on the wire: the last good sample stands.
+                self.report.not_finite += 1;
+                self.problem(OutputCause::NotFinite, now);
+                self.last.as_ref().copied()
+            }
+            Some(s) => {
+                self.last = Some(*s);
+                Some(*s)
+            }
+            None => None,
+        };
+        self.encode(sample.as_ref(), now);
         if self.buf.is_empty() {
             return;
         }
         match self.link.send(&self.buf) {
-            Ok(()) => {
-                self.report.sent += 1;
-                self.last_ok_send = now;
-            }
+            Ok(()) => self.report.sent += 1,
             Err(_) => {
                 self.report.send_failures += 1;
-                if self.link_fault.is_none() {
-                    self.link_fault = Some(now);
+                if !matches!(self.coder, Coder::Moog(_)) {
+                    self.problem(OutputCause::SendFailed, now);
                 }
             }
         }
-        // A link without answers is healthy again after 1 s of good sends
-        // with the platform parked.
-        if let Some(since) = self.link_fault {
+        // Healthy again after a second without a problem, parked.
+        if let Some((_, last)) = self.own_fault {
             let parked = self
                 .last
                 .is_none_or(|s| s.state == PlatformState::Parked as u32);
-            if parked && self.last_ok_send > since + 1.0 {
-                self.link_fault = None;
+            if parked && now - last >= 1.0 {
+                self.own_fault = None;
             }
         }
     }
@@ -366,12 +411,14 @@ impl Worker {
 
     fn run(mut self) -> OutputReport {
         let period = 1.0 / self.spec.rate_hz;
-        let poll = Duration::from_secs_f64((period / 8.0).clamp(0.0005, 0.002));
+        // A sample leaves within a millisecond of its frame (a twentieth of
+        // a 60 Hz period).
+        let poll = Duration::from_secs_f64((period / 16.0).clamp(0.0005, 0.001));
         let mut pending: Vec<Sample> = Vec::with_capacity(64);
         let mut next = Instant::now();
         let mut board_at = 0.0;
         // After the loop: the own clock, and when to give up on the park.
-        let mut after: Option<(f64, f64)> = None;
+        let mut after: Option<(f64, f64, f64)> = None;
         loop {
             next += poll;
             let now_i = Instant::now();
@@ -383,25 +430,36 @@ impl Worker {
             let now = self.now();
             self.answers(now);
             let done = self.loop_done.load(Ordering::Acquire);
+            let mut lost = 0;
             while let Some(f) = self.frames.pop() {
-                self.sampler.push(&f, |s| pending.push(s));
+                lost += self.sampler.push(&f, |s| pending.push(s));
+            }
+            if lost > 0 {
+                self.report.frames_lost += lost;
+                self.problem(OutputCause::FramesLost, now);
             }
             self.report.samples += pending.len() as u64;
             self.report.max_batch = self.report.max_batch.max(pending.len() as u64);
             for s in std::mem::take(&mut pending) {
-                self.last = Some(s);
                 self.send(Some(&s), now);
             }
             if done {
-                let (next_send, deadline) = *after.get_or_insert_with(|| {
+                let (next_send, deadline, deadline_start) = *after.get_or_insert_with(|| {
                     let limit = match &self.spec.protocol {
                         Protocol::Moog(o) => o.park_timeout.as_secs_f64(),
                         _ => 0.0,
                     };
-                    (now, now + limit)
+                    (now, now + limit, now)
                 });
+                // Half a second of PARK at least, unless the controller is
+                // known to be down (a hiccup at the end must not abandon a
+                // controller that may still be up).
                 let settled = match &self.coder {
-                    Coder::Moog(m) => m.settled(),
+                    Coder::Moog(m) => {
+                        m.settled()
+                            && (matches!(m.phase(), Phase::Idle | Phase::Connecting)
+                                || now >= deadline_start + 0.5)
+                    }
                     _ => true,
                 };
                 if settled || now > deadline {
@@ -416,7 +474,7 @@ impl Worker {
                 if now >= next_send {
                     self.send(None, now);
                     self.report.sent_after_loop += 1;
-                    after = Some((next_send + period, deadline));
+                    after = Some((next_send + period, deadline, deadline_start));
                 }
             }
             if self.reported != Some(self.health()) || now - board_at > 1.0 {
@@ -425,6 +483,10 @@ impl Worker {
             }
         }
     }
+}
+
+fn finite(s: &Sample) -> bool {
+    s.pose.iter().chain(&s.lengths).all(|v| v.is_finite())
 }
 
 fn flip(p: &[f64; 6], invert: &[bool; 6]) -> [f64; 6] {
