@@ -428,18 +428,8 @@ mod tests {
         };
         assert!(m.frd);
         assert_eq!(m.watchdog, Duration::from_millis(250));
-        assert_eq!(
-            s.transport,
-            Transport::Udp {
-                to: "127.0.0.1:991".parse().expect("addr"),
-                from: None
-            }
-        );
-    }
-
-    #[test]
-    fn a_port_alone_is_on_this_host() {
-        for to in ["991", "udp:991"] {
+        // A port alone is on this host: the only default address.
+        for to in ["127.0.0.1:991", "991", "udp:991"] {
             let s =
                 OutputSpec::build("m", "--output 1", &decl("moog", to), 1000.0).expect("builds");
             assert_eq!(
