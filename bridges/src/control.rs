@@ -79,8 +79,13 @@ pub struct ControlPortsSpec {
     pub recorder_diagnostics: Option<Arc<Handoff<Diagnostics>>>,
     /// The recorder's health (for `/diagnostics`).
     pub recorder_health: Option<Arc<crate::diag::RecorderHealth>>,
-    /// The outputs to platform controllers, for `/diagnostics`.
+    /// The outputs to platform controllers, for `/diagnostics` and their
+    /// watchdog (`OutputBoard::stalled_now`): a stalled output's fault goes
+    /// to the executive through `output_commands`, as the output's own
+    /// report would (`Output` command, its id).
     pub outputs: Vec<Arc<crate::diag::OutputBoard>>,
+    /// Where a stalled output's fault is sent (the executive's queue).
+    pub output_commands: Option<rt_core::command::CommandSender>,
     /// Overflow counters reported in diagnostics.
     pub counters: Vec<OverflowCounter>,
     /// Serve iceoryx2 commands and events.
@@ -97,6 +102,10 @@ pub struct ControlPortsSpec {
 pub struct ControlReport {
     /// Intake counters.
     pub intake: IntakeStats,
+    /// Output threads found stalled (their faults reported for them).
+    pub output_stalls: u64,
+    /// Of those reports, the ones the command queue could not take at once.
+    pub output_stall_reports_retried: u64,
     /// Events published (sequence numbers handed out).
     pub events: u64,
     /// Events iceoryx2 could not send.
@@ -388,6 +397,20 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                     em.state(state::STOPPING, tick, "driver stopping");
                     em.report.intake = intake.stats();
                     return em.report;
+                }
+                if let Some(tx) = &spec.output_commands {
+                    let now = rt_core::pacing::monotonic_ns();
+                    for (i, b) in spec.outputs.iter().enumerate() {
+                        if b.stalled_now(now) {
+                            let c = rt_core::cueing::interlock::stall_report(i as u8);
+                            em.report.output_stalls += 1;
+                            if tx.send(c).is_err() {
+                                // Queue full: retried at the next round.
+                                em.report.output_stall_reports_retried += 1;
+                                b.take_stalled();
+                            }
+                        }
+                    }
                 }
                 if !any {
                     match &em.ports {

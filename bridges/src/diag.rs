@@ -59,22 +59,72 @@ pub struct OutputStatus {
     pub faults: u64,
 }
 
-/// Shared between an output thread (writes on change and every second)
-/// and the control thread (reads at 1 Hz); never on the tick.
+/// Shared between an output thread (writes on change and every second;
+/// beats every poll) and the control thread (reads at 1 Hz; watches the
+/// beat every loop); never on the tick.
+///
+/// The beat is the output's watchdog from outside: an output thread that
+/// stops polling (stalled, or stopped without a panic) cannot report its
+/// own fault, so the control thread reports it for it
+/// ([`OutputBoard::stalled_now`]) and tells it (`take_stalled`) so that it
+/// reports its real health again when it resumes.
 #[derive(Debug, Default)]
-pub struct OutputBoard(Mutex<OutputStatus>);
+pub struct OutputBoard {
+    status: Mutex<OutputStatus>,
+    /// Monotonic ns of the last poll (0: not started).
+    beat_ns: AtomicU64,
+    /// No beat for this long is a stall, ns (0: not watched).
+    stall_ns: AtomicU64,
+    /// A stall was reported for the thread and not yet seen by it.
+    stalled: AtomicBool,
+    /// The thread finished (no beats expected).
+    done: AtomicBool,
+}
 
 impl OutputBoard {
     /// Replaces the status.
     pub fn set(&self, s: OutputStatus) {
-        if let Ok(mut g) = self.0.lock() {
+        if let Ok(mut g) = self.status.lock() {
             *g = s;
         }
     }
 
     /// The current status.
     pub fn get(&self) -> OutputStatus {
-        self.0.lock().map(|g| g.clone()).unwrap_or_default()
+        self.status.lock().map(|g| g.clone()).unwrap_or_default()
+    }
+
+    /// Watches the beat: no beat for `stall_ns` is a stall.
+    pub fn watch(&self, stall_ns: u64, now_ns: u64) {
+        self.beat_ns.store(now_ns.max(1), Ordering::Release);
+        self.stall_ns.store(stall_ns, Ordering::Release);
+    }
+
+    /// The output thread polled at `now_ns`.
+    pub fn beat(&self, now_ns: u64) {
+        self.beat_ns.store(now_ns.max(1), Ordering::Release);
+    }
+
+    /// The thread is done: no more beats.
+    pub fn finished(&self) {
+        self.done.store(true, Ordering::Release);
+    }
+
+    /// For the control thread: true once per stall, when the beat is older
+    /// than the stall time (it then reports the output's fault).
+    pub fn stalled_now(&self, now_ns: u64) -> bool {
+        let stall = self.stall_ns.load(Ordering::Acquire);
+        let beat = self.beat_ns.load(Ordering::Acquire);
+        if stall == 0 || beat == 0 || self.done.load(Ordering::Acquire) {
+            return false;
+        }
+        now_ns.saturating_sub(beat) > stall && !self.stalled.swap(true, Ordering::AcqRel)
+    }
+
+    /// For the output thread: whether a stall was reported for it since it
+    /// last asked (then it reports its health again).
+    pub fn take_stalled(&self) -> bool {
+        self.stalled.swap(false, Ordering::AcqRel)
     }
 }
 
@@ -389,6 +439,31 @@ pub fn overflow_events(
 /// Nanoseconds as seconds, three decimals, without unit.
 fn format_ns_as_s_plain(ns: u64) -> String {
     format!("{:.3}", ns as f64 * 1e-9)
+}
+
+#[cfg(test)]
+mod board_tests {
+    use super::OutputBoard;
+
+    #[test]
+    fn a_stall_is_reported_once_and_seen_by_the_thread() {
+        let b = OutputBoard::default();
+        assert!(!b.stalled_now(10_000_000_000), "not watched yet");
+        b.watch(250_000_000, 1_000_000_000);
+        b.beat(1_100_000_000);
+        assert!(!b.stalled_now(1_300_000_000));
+        assert!(b.stalled_now(1_400_000_000));
+        assert!(!b.stalled_now(1_500_000_000), "once");
+        assert!(b.take_stalled());
+        assert!(!b.take_stalled());
+        b.beat(1_600_000_000);
+        assert!(!b.stalled_now(1_700_000_000));
+        b.finished();
+        assert!(
+            !b.stalled_now(9_000_000_000),
+            "finished threads are not watched"
+        );
+    }
 }
 
 #[cfg(test)]

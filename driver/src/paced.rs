@@ -119,6 +119,7 @@ impl ModelVisitor for PacedJob<'_> {
         let live = Handoff::<LiveStats>::new(4);
         let (tx, rx) = command_queue(256);
         let output_tx = tx.clone();
+        let output_tx_for_control = tx.clone();
         let platform_cfg = self.cueing.config().clone();
         let mut exec = Executive::new(model, self.plan_ticks - 1, Some(rx), exec_events.clone())
             .with_platform(self.cueing)?;
@@ -159,6 +160,7 @@ impl ModelVisitor for PacedJob<'_> {
             recorder_diagnostics: None,
             recorder_health: None,
             outputs: Vec::new(),
+            output_commands: Some(output_tx_for_control.clone()),
             counters: Vec::new(),
             iceoryx: self.iceoryx,
             status: Some(self.status),
@@ -415,6 +417,14 @@ fn write_bridges(out: &mut String, b: &BridgeReport) {
     let c = &b.control;
     for o in &b.outputs {
         line!(out, "{}", crate::outputs::line(o));
+    }
+    if c.output_stalls > 0 {
+        line!(
+            out,
+            "outputs: {} stall(s) of an output thread, its fault reported for it ({} retried: queue full)",
+            c.output_stalls,
+            c.output_stall_reports_retried
+        );
     }
     if let Some(r) = &b.record {
         line!(

@@ -86,7 +86,8 @@ pub enum OutputCause {
     FramesLost = 10,
     /// A sample was not a finite number.
     NotFinite = 11,
-    /// The output's thread stopped (panicked).
+    /// The output's thread stopped (panicked) or stalled (no poll within
+    /// its watchdog: reported by the control thread).
     OutputStopped = 12,
     /// The controller is still parking.
     ControllerBusy = 13,
@@ -131,7 +132,7 @@ impl OutputCause {
             Self::NotEngaged => "the platform moved before the controller was engaged",
             Self::FramesLost => "frames were lost before the output took them",
             Self::NotFinite => "a sample was not a finite number",
-            Self::OutputStopped => "the output's thread stopped",
+            Self::OutputStopped => "the output's thread stopped or stalled",
             Self::ControllerBusy => "the controller is still parking",
         }
     }
@@ -151,6 +152,26 @@ pub struct OutputChange {
 
 /// Most outputs a run may have (one bit each).
 pub const MAX_OUTPUTS: usize = 32;
+
+/// The executive's command id of output `i`'s reports (well above any
+/// sender's).
+pub fn command_id(output: u8) -> u64 {
+    u64::MAX - 1 - u64::from(output)
+}
+
+/// The fault of output `i` whose thread stopped polling, as the control
+/// thread reports it on the thread's behalf.
+pub fn stall_report(output: u8) -> crate::command::Command {
+    crate::command::Command {
+        kind: crate::command::CommandKind::Output(OutputChange {
+            output,
+            health: OutputHealth::Fault,
+            cause: OutputCause::OutputStopped,
+        }),
+        when: crate::command::When::Now,
+        id: command_id(output),
+    }
+}
 
 impl std::fmt::Display for OutputChange {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

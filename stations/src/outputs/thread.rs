@@ -38,11 +38,7 @@ use super::template::Values;
 /// fault).
 pub const OUTPUT_HANDOFF: usize = 8192;
 
-/// The executive's command id of output `i`'s reports (well above any
-/// sender's).
-pub fn command_id(output: u8) -> u64 {
-    u64::MAX - 1 - u64::from(output)
-}
+pub use rt_core::cueing::interlock::command_id;
 
 /// What an output did, for the run's summary.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -428,6 +424,12 @@ impl Worker {
                 next = now_i;
             }
             let now = self.now();
+            self.board.beat(rt_core::pacing::monotonic_ns());
+            if self.board.take_stalled() {
+                // The control thread reported a fault for us: say how we
+                // really are.
+                self.reported = None;
+            }
             self.answers(now);
             let done = self.loop_done.load(Ordering::Acquire);
             let mut lost = 0;
@@ -463,6 +465,7 @@ impl Worker {
                     _ => true,
                 };
                 if settled || now > deadline {
+                    self.board.finished();
                     self.report.settled = settled;
                     if let Coder::Moog(m) = &self.coder {
                         self.report.answers = (m.answers.valid, m.answers.malformed);
