@@ -286,10 +286,15 @@ impl Worker {
             Coder::Moog(m) => (
                 m.answers.valid,
                 m.answers.malformed,
-                match m.controller() {
-                    Some(s) => format!("; controller {s:?}, sequence {:?}", m.phase()),
-                    None => format!("; sequence {:?}", m.phase()),
-                },
+                format!(
+                    "{}; sequence {:?}{}",
+                    m.controller()
+                        .map_or(String::new(), |s| format!("; controller {s:?}")),
+                    m.phase(),
+                    m.last_error
+                        .as_ref()
+                        .map_or(String::new(), |e| format!("; last malformed answer: {e}"))
+                ),
             ),
             _ => (0, 0, String::new()),
         };
