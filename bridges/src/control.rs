@@ -402,7 +402,7 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                     let now = rt_core::pacing::monotonic_ns();
                     for (i, b) in spec.outputs.iter().enumerate() {
                         if b.stalled_now(now) {
-                            let c = rt_core::cueing::interlock::stall_report(i as u8);
+                            let c = rt_core::command::output_stall_report(i as u8);
                             em.report.output_stalls += 1;
                             if tx.send(c).is_err() {
                                 // Queue full: retried at the next round.

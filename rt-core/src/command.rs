@@ -57,6 +57,21 @@ pub enum CommandKind {
 
 pub use crate::model::IsolationSetting;
 
+/// The fault of output `output` whose thread stopped polling, as the
+/// control thread reports it on the thread's behalf (issue 18).
+pub fn output_stall_report(output: u8) -> Command {
+    use crate::cueing::{OutputCause, OutputChange, OutputHealth};
+    Command {
+        kind: CommandKind::Output(OutputChange {
+            output,
+            health: OutputHealth::Fault,
+            cause: OutputCause::OutputStopped,
+        }),
+        when: When::Now,
+        id: crate::cueing::interlock::command_id(output),
+    }
+}
+
 impl CommandKind {
     /// A launch (`Fire` or `FireLaid`).
     pub fn is_fire(self) -> bool {

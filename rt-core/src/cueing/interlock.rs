@@ -159,20 +159,6 @@ pub fn command_id(output: u8) -> u64 {
     u64::MAX - 1 - u64::from(output)
 }
 
-/// The fault of output `i` whose thread stopped polling, as the control
-/// thread reports it on the thread's behalf.
-pub fn stall_report(output: u8) -> crate::command::Command {
-    crate::command::Command {
-        kind: crate::command::CommandKind::Output(OutputChange {
-            output,
-            health: OutputHealth::Fault,
-            cause: OutputCause::OutputStopped,
-        }),
-        when: crate::command::When::Now,
-        id: command_id(output),
-    }
-}
-
 impl std::fmt::Display for OutputChange {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
