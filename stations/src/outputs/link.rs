@@ -19,13 +19,7 @@ pub enum Link {
 impl Link {
     /// Opens the link of `spec`; errors name the key (`to`, `from`).
     pub fn open(spec: &OutputSpec) -> Result<Self, OutputError> {
-        let key = |k: &str| {
-            if spec.origin.starts_with("--") {
-                format!("{}: {k}", spec.origin)
-            } else {
-                format!("{}.{k}", spec.origin)
-            }
-        };
+        let key = |k: &str| super::spec::key_of(&spec.origin, k);
         match &spec.transport {
             Transport::Udp { to, from } => {
                 let local = from.unwrap_or_else(|| {

@@ -128,13 +128,7 @@ impl OutputSpec {
         d: &OutputDecl,
         loop_hz: f64,
     ) -> Result<Self, OutputError> {
-        let key = |k: &str| {
-            if origin.starts_with("--") {
-                format!("{origin}: {k}")
-            } else {
-                format!("{origin}.{k}")
-            }
-        };
+        let key = |k: &str| key_of(origin, k);
         let bad = |k: &str, message: String| OutputError {
             key: key(k),
             message,
@@ -330,6 +324,16 @@ impl OutputSpec {
             rate_hz,
             invert,
         })
+    }
+}
+
+/// A key as errors name it: `output.NAME.KEY` for a profile's table,
+/// `--output N: KEY` for the command line's.
+pub fn key_of(origin: &str, k: &str) -> String {
+    if origin.starts_with("--") {
+        format!("{origin}: {k}")
+    } else {
+        format!("{origin}.{k}")
     }
 }
 

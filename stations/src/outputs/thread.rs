@@ -139,15 +139,7 @@ pub fn spawn(start: OutputStart) -> Result<Started, OutputError> {
                 Err(e) => {
                     // The platform must not go on without its output: a
                     // fault (e-stop), then the panic to `finish`.
-                    let _ = tx.send(Command {
-                        kind: CommandKind::Output(OutputChange {
-                            output: index,
-                            health: OutputHealth::Fault,
-                            cause: OutputCause::OutputStopped,
-                        }),
-                        when: When::Now,
-                        id: command_id(index),
-                    });
+                    let _ = tx.send(rt_core::command::output_stall_report(index));
                     std::panic::resume_unwind(e)
                 }
             }
