@@ -22,6 +22,9 @@ pub struct ReplayArgs {
     /// Start over at the end until Ctrl-C.
     #[arg(long = "loop")]
     pub repeat: bool,
+    /// Hold before the first frame until `launchsim resume` (or `step`).
+    #[arg(long)]
+    pub paused: bool,
     /// First sim time to replay.
     #[arg(long, value_name = "TIME")]
     pub start: Option<String>,
@@ -54,6 +57,7 @@ pub fn run(a: ReplayArgs) -> Result<()> {
     let options = ReplayOptions {
         rate: a.rate,
         repeat: a.repeat,
+        paused: a.paused,
         start: a.start,
         end: a.end,
         iceoryx: !a.no_iceoryx,

@@ -9,6 +9,7 @@ mod common;
 use common::*;
 use rt_core::command::{CommandKind, Handoff, StampedCommand};
 use rt_core::executive::RunLog;
+use std::time::Duration;
 
 fn json_number(text: &str, key: &str) -> Vec<u64> {
     let pat = format!("\"{key}\": ");
@@ -539,21 +540,31 @@ fn replay_republishes_the_recorded_frames_unchanged_on_iceoryx2() {
     ev.args(["events", "--timeout", "5s", "--idle", "2s"])
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut ev = spawn(ev);
-    // Sim time 0.1 s to 0.8 s at twice the speed: 701 frames.
+    // Sim time 0.1 s to 0.8 s at twice the speed: 701 frames. It starts held
+    // until the subscriber is there (which creates OUT once subscribed): at
+    // 2x the buffer and history of 256 frames last 128 ms, less than a busy
+    // machine can take to start Python.
+    let mut rp = launchsim();
+    rp.args([
+        "replay", "--no-ros", "--paused", "--rate", "2", "--start", "0.1s", "--end", "0.8s",
+    ])
+    .arg(&file)
+    .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut rp = spawn(rp);
+    wait_until(Duration::from_secs(30), "the Python subscriber", || {
+        out.exists()
+    });
     let o = launchsim()
-        .args([
-            "replay", "--no-ros", "--rate", "2", "--start", "0.1s", "--end", "0.8s",
-        ])
-        .arg(&file)
+        .arg("resume")
         .env("LAUNCHSIM_IOX_PREFIX", &prefix)
         .output()
-        .expect("replay");
-    let rout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{rout}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+        .expect("client");
+    let said =
+        String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{said}");
+    assert!(said.contains("resumed at tick 100"), "{said}");
+    let (ok, rout, rerr) = output(rp.take());
+    assert!(ok, "{rout}{rerr}");
     assert!(rout.contains("701 frames republished"), "{rout}");
     let (ok, pout, perr) = output(py.take());
     assert!(ok, "{pout}{perr}");
@@ -617,11 +628,15 @@ fn a_replay_pauses_steps_and_resumes_on_command() {
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut py = spawn(py);
     let mut rp = launchsim();
-    rp.args(["replay", "--no-ros", "--rate", "0.5"])
+    rp.args(["replay", "--no-ros", "--paused", "--rate", "0.5"])
         .arg(&file)
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut rp = spawn(rp);
-    std::thread::sleep(std::time::Duration::from_millis(500));
+    // Held before the first frame until the subscriber is there (it creates
+    // OUT once subscribed).
+    wait_until(Duration::from_secs(30), "the Python subscriber", || {
+        out.exists()
+    });
     let cmd = |verb: &str| {
         let o = launchsim()
             .arg(verb)
@@ -633,6 +648,12 @@ fn a_replay_pauses_steps_and_resumes_on_command() {
             String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr),
         )
     };
+    let (code, text) = cmd("step");
+    assert_eq!(code, Some(0), "step while held at the start: {text}");
+    assert!(text.contains("stepped to tick 0"), "{text}");
+    let (code, text) = cmd("resume");
+    assert_eq!(code, Some(0), "{text}");
+    std::thread::sleep(Duration::from_millis(200));
     let (code, text) = cmd("step");
     assert_eq!(code, Some(1), "step while playing: {text}");
     let (code, text) = cmd("pause");

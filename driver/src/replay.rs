@@ -32,6 +32,9 @@ pub struct ReplayOptions {
     pub rate: f64,
     /// Start over at the end until stopped.
     pub repeat: bool,
+    /// Hold before the first frame until `resume` (or `step`): subscribers
+    /// can connect first, an instructor can start it on cue.
+    pub paused: bool,
     /// First sim time to replay (`5s`, `1500ms`).
     pub start: Option<String>,
     /// Last sim time to replay.
@@ -234,7 +237,7 @@ pub fn replay(
             ports.events.push(e);
         }
     };
-    let mut paused = false;
+    let mut paused = a.paused;
     'outer: loop {
         let mut next_event = events.partition_point(|e| e.tick < frames[0].tick);
         let mut t0 = monotonic_ns() + period;
