@@ -116,3 +116,18 @@ impl RosArgs {
         })
     }
 }
+
+impl crate::run::BridgeArgs {
+    /// `--wait-subscribers N` and `--wait-timeout` (none for 0).
+    pub fn wait(&self) -> anyhow::Result<Option<(usize, std::time::Duration)>> {
+        if self.wait_subscribers == 0 {
+            return Ok(None);
+        }
+        let ns = rt_core::time::parse_duration_ns(&self.wait_timeout)
+            .map_err(|e| anyhow::anyhow!("--wait-timeout: {e}"))?;
+        Ok(Some((
+            self.wait_subscribers,
+            std::time::Duration::from_nanos(ns),
+        )))
+    }
+}

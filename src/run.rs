@@ -53,6 +53,13 @@ pub struct BridgeArgs {
     /// Do not publish on iceoryx2 nor take commands from it.
     #[arg(long)]
     pub no_iceoryx: bool,
+    /// Start the loop only once this many iceoryx2 subscribers are connected
+    /// to the motion frames (so they see tick 0); exit 1 after `--wait-timeout`.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub wait_subscribers: usize,
+    /// How long `--wait-subscribers` waits.
+    #[arg(long, default_value = "60s", value_name = "DURATION")]
+    pub wait_timeout: String,
     /// Start a new recording file every this long (`0`: one file). Bounds
     /// the recorder's memory in an all-day run: the MCAP writer holds every
     /// chunk's index until it closes the file.
@@ -171,6 +178,7 @@ pub fn run(a: PacedArgs) -> Result<()> {
         csv: a.common.csv.clone(),
         foxglove: a.bridges.foxglove.options(plan.dt_ns)?,
         outputs: a.bridges.outputs.clone(),
+        wait_subscribers: a.bridges.wait()?,
     };
     print_report(driver::paced::paced(
         &plan,

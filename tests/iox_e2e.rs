@@ -36,10 +36,20 @@ fn a_python_subscriber_receives_every_frame_bit_for_bit() {
         .arg("3")
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut py = spawn(py);
+    // The loop starts once the subscriber is there: it sees tick 0 on
+    // (without the wait a busy machine can start Python after the history's
+    // 256 frames have gone by).
     let mut drv = spawn(iox_driver(
         &prefix,
         "2s",
-        &["--fire-at", "0.5s", "--engage-at", "0s"],
+        &[
+            "--fire-at",
+            "0.5s",
+            "--engage-at",
+            "0s",
+            "--wait-subscribers",
+            "1",
+        ],
     ));
     let (ok, dout, derr) = output(drv.take());
     assert!(ok, "driver: {dout}{derr}");
@@ -230,19 +240,16 @@ fn a_subscriber_lagging_by_more_than_100_ms_loses_nothing() {
         .arg("0.15")
         .env("LAUNCHSIM_IOX_PREFIX", &prefix);
     let mut py = spawn(py);
-    let mut drv = spawn(iox_driver(&prefix, "2s", &[]));
+    let mut drv = spawn(iox_driver(&prefix, "2s", &["--wait-subscribers", "1"]));
     let (ok, dout, derr) = output(drv.take());
     assert!(ok, "driver: {dout}{derr}");
     let (ok, pout, perr) = output(py.take());
     assert!(ok, "python: {pout}{perr}");
     let got = frames_from_hex(&read(&out));
     let ticks: Vec<u64> = got.iter().map(|f| f.tick).collect();
-    // From the frame it joined at (Python may connect a few hundred ms after
-    // the first frame; the history gives it the last 256 before that) to the
-    // last: every one, though it drained only every 150 ms.
-    let first = *ticks.first().expect("frames");
-    assert!(first < 300, "joined at tick {first}: {pout}");
-    assert_eq!(ticks, (first..2000).collect::<Vec<u64>>(), "{pout}");
+    // Every frame from the first (the loop waited for it) to the last,
+    // though it drained only every 150 ms.
+    assert_eq!(ticks, (0..2000).collect::<Vec<u64>>(), "{pout}");
 }
 
 #[test]
@@ -427,5 +434,35 @@ fn a_client_switches_the_ww4_isolation_live_and_the_recording_resimulates_across
         e.text.contains("isolation active, k_s1 -1/-1, k_s2 -3/-3"),
         "{}",
         e.text
+    );
+}
+
+#[test]
+fn a_run_waiting_for_subscribers_that_never_come_stops_before_its_loop() {
+    let prefix = iox_prefix("waitnone");
+    let o = iox_driver(
+        &prefix,
+        "1s",
+        &[
+            "--no-record",
+            "--wait-subscribers",
+            "1",
+            "--wait-timeout",
+            "300ms",
+        ],
+    )
+    .output()
+    .expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--wait-subscribers 1: 0 subscriber(s) on launchsim/motion after 0.3 s"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    // Nothing ran: no loop summary.
+    assert!(
+        !String::from_utf8_lossy(&o.stdout).contains("ticks"),
+        "{err}"
     );
 }

@@ -118,6 +118,9 @@ fn a_cyclone_dds_peer_decodes_every_field_and_fires_through_the_service() {
         "4s",
         "--fire-at",
         "0.5s",
+        // The iceoryx2 peer sees every frame from tick 0.
+        "--wait-subscribers",
+        "1",
     ])
     .env("LAUNCHSIM_IOX_PREFIX", &prefix)
     .env("ROS_DOMAIN_ID", &domain);

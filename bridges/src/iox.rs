@@ -229,6 +229,34 @@ impl FrameSink for MotionPublisher {
     }
 }
 
+/// Waits until at least `n` subscribers are connected to the motion service
+/// (a driver created it), polling every 10 ms, at most `timeout`; gives how
+/// many there are. For clients that must see the first frame (a platform
+/// controller, a recorder of its own): the history keeps only the last
+/// [`motion_buffer_len`] frames for late joiners.
+pub fn wait_for_motion_subscribers(n: usize, timeout: Duration) -> Result<usize, IoxError> {
+    let node = node("launchsim-wait")?;
+    let service = node
+        .service_builder(&service_name(MOTION_SERVICE)?)
+        .publish_subscribe::<MotionFrame>()
+        .open()
+        .map_err(err(format!("service {MOTION_SERVICE}")))?;
+    let start = std::time::Instant::now();
+    loop {
+        let have = service.dynamic_config().number_of_subscribers();
+        if have >= n {
+            return Ok(have);
+        }
+        if start.elapsed() >= timeout {
+            return Err(IoxError(format!(
+                "--wait-subscribers {n}: {have} subscriber(s) on {MOTION_SERVICE} after {:.1} s (--wait-timeout)",
+                timeout.as_secs_f64()
+            )));
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
 /// A subscriber of motion frames that can sleep until one arrives.
 pub struct MotionSubscriber {
     subscriber: Subscriber<ipc::Service, MotionFrame, ()>,

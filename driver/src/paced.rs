@@ -56,6 +56,9 @@ pub struct PacedOptions {
     /// Outputs to platform controllers named on the command line (the
     /// platform profile's `[output]` tables come first).
     pub outputs: Vec<motion_profiles::output::OutputDecl>,
+    /// Before the loop starts, wait for this many iceoryx2 motion
+    /// subscribers, at most this long (none: start at once).
+    pub wait_subscribers: Option<(usize, Duration)>,
 }
 
 /// Where and how a paced run records.
@@ -84,6 +87,7 @@ struct PacedJob<'a> {
     rt: RtConfig,
     collector: Collector,
     iceoryx: bool,
+    wait_subscribers: Option<(usize, Duration)>,
     ros: Option<RosConfig>,
     intake: IntakeConfig,
     record: Option<RecorderConfig>,
@@ -148,6 +152,17 @@ impl ModelVisitor for PacedJob<'_> {
         } else {
             (None, None)
         };
+        // Clients that must see tick 0 connect now (the service exists).
+        if let Some((n, timeout)) = self.wait_subscribers.filter(|_| motion.is_some()) {
+            (self.say)(&format!(
+                "waiting for {n} subscriber(s) on iceoryx2 {MOTION_SERVICE} (at most {:.0} s)",
+                timeout.as_secs_f64()
+            ));
+            let have = bridges::iox::wait_for_motion_subscribers(n, timeout)?;
+            (self.say)(&format!(
+                "{have} subscriber(s) on {MOTION_SERVICE}: starting"
+            ));
+        }
         let mut spec = ControlPortsSpec {
             exec_events: exec_events.clone(),
             live: live.clone(),
@@ -603,6 +618,7 @@ pub fn paced(
         rt: o.rt.clone(),
         collector: Collector::new(o.csv.as_deref(), plan.dt_ns)?,
         iceoryx: o.iceoryx,
+        wait_subscribers: o.wait_subscribers,
         ros: o.ros.clone(),
         intake,
         flight: motion_profiles::flight_of(&plan.profile).filter(|_| plan.flights),
