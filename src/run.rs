@@ -62,8 +62,9 @@ pub struct BridgeArgs {
     pub wait_timeout: String,
     /// Start a new recording file every this long (`0`: one file). Bounds
     /// the recorder's memory in an all-day run: the MCAP writer holds every
-    /// chunk's index until it closes the file.
-    #[arg(long, default_value = "5min", value_name = "DURATION")]
+    /// chunk's index until it closes the file (2 min: 1500 chunks, an index
+    /// vector of 2048 entries, ~260 KiB; 5 min doubled it to 4096).
+    #[arg(long, default_value = "2min", value_name = "DURATION")]
     pub split_every: String,
     /// Take no command over ROS 2 (no services, no ~/command topic): only
     /// the local console (iceoryx2) may fire and move the platform.

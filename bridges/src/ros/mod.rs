@@ -8,7 +8,7 @@
 //! | `~/truck/accel`, `~/launcher/accel` | `geometry_msgs/AccelStamped` | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |
 //! | `~/truck/twist`, `~/launcher/twist` | `geometry_msgs/TwistStamped` | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |
 //! | `/diagnostics` | `diagnostic_msgs/DiagnosticArray` | reliable, keep last 10 | 1 Hz |
-//! | `~/events` | `launchsim_msgs/LaunchEvent` | reliable, keep last 1000 | as they happen |
+//! | `~/events` | `launchsim_msgs/LaunchEvent` | reliable, keep last 256 | as they happen |
 //! | `~/command` (subscribed) | `launchsim_msgs/LaunchCommand` | reliable, keep last 100 | — |
 //! | `~/platform/pose_setpoint` | `geometry_msgs/PoseStamped` | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |
 //! | `~/platform/twist_setpoint` | `geometry_msgs/TwistStamped` | best effort, keep last 1000 (see `sensor_qos`) | loop rate / decimation |

@@ -167,8 +167,14 @@ pub fn definitions() -> Vec<(&'static str, String)> {
 
 /// Writer history of the per-tick topics (why so deep: `node::sensor_qos`).
 pub const SENSOR_DEPTH: usize = 1000;
-/// Writer history of `~/events` (reliable).
-pub const EVENTS_DEPTH: usize = 1000;
+/// Writer history of `~/events` (reliable, volatile: it serves the event
+/// loop's unsent samples and retransmissions, not late joiners). 256: a
+/// quarter of a second of events at the rate limit's 1000 commands/s, 2.5
+/// times the 100 that took every sample of the per-tick topics through the
+/// soak; it fills with the day's events and stays (~600 bytes each with its
+/// send buffer, `heaptrack`): 1000 held ~600 KiB, the soak's memory budget
+/// (NOTES.md, issue 16).
+pub const EVENTS_DEPTH: usize = 256;
 /// Writer history of `/diagnostics` (reliable).
 pub const DIAGNOSTICS_DEPTH: usize = 10;
 
