@@ -123,6 +123,11 @@ impl crate::run::BridgeArgs {
         if self.wait_subscribers == 0 {
             return Ok(None);
         }
+        if self.no_iceoryx {
+            anyhow::bail!(
+                "--wait-subscribers waits for iceoryx2 subscribers: not with --no-iceoryx"
+            );
+        }
         let ns = rt_core::time::parse_duration_ns(&self.wait_timeout)
             .map_err(|e| anyhow::anyhow!("--wait-timeout: {e}"))?;
         Ok(Some((

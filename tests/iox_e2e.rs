@@ -465,4 +465,11 @@ fn a_run_waiting_for_subscribers_that_never_come_stops_before_its_loop() {
         !String::from_utf8_lossy(&o.stdout).contains("ticks"),
         "{err}"
     );
+    // Without iceoryx2 there is nothing to wait for: refused.
+    let o = iox_driver(&prefix, "1s", &["--no-iceoryx", "--wait-subscribers", "1"])
+        .output()
+        .expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("not with --no-iceoryx"), "{err}");
 }
