@@ -117,22 +117,19 @@ impl RosArgs {
     }
 }
 
-impl crate::run::BridgeArgs {
-    /// `--wait-subscribers N` and `--wait-timeout` (none for 0).
-    pub fn wait(&self) -> anyhow::Result<Option<(usize, std::time::Duration)>> {
-        if self.wait_subscribers == 0 {
-            return Ok(None);
-        }
-        if self.no_iceoryx {
-            anyhow::bail!(
-                "--wait-subscribers waits for iceoryx2 subscribers: not with --no-iceoryx"
-            );
-        }
-        let ns = rt_core::time::parse_duration_ns(&self.wait_timeout)
-            .map_err(|e| anyhow::anyhow!("--wait-timeout: {e}"))?;
-        Ok(Some((
-            self.wait_subscribers,
-            std::time::Duration::from_nanos(ns),
-        )))
+/// `--wait-subscribers N` and `--wait-timeout` of `launchsim run` (none for 0).
+pub fn wait_subscribers(
+    n: usize,
+    timeout: &str,
+    no_iceoryx: bool,
+) -> anyhow::Result<Option<(usize, std::time::Duration)>> {
+    if n == 0 {
+        return Ok(None);
     }
+    if no_iceoryx {
+        anyhow::bail!("--wait-subscribers waits for iceoryx2 subscribers: not with --no-iceoryx");
+    }
+    let ns = rt_core::time::parse_duration_ns(timeout)
+        .map_err(|e| anyhow::anyhow!("--wait-timeout: {e}"))?;
+    Ok(Some((n, std::time::Duration::from_nanos(ns))))
 }

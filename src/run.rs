@@ -153,6 +153,8 @@ pub fn run(a: PacedArgs) -> Result<()> {
     let plan = driver::plan(&a.common.request())?;
     let split_every = rt_core::time::parse_duration_ns(&a.bridges.split_every)
         .map_err(|e| anyhow::anyhow!("--split-every: {e}"))?;
+    let b = &a.bridges;
+    let wait = crate::args::wait_subscribers(b.wait_subscribers, &b.wait_timeout, b.no_iceoryx)?;
     let options = PacedOptions {
         overrun: match a.overrun {
             Overrun::CatchUp => OverrunPolicy::CatchUp {
@@ -179,7 +181,7 @@ pub fn run(a: PacedArgs) -> Result<()> {
         csv: a.common.csv.clone(),
         foxglove: a.bridges.foxglove.options(plan.dt_ns)?,
         outputs: a.bridges.outputs.clone(),
-        wait_subscribers: a.bridges.wait()?,
+        wait_subscribers: wait,
     };
     print_report(driver::paced::paced(
         &plan,
