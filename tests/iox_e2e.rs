@@ -465,6 +465,28 @@ fn a_run_waiting_for_subscribers_that_never_come_stops_before_its_loop() {
         !String::from_utf8_lossy(&o.stdout).contains("ticks"),
         "{err}"
     );
+    // SIGTERM while it waits: it stops, saying so, before the loop.
+    let mut c = iox_driver(&prefix, "1s", &["--no-record", "--wait-subscribers", "1"]);
+    c.stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
+    let mut child = c.spawn().expect("runs");
+    // Once it says it waits (its signal handler is in place by then).
+    let mut said = String::new();
+    let mut lines = std::io::BufRead::lines(std::io::BufReader::new(
+        child.stdout.take().expect("stdout"),
+    ));
+    while !said.contains("waiting for 1 subscriber") {
+        match lines.next() {
+            Some(Ok(l)) => said.push_str(&(l + "\n")),
+            _ => panic!("ended before waiting: {said}"),
+        }
+    }
+    // SAFETY: kill(2) with the pid of a child this test started.
+    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
+    let o = child.wait_with_output().expect("ends");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("stopped by a signal while waiting"), "{err}");
     // Without iceoryx2 there is nothing to wait for: refused.
     let o = iox_driver(&prefix, "1s", &["--no-iceoryx", "--wait-subscribers", "1"])
         .output()

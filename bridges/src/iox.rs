@@ -231,10 +231,15 @@ impl FrameSink for MotionPublisher {
 
 /// Waits until at least `n` subscribers are connected to the motion service
 /// (a driver created it), polling every 10 ms, at most `timeout`; gives how
-/// many there are. For clients that must see the first frame (a platform
-/// controller, a recorder of its own): the history keeps only the last
-/// [`motion_buffer_len`] frames for late joiners.
-pub fn wait_for_motion_subscribers(n: usize, timeout: Duration) -> Result<usize, IoxError> {
+/// many there are; gives up when `stopped()` (a signal). For clients that
+/// must see the first frame (a platform controller, a recorder of its own):
+/// the history keeps only the last [`motion_buffer_len`] frames for late
+/// joiners.
+pub fn wait_for_motion_subscribers(
+    n: usize,
+    timeout: Duration,
+    stopped: &dyn Fn() -> bool,
+) -> Result<usize, IoxError> {
     let node = node("launchsim-wait")?;
     let service = node
         .service_builder(&service_name(MOTION_SERVICE)?)
@@ -246,6 +251,11 @@ pub fn wait_for_motion_subscribers(n: usize, timeout: Duration) -> Result<usize,
         let have = service.dynamic_config().number_of_subscribers();
         if have >= n {
             return Ok(have);
+        }
+        if stopped() {
+            return Err(IoxError(format!(
+                "stopped by a signal while waiting for {n} subscriber(s) on {MOTION_SERVICE} ({have} there)"
+            )));
         }
         if start.elapsed() >= timeout {
             return Err(IoxError(format!(

@@ -154,11 +154,12 @@ impl ModelVisitor for PacedJob<'_> {
         };
         // Clients that must see tick 0 connect now (the service exists).
         if let Some((n, timeout)) = self.wait_subscribers.filter(|_| motion.is_some()) {
+            install_stop_signal();
             (self.say)(&format!(
-                "waiting for {n} subscriber(s) on iceoryx2 {MOTION_SERVICE} (at most {:.0} s)",
+                "waiting for {n} subscriber(s) on iceoryx2 {MOTION_SERVICE} (at most {:.1} s)",
                 timeout.as_secs_f64()
             ));
-            let have = bridges::iox::wait_for_motion_subscribers(n, timeout)?;
+            let have = bridges::iox::wait_for_motion_subscribers(n, timeout, &stopped)?;
             (self.say)(&format!(
                 "{have} subscriber(s) on {MOTION_SERVICE}: starting"
             ));
