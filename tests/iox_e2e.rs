@@ -478,7 +478,13 @@ fn a_run_waiting_for_subscribers_that_never_come_stops_before_its_loop() {
     while !said.contains("waiting for 1 subscriber") {
         match lines.next() {
             Some(Ok(l)) => said.push_str(&(l + "\n")),
-            _ => panic!("ended before waiting: {said}"),
+            _ => {
+                let o = child.wait_with_output().expect("ends");
+                panic!(
+                    "ended before waiting: {said}{}",
+                    String::from_utf8_lossy(&o.stderr)
+                )
+            }
         }
     }
     // SAFETY: kill(2) with the pid of a child this test started.

@@ -81,7 +81,10 @@ pub struct MotionThreadReport {
 /// The running publisher thread.
 ///
 /// Dropped without [`MotionThread::finish`] (an error while the driver
-/// starts), it is told to stop and ends on its own.
+/// starts), it is told to stop and joined: the thread removes the motion
+/// services as it ends, and a process that exited halfway through that left
+/// files the next driver on the domain found half made
+/// (`EventOpenError(HangsInCreation)`, seen in tests/iox_e2e.rs under load).
 pub struct MotionThread {
     stop: Arc<AtomicBool>,
     thread: Thread,
@@ -201,6 +204,9 @@ impl Drop for MotionThread {
     fn drop(&mut self) {
         self.stop.store(true, Ordering::Release);
         self.thread.unpark();
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
     }
 }
 
