@@ -9,7 +9,8 @@ Run by scripts/soak inside the loopback-only network namespace.
 
 Prints the figures and exits 1 when a promise is broken: a frame a subscriber
 missed that the loop did not drop, a system allocation on the loop thread,
-more than 1 MiB of resident-set growth after the warm-up, a frame the
+more than 1 MiB of resident-set growth after the warm-up (measured on the
+samples taken while no short-lived client was attached: see below), a frame the
 recorder did not take or a write error, or a recording the official readers
 (mcap, mcap-ros2-support) do not read back complete.
 """
@@ -99,6 +100,11 @@ ros_stamps = os.path.join(OUT, "ros_stamps.txt")
 ros = subprocess.Popen([PY, os.path.join(PEERS, "ros_peer.py"), "count", ros_stamps, str(DURATION + 3)],
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
 
+# When each short-lived client (a `fire`, a console) ran: (start, end) since T0.
+# While one is attached the driver's resident set holds its command publisher's
+# data segment (mapped by the driver's command subscriber, locked by
+# mlockall): that is a client's footprint, not growth.
+attached = []
 clients = {"fire": 0, "acknowledged": 0, "rejected": 0, "unanswered": 0, "consoles": 0, "console_failures": 0}
 stop = threading.Event()
 
@@ -114,7 +120,9 @@ def operator():
     while not stop.wait(FIRE_EVERY) and clients_may_go_on():
         args = [[], ["--program", "pair"], ["--program", "ripple-4"]][k % 3]
         k += 1
+        t0 = time.monotonic() - T0
         r = subprocess.run([LS, "fire", *args], capture_output=True, text=True, env=env)
+        attached.append((t0, time.monotonic() - T0))
         clients["fire"] += 1
         key = {0: "acknowledged", 1: "rejected"}.get(r.returncode, "unanswered")
         clients[key] += 1
@@ -129,7 +137,9 @@ def consoles():
                [LS, "events", "--idle", "1s"],
                [PY, os.path.join(PEERS, "iox_frames.py"), os.devnull, "200", "2"]][k % 3]
         k += 1
+        t0 = time.monotonic() - T0
         r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        attached.append((t0, time.monotonic() - T0))
         clients["consoles"] += 1
         if r.returncode != 0 and drv.poll() is None:
             clients["console_failures"] += 1
@@ -209,11 +219,22 @@ except OSError:
 window = [s for s in imu_stamps if got and got[0] <= s <= got[-1]]
 ros_missed = len(set(window) - set(got)) if got else -1
 
-# Growth: the median of the last N (20) samples before the park (at DURATION - 5 s)
-# against the median of the first N after the warm-up: transients (a chunk
-# being compressed, a client's connection) are not growth; `max` shows them.
+# Growth: the median of the last N (≤ 20) quiet samples before the park (at
+# DURATION - 5 s) against the median of the first N quiet ones after the
+# warm-up. Quiet: no short-lived client attached from 0.5 s before the sample
+# (the driver unmaps a client's segment within its 10 ms control wake-up, the
+# sampler reads every 0.25 s). The long-lived subscribers stay attached in both
+# windows. Transients (a chunk being compressed) are not growth either, hence
+# medians; `max` and `max_with_a_client` show them.
 growth = None
-after = [kib for t, kib, _ in rss if WARMUP <= t <= DURATION - 6]
+
+
+def quiet(t):
+    return not any(a - 0.1 <= t and t <= b + 0.5 for a, b in attached)
+
+
+after = [kib for t, kib, _ in rss if WARMUP <= t <= DURATION - 6 and quiet(t)]
+with_client = [kib for t, kib, _ in rss if not quiet(t)]
 
 
 def median(xs):
@@ -232,7 +253,8 @@ report = {
     "loop_system_allocations": system_allocs,
     "rss_kib": {"start": rss[0][1] if rss else None, "after_warmup": median(after[:N]) if after else None,
                 "end": median(after[-N:]) if after else None, "max": max(k for _, k, _ in rss) if rss else None,
-                "growth_after_warmup": growth, "warmup_s": WARMUP},
+                "growth_after_warmup": growth, "warmup_s": WARMUP, "quiet_samples": len(after),
+                "max_with_a_client": max(with_client) if with_client else None},
     "threads": {"min": min(n for *_, n in rss) if rss else None, "max": max(n for *_, n in rss) if rss else None},
     "recorder_frames_not_taken": not_taken, "recorder_write_errors": write_errors,
     "recorded_frames": recorded_frames, "recorded_channels": len(counts), "recorded_files": len(files),
@@ -241,7 +263,8 @@ report = {
 with open(os.path.join(OUT, "soak.json"), "w") as f:
     json.dump(report, f, indent=1)
 with open(os.path.join(OUT, "rss.txt"), "w") as f:
-    f.writelines(f"{t:.1f} {k} {n}\n" for t, k, n in rss)
+    # seconds, KiB, threads, 1 while a short-lived client was attached
+    f.writelines(f"{t:.1f} {k} {n} {0 if quiet(t) else 1}\n" for t, k, n in rss)
 
 if iox_missed != 0:
     failures.append(f"the iceoryx2 subscriber missed {iox_missed} frames the loop did not drop")
@@ -249,7 +272,9 @@ if ros_missed != 0:
     failures.append(f"the DDS subscriber missed {ros_missed} frames ({ros_out.strip()})")
 if system_allocs != 0:
     failures.append(f"{system_allocs} system allocations on the loop thread")
-if growth is None or growth > GROWTH_LIMIT_KIB:
+if len(after) < 8:
+    failures.append(f"only {len(after)} RSS samples without a short-lived client after the warm-up: no growth figure")
+elif growth is None or growth > GROWTH_LIMIT_KIB:
     failures.append(f"resident set grew {growth} KiB after the {WARMUP:.0f} s warm-up (limit {GROWTH_LIMIT_KIB})")
 if not_taken or write_errors:
     failures.append(f"recorder: {not_taken} frames not taken, {write_errors} write errors")
@@ -268,7 +293,8 @@ print(f"""soak: {DURATION:.0f} s
   loop heap: {system_allocs} system allocations
   RSS: start {report['rss_kib']['start']} KiB, after {WARMUP:.0f} s {report['rss_kib']['after_warmup']} KiB, \
 end {report['rss_kib']['end']} KiB, max {report['rss_kib']['max']} KiB: grew {growth} KiB after the warm-up \
-(medians of {N} samples; threads {report['threads']['min']}-{report['threads']['max']})
+(medians of {N} of {len(after)} samples without a short-lived client; with one attached up to \
+{report['rss_kib']['max_with_a_client']} KiB; threads {report['threads']['min']}-{report['threads']['max']})
   recorder: {not_taken} frames not taken, {write_errors} write errors; {recorded_frames} frames in \
 {len(counts)} channels of {len(files)} file(s) read back with the official readers (CRCs checked)
   clients: {clients['fire']} fire commands ({clients['acknowledged']} acknowledged, {clients['rejected']} rejected, \

@@ -346,31 +346,8 @@ pub struct ControlPorts {
 impl ControlPorts {
     /// Creates the command and event services.
     pub fn create(node: &Node<ipc::Service>) -> Result<Self, IoxError> {
-        let cname = service_name(COMMAND_SERVICE)?;
-        let commands = node
-            .service_builder(&cname)
-            .publish_subscribe::<CommandRecord>()
-            .max_publishers(MAX_COMMAND_PUBLISHERS)
-            .max_subscribers(4)
-            .subscriber_max_buffer_size(COMMAND_BUFFER)
-            .history_size(0)
-            .enable_safe_overflow(true)
-            .open_or_create()
-            .map_err(err(format!("service {COMMAND_SERVICE}")))?
-            .subscriber_builder()
-            .buffer_size(COMMAND_BUFFER)
-            .create()
-            .map_err(err(format!("subscriber on {COMMAND_SERVICE}")))?;
-        let command_listener = node
-            .service_builder(&cname)
-            .event()
-            .max_notifiers(MAX_COMMAND_PUBLISHERS)
-            .max_listeners(4)
-            .open_or_create()
-            .map_err(err(format!("event service {COMMAND_SERVICE}")))?
-            .listener_builder()
-            .create()
-            .map_err(err(format!("listener on {COMMAND_SERVICE}")))?;
+        // The events first: its single publisher is what names a second
+        // driver on the same domain.
         let ename = service_name(EVENT_SERVICE)?;
         let events = node
             .service_builder(&ename)
@@ -400,6 +377,36 @@ impl ControlPorts {
             .notifier_builder()
             .create()
             .map_err(err(format!("notifier on {EVENT_SERVICE}")))?;
+        let cname = service_name(COMMAND_SERVICE)?;
+        let commands = node
+            .service_builder(&cname)
+            .publish_subscribe::<CommandRecord>()
+            .max_publishers(MAX_COMMAND_PUBLISHERS)
+            // Only the control thread subscribes. Every client's publisher
+            // data segment holds max_subscribers × COMMAND_BUFFER records, and
+            // the driver maps it (under mlockall: resident) while the client
+            // is connected: 1.8 MiB a client with one subscriber, 7.2 with
+            // four (`scripts/soak`, NOTES issue 16).
+            .max_subscribers(1)
+            .subscriber_max_buffer_size(COMMAND_BUFFER)
+            .history_size(0)
+            .enable_safe_overflow(true)
+            .open_or_create()
+            .map_err(err(format!("service {COMMAND_SERVICE}")))?
+            .subscriber_builder()
+            .buffer_size(COMMAND_BUFFER)
+            .create()
+            .map_err(err(format!("subscriber on {COMMAND_SERVICE}")))?;
+        let command_listener = node
+            .service_builder(&cname)
+            .event()
+            .max_notifiers(MAX_COMMAND_PUBLISHERS)
+            .max_listeners(4)
+            .open_or_create()
+            .map_err(err(format!("event service {COMMAND_SERVICE}")))?
+            .listener_builder()
+            .create()
+            .map_err(err(format!("listener on {COMMAND_SERVICE}")))?;
         Ok(Self {
             commands,
             command_listener,
