@@ -9,12 +9,15 @@
 //! - [`resim`] and [`replay`]: a recording re-simulated bit for bit, or
 //!   republished as recorded;
 //! - [`outputs`]: the outputs to platform controllers of a paced run;
+//! - `run_record` and `bridge_summary`: what a paced run records about
+//!   itself (its recording's metadata) and its bridges' summary lines;
 //! - [`signal`]: SIGINT/SIGTERM as a stop flag that every runner polls.
 //!
 //! Nothing here parses a command line or prints: the binary does (it hands
 //! in a `say` callback for the lines a paced run tells while it starts, and
 //! a [`Progress`] callback for long work).
 
+mod bridge_summary;
 pub mod collector;
 pub mod error;
 pub mod offline;
@@ -23,6 +26,7 @@ pub mod paced;
 pub mod plan;
 pub mod replay;
 pub mod resim;
+mod run_record;
 pub mod signal;
 pub mod view;
 

@@ -6,13 +6,13 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use bridges::control::{self, ControlPortsSpec, ControlReport};
+use bridges::control::{self, ControlPortsSpec};
 use bridges::drain;
 use bridges::fanout::LoopSink;
 use bridges::intake::{Intake, IntakeConfig, NamedProgram};
 use bridges::iox::{COMMAND_SERVICE, EVENT_SERVICE, MOTION_SERVICE};
-use bridges::motion_thread::{self, MotionThreadReport};
-use bridges::ros::{self, RosConfig, RosPorts, RosStats};
+use bridges::motion_thread;
+use bridges::ros::{self, RosConfig, RosPorts};
 use motion_profiles::ModelVisitor;
 use rt_core::command::{Event, Handoff, command_queue};
 use rt_core::executive::Executive;
@@ -22,11 +22,14 @@ use rt_core::time::NS_PER_S;
 use rt_core::{LiveStats, LoopStats, Model, MotionFrame};
 use std::fmt::Write as _;
 
-use recordings::recorder::{self, RecordReport, RecorderConfig, RecorderPorts};
+use recordings::recorder::{self, RecorderConfig, RecorderPorts};
 
+use crate::bridge_summary::{BridgeReport, write_bridges};
 use crate::collector::{Collector, finish_report};
 use crate::error::{Error, Result, invalid};
 use crate::plan::{Plan, cueing, schedule_commands};
+pub use crate::run_record::RecordOptions;
+use crate::run_record::{RunFacts, record_config, topic_names};
 use crate::signal::{install_stop_signal, stop_flag, stopped};
 
 /// `writeln!` into a `String` (which cannot fail).
@@ -61,22 +64,6 @@ pub struct PacedOptions {
     pub wait_subscribers: Option<(usize, Duration)>,
 }
 
-/// Where and how a paced run records.
-#[derive(Clone, Debug)]
-pub struct RecordOptions {
-    /// Directory of the recordings.
-    pub dir: PathBuf,
-    /// The ROS 2 node name the topics are named after (also without ROS 2).
-    pub node_name: String,
-    /// Prefix of the frame ids.
-    pub frame_prefix: String,
-    /// A new file every this long of sim time (`None`: one file).
-    pub split_every_ns: Option<u64>,
-    /// The command that adds message indexes to each closed file, its path
-    /// appended (the CLI: `launchsim index`; `recordings::index`).
-    pub indexer: Option<Vec<std::ffi::OsString>>,
-}
-
 struct PacedJob<'a> {
     say: &'a dyn Fn(&str),
     warn: &'a dyn Fn(&str),
@@ -96,16 +83,6 @@ struct PacedJob<'a> {
     status: bridges::status::StatusRecord,
     view: Option<stations::foxglove_view::ViewConfig>,
     outputs: Vec<stations::outputs::spec::OutputSpec>,
-}
-
-/// What a paced run reports besides the loop statistics.
-struct BridgeReport {
-    outputs: Vec<stations::outputs::thread::OutputReport>,
-    record: Option<RecordReport>,
-    control: ControlReport,
-    ros: Option<RosStats>,
-    motion: Option<MotionThreadReport>,
-    view: Option<stations::foxglove_view::ViewReport>,
 }
 
 use bridges::control::overflow_counter as handoff_counter;
@@ -429,144 +406,6 @@ impl ModelVisitor for PacedJob<'_> {
     }
 }
 
-fn write_bridges(out: &mut String, b: &BridgeReport) {
-    let c = &b.control;
-    for o in &b.outputs {
-        line!(out, "{}", crate::outputs::line(o));
-    }
-    if c.output_stalls > 0 {
-        line!(
-            out,
-            "outputs: {} stall(s) of an output thread, its fault reported for it ({} retried: queue full)",
-            c.output_stalls,
-            c.output_stall_reports_retried
-        );
-    }
-    if let Some(r) = &b.record {
-        line!(
-            out,
-            "recording: {} ({} frames, {} messages, {:.1} MB, recorder CPU {:.2} s; {} frames not taken, {} write errors{})",
-            r.path.display(),
-            r.frames,
-            r.messages,
-            r.bytes as f64 / 1e6,
-            r.cpu_ns as f64 / 1e9,
-            r.frames_lost,
-            r.write_errors,
-            r.first_error
-                .as_ref()
-                .map_or(String::new(), |e| format!(": {e}"))
-        );
-        if r.parts > 1 {
-            line!(
-                out,
-                "recording split into {} files: {} … {}",
-                r.parts,
-                r.path.display(),
-                recordings::recorder::part_path(&r.path, r.parts).display()
-            );
-        }
-        if r.indexed > 0 || !r.index_failures.is_empty() {
-            line!(
-                out,
-                "recording: {} of {} files given message indexes{}",
-                r.indexed,
-                r.parts,
-                r.index_failures
-                    .iter()
-                    .map(|f| format!("; {f}"))
-                    .collect::<String>()
-            );
-        }
-        if let Some(why) = &r.stopped {
-            line!(
-                out,
-                "recording STOPPED before the end: {why}; the file is complete up to there, {} frames after it not recorded",
-                r.frames_not_recorded
-            );
-        }
-    }
-    if let Some(v) = &b.view {
-        line!(out, "{}", crate::view::line(v));
-    }
-    line!(
-        out,
-        "loop heap: {} system allocations, {} from the RT pool",
-        rt_core::rt_alloc::system_allocations_on_rt_threads(),
-        rt_core::rt_alloc::pool_allocations()
-    );
-    let (heap, in_use) = rt_core::rt_setup::heap_usage();
-    line!(
-        out,
-        "process heap: {} KiB, {} KiB of it in use at the end",
-        heap / 1024,
-        in_use / 1024
-    );
-    line!(out, "bridges:");
-    line!(
-        out,
-        "  commands: {} received, {} rejected at intake ({} by the rate limit); {} events published",
-        c.intake.received,
-        c.intake.rejected,
-        c.intake.rate_limited,
-        c.events
-    );
-    if c.flights_sent + c.flight_overflows > 0 {
-        line!(
-            out,
-            "  flights: {} rounds flown off the loop, {} not taken by the flight thread, {} unfinished at the end",
-            c.flights_sent,
-            c.flight_overflows,
-            c.flights_unfinished
-        );
-    }
-    if let Some(m) = &b.motion {
-        line!(
-            out,
-            "  iceoryx2: {} frames sent by the motion thread ({} waited a tick or more, at most {} at once), frame send failures {}, notify failures {}, event send failures {}, status send failures {}",
-            m.sent,
-            m.delayed,
-            m.max_batch,
-            m.send_failures,
-            m.notify_failures,
-            c.iox_event_failures,
-            c.iox_status_failures
-        );
-    }
-    if let Some(r) = &b.ros {
-        line!(
-            out,
-            "  ROS 2: {} frames published of {} taken, {} events, {} service calls ({} succeeded), {} topic commands, {} write failures, {} commands not taken by the control thread",
-            r.published,
-            r.frames,
-            r.events,
-            r.service_calls,
-            r.service_successes,
-            r.topic_commands,
-            r.write_failures,
-            r.command_overflows
-        );
-        if r.name_clashes > 0 {
-            line!(
-                out,
-                "  ROS 2: WARNING: {} other participant(s) declared a node of this node's name (see the warning at the time)",
-                r.name_clashes
-            );
-        }
-    }
-    if let Some(d) = &c.last_diagnostics {
-        let lost: Vec<String> = d
-            .overflows
-            .iter()
-            .filter(|(_, v)| *v > 0)
-            .map(|(n, v)| format!("{n} {v}"))
-            .collect();
-        if !lost.is_empty() {
-            line!(out, "  overflows: {}", lost.join(", "));
-        }
-    }
-}
-
 /// Runs `plan` paced in real time with its bridges; `say` receives the
 /// lines worth telling while it starts (where it publishes and records),
 /// `warn_fn` what the machine did not grant (real-time measures). Gives
@@ -598,10 +437,14 @@ pub fn paced(
         .collect();
     intake.isolation =
         motion_profiles::isolation_check(&plan.profile).map(bridges::intake::IsolationCheck);
-    let record = o
-        .record
-        .as_ref()
-        .map(|r| record_config(&o, r, plan, o.ros.as_ref()));
+    let record = o.record.as_ref().map(|r| {
+        let facts = RunFacts {
+            overrun: o.overrun,
+            rt: &o.rt,
+            iceoryx: o.iceoryx,
+        };
+        record_config(&facts, r, plan, o.ros.as_ref())
+    });
     if let Some(r) = record.as_ref().filter(|r| r.split_every_ticks.is_none()) {
         warn_fn(&format!(
             "warning: recording {} as one file: its chunk index grows ~1.7 KB/s (~6 MiB an hour) until the file closes; --split-every bounds it",
@@ -653,113 +496,4 @@ pub fn paced(
     write_bridges(&mut out, &bridges);
     line!(out, "{}", stats.result_line());
     Ok((out, error))
-}
-
-fn host_name() -> String {
-    let mut buf = [0u8; 256];
-    // SAFETY: the buffer is valid for its length; gethostname NUL-terminates
-    // on success (truncation is cut at the first NUL below).
-    let rc = unsafe { libc::gethostname(buf.as_mut_ptr().cast(), buf.len()) };
-    if rc != 0 {
-        return "unknown".into();
-    }
-    let end = buf.iter().position(|&b| b == 0).unwrap_or(buf.len());
-    String::from_utf8_lossy(&buf[..end]).into_owned()
-}
-
-/// Everything needed to re-run the session, as the recording's metadata.
-fn record_config(
-    a: &PacedOptions,
-    r: &RecordOptions,
-    plan: &Plan,
-    ros: Option<&RosConfig>,
-) -> RecorderConfig {
-    let now_s = rt_core::pacing::realtime_ns().div_euclid(1_000_000_000);
-    let dir = r.dir.clone();
-    let name = plan
-        .profile
-        .source
-        .trim_start_matches("<bundled ")
-        .trim_end_matches('>')
-        .rsplit('/')
-        .next()
-        .unwrap_or("profile")
-        .trim_end_matches(".toml")
-        .to_string();
-    let (namespace, _) = topic_names(ros, Some(r));
-    let mut m = std::collections::BTreeMap::new();
-    m.insert("launchsim version".into(), env!("CARGO_PKG_VERSION").into());
-    m.insert("profile".into(), plan.profile.source.clone());
-    m.insert("profile model".into(), plan.profile.model_name().into());
-    m.insert(
-        "profile fnv1a64".into(),
-        recorder::fnv1a64(plan.profile.text.as_bytes()),
-    );
-    m.insert("dt_ns".into(), plan.dt_ns.to_string());
-    m.insert("rate_hz".into(), format!("{}", 1e9 / plan.dt_ns as f64));
-    m.insert("ticks".into(), plan.ticks.to_string());
-    m.insert(
-        "command-line commands".into(),
-        plan.commands
-            .iter()
-            .map(|(t, k)| format!("{k}@{t}"))
-            .collect::<Vec<_>>()
-            .join(","),
-    );
-    m.insert("platform".into(), plan.platform.source.clone());
-    m.insert(
-        "flights".into(),
-        if plan.flights { "on" } else { "off" }.into(),
-    );
-    m.insert(
-        "platform fnv1a64".into(),
-        recorder::fnv1a64(plan.platform.text.as_bytes()),
-    );
-    m.insert(
-        "overrun policy".into(),
-        match a.overrun {
-            OverrunPolicy::CatchUp { max_late } => format!("catch-up, max {max_late} late"),
-            OverrunPolicy::Skip => "skip".into(),
-        },
-    );
-    m.insert("real-time requested".into(), format!("{:?}", a.rt));
-    m.insert("host".into(), host_name());
-    m.insert("start (unix s)".into(), now_s.to_string());
-    m.insert("iceoryx2".into(), a.iceoryx.to_string());
-    m.insert(
-        "ROS 2".into(),
-        ros.map_or("off".into(), |r| {
-            format!(
-                "{namespace} domain {} decimation {}",
-                r.domain_id, r.decimation
-            )
-        }),
-    );
-    RecorderConfig {
-        path: recorder::file_name(&dir, now_s, &name),
-        namespace,
-        frame_prefix: r.frame_prefix.clone(),
-        metadata: m,
-        profile_text: plan.profile.text.clone(),
-        platform_text: Some(plan.platform.text.clone()),
-        // 80 ms: with the recorder's 5 ms polling, the last flushed chunk is never
-        // more than 100 ms old (issue 4: a crash loses at most 100 ms).
-        flush_every: Duration::from_millis(80),
-        split_every_ticks: r.split_every_ns.map(|ns| (ns / plan.dt_ns).max(1)),
-        indexer: r.indexer.clone(),
-    }
-}
-
-/// The topic namespace and frame-id prefix of a run's views: the ROS 2
-/// node's, else the recording's, else launchsim's defaults.
-fn topic_names(ros: Option<&RosConfig>, record: Option<&RecordOptions>) -> (String, String) {
-    match (ros, record) {
-        (Some(r), _) if r.namespace != "/" => (
-            format!("{}/{}", r.namespace.trim_end_matches('/'), r.node_name),
-            r.frame_prefix.clone(),
-        ),
-        (Some(r), _) => (format!("/{}", r.node_name), r.frame_prefix.clone()),
-        (None, Some(r)) => (format!("/{}", r.node_name), r.frame_prefix.clone()),
-        (None, None) => ("/launchsim".into(), "launchsim_".into()),
-    }
 }
