@@ -72,3 +72,68 @@ fn a_command_flood_is_rejected_counted_and_does_not_lock_out_the_operator() {
     assert!(out.contains("ticks 7000"), "{out}");
     assert!(out.contains("launches 1"), "{out}");
 }
+
+/// Well-formed commands pass the intake at its rate limit (1000/s) and each
+/// becomes an event: the run's summary keeps the first and the last 1000
+/// event lines and counts the rest, so that a driver flooded all day does
+/// not grow without bound (driver::collector::Notes).
+#[test]
+fn a_flood_of_well_formed_commands_leaves_a_bounded_summary() {
+    let prefix = iox_prefix("flood_valid");
+    let mut drv = launchsim();
+    drv.args([
+        "run",
+        "--no-ros",
+        "--no-rt",
+        "--no-record",
+        "--no-foxglove",
+        "--max-late",
+        "10000",
+        "--duration",
+        "7s",
+    ])
+    .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut drv = spawn(drv);
+    wait_for_driver(&prefix);
+    let mut flood = launchsim();
+    flood
+        .args([
+            "bench",
+            "flood",
+            "--valid",
+            "--rate",
+            "100000",
+            "--duration",
+            "3s",
+        ])
+        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let (ok, fout, ferr) = output(spawn(flood).take());
+    assert!(ok, "{fout}{ferr}");
+    let (ok, out, err) = output(drv.take());
+    assert!(ok, "driver: {out}{err}");
+    let events: Vec<&str> = out
+        .lines()
+        .skip_while(|l| *l != "events:")
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .collect();
+    let applied = events
+        .iter()
+        .filter(|l| l.contains(" engage (tick "))
+        .count();
+    let omitted = events
+        .iter()
+        .find_map(|l| l.strip_prefix("  … "))
+        .and_then(|l| l.split(' ').next())
+        .and_then(|n| n.parse::<usize>().ok())
+        .unwrap_or_else(|| panic!("no line of omitted events: {out}"));
+    // More than the 2000 kept lines arrived (a second of the rate limit at least).
+    assert!(omitted >= 1, "{out}");
+    assert_eq!(
+        events.len(),
+        2001,
+        "the first 1000, the omitted count, the last 1000"
+    );
+    // Nearly all of them the engages (a dropped tick would be a line too).
+    assert!(applied >= 1900, "{applied} engages listed: {out}");
+}

@@ -31,6 +31,11 @@ pub struct FloodArgs {
     /// How long.
     #[arg(long, default_value = "3s")]
     pub duration: String,
+    /// Send well-formed engages at once instead: the intake passes them
+    /// (its rate limit aside) and the executive applies each (an engaged
+    /// platform stays engaged), an event and a summary line per command.
+    #[arg(long)]
+    pub valid: bool,
 }
 
 /// `launchsim bench iox-latency`.
@@ -98,7 +103,12 @@ pub fn flood(a: FloodArgs) -> Result<()> {
     let mut next = t0;
     while monotonic_ns() - t0 < ns {
         for _ in 0..batch {
-            match client.send_quiet(&bad_command(sender, sent)) {
+            let c = if a.valid {
+                CommandRecord::new(command_kind::ENGAGE, sender, sent, timing::NOW, 0)
+            } else {
+                bad_command(sender, sent)
+            };
+            match client.send_quiet(&c) {
                 Ok(_) => sent += 1,
                 Err(_) => failed += 1,
             }

@@ -1,6 +1,7 @@
 //! What a run reports: the collector on the drain thread (peaks, events,
 //! CSV), and the report it makes at the end.
 
+use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::fs::File;
 use std::io::BufWriter;
@@ -9,7 +10,6 @@ use std::path::Path;
 use bridges::drain::Consumer;
 use recordings::csv::CsvWriter;
 use rt_core::command::Event;
-use rt_core::executive::RunLog;
 use rt_core::model::RoundImpact;
 use rt_core::summary::Peaks;
 use rt_core::time::format_ns_as_s;
@@ -25,16 +25,67 @@ macro_rules! line {
     }};
 }
 
+/// Event lines the report keeps from the start of a run.
+pub const NOTES_HEAD: usize = 1000;
+/// Event lines the report keeps from the end of a run.
+pub const NOTES_TAIL: usize = 1000;
+
+/// The report's event lines: the first [`NOTES_HEAD`] and the last
+/// [`NOTES_TAIL`]; those in between are counted. A driver runs all day, and
+/// a flood of bad commands is rejected at up to the rate limit's 1000 a
+/// second, each a line of ~100 bytes with its allocation: kept whole, that
+/// is ~100 KB/s for as long as the flood lasts (issue 16). The recording and
+/// the event services carry every event.
+#[derive(Debug, Default)]
+pub struct Notes {
+    head: Vec<String>,
+    tail: VecDeque<String>,
+    omitted: u64,
+}
+
+impl Notes {
+    /// Adds a line; past the head, the oldest line of the tail goes.
+    pub fn push(&mut self, line: String) {
+        if self.head.len() < NOTES_HEAD {
+            self.head.push(line);
+            return;
+        }
+        if self.tail.len() == NOTES_TAIL {
+            self.tail.pop_front();
+            self.omitted += 1;
+        }
+        self.tail.push_back(line);
+    }
+
+    /// No line at all.
+    pub fn is_empty(&self) -> bool {
+        self.head.is_empty()
+    }
+
+    /// Lines dropped between the head and the tail.
+    pub fn omitted(&self) -> u64 {
+        self.omitted
+    }
+
+    /// The kept lines, in order, the head then the tail.
+    pub fn head(&self) -> &[String] {
+        &self.head
+    }
+
+    /// The last lines (after [`Self::omitted`] others).
+    pub fn tail(&self) -> impl Iterator<Item = &String> {
+        self.tail.iter()
+    }
+}
+
 /// Collects what the drain thread sees.
 pub struct Collector {
     /// Peaks of the run's motion.
     pub peaks: Peaks,
-    /// The commands as they took effect and the dropped ranges.
-    pub log: RunLog,
     csv: Option<CsvWriter<BufWriter<File>>>,
     csv_error: Option<std::io::Error>,
-    /// One line per event worth reporting.
-    pub notes: Vec<String>,
+    /// One line per event worth reporting (bounded: [`Notes`]).
+    pub notes: Notes,
     dt_ns: u64,
     /// Rounds that left their tube, with their tick.
     pub rounds: Vec<(u64, rt_core::model::RoundExit)>,
@@ -53,10 +104,9 @@ impl Collector {
         };
         Ok(Self {
             peaks: Peaks::default(),
-            log: RunLog::default(),
             csv,
             csv_error: None,
-            notes: Vec::new(),
+            notes: Notes::default(),
             dt_ns,
             rounds: Vec::new(),
         })
@@ -74,7 +124,6 @@ impl Consumer for Collector {
     }
 
     fn event(&mut self, e: &Event) {
-        self.log.note(e);
         let t = |tick: u64| format_ns_as_s(tick * self.dt_ns);
         match *e {
             // Scheduling is acknowledged to the sender; the report lists what happened.
@@ -250,7 +299,17 @@ pub fn finish_report(
     if c.notes.is_empty() {
         line!(out, "  (none)");
     }
-    for n in &c.notes {
+    for n in c.notes.head() {
+        line!(out, "  {n}");
+    }
+    if c.notes.omitted() > 0 {
+        line!(
+            out,
+            "  … {} more events not listed here (the first {NOTES_HEAD} and the last {NOTES_TAIL} are)",
+            c.notes.omitted()
+        );
+    }
+    for n in c.notes.tail() {
         line!(out, "  {n}");
     }
     write_impacts(&mut out, plan, &c, flown);
@@ -276,4 +335,36 @@ pub fn finish_report(
             source,
         }),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn notes_keep_their_head_and_tail_and_count_the_rest() {
+        let mut n = Notes::default();
+        assert!(n.is_empty());
+        let total = NOTES_HEAD + NOTES_TAIL + 123;
+        for k in 0..total {
+            n.push(format!("line {k}"));
+        }
+        assert_eq!(n.omitted(), 123);
+        assert_eq!(n.head().len(), NOTES_HEAD);
+        assert_eq!(n.head()[0], "line 0");
+        assert_eq!(n.head()[NOTES_HEAD - 1], format!("line {}", NOTES_HEAD - 1));
+        let tail: Vec<_> = n.tail().collect();
+        assert_eq!(tail.len(), NOTES_TAIL);
+        assert_eq!(*tail[0], format!("line {}", NOTES_HEAD + 123));
+        assert_eq!(*tail[NOTES_TAIL - 1], format!("line {}", total - 1));
+    }
+
+    #[test]
+    fn a_short_run_keeps_every_line() {
+        let mut n = Notes::default();
+        for k in 0..10 {
+            n.push(format!("line {k}"));
+        }
+        assert_eq!((n.omitted(), n.head().len(), n.tail().count()), (0, 10, 0));
+    }
 }
