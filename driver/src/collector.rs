@@ -32,10 +32,10 @@ pub const NOTES_TAIL: usize = 1000;
 
 /// The report's event lines: the first [`NOTES_HEAD`] and the last
 /// [`NOTES_TAIL`]; those in between are counted. A driver runs all day, and
-/// a flood of bad commands is rejected at up to the rate limit's 1000 a
-/// second, each a line of ~100 bytes with its allocation: kept whole, that
-/// is ~100 KB/s for as long as the flood lasts (issue 16). The recording and
-/// the event services carry every event.
+/// well-formed commands reach the executive at up to the intake's rate
+/// limit, 1000 a second, each an event and a line of 30-120 bytes with its
+/// allocation: kept whole, 30-120 KB/s for as long as a flood lasts (issue
+/// 16). The recording and the event services carry every event.
 #[derive(Debug, Default)]
 pub struct Notes {
     head: Vec<String>,
