@@ -78,6 +78,10 @@ impl Notes {
     }
 }
 
+/// Rounds the report lists (as many as the control thread keeps impacts
+/// of, `bridges::control`); later ones are counted.
+pub const MAX_LISTED_ROUNDS: usize = 10_000;
+
 /// Collects what the drain thread sees.
 pub struct Collector {
     /// Peaks of the run's motion.
@@ -87,8 +91,11 @@ pub struct Collector {
     /// One line per event worth reporting (bounded: [`Notes`]).
     pub notes: Notes,
     dt_ns: u64,
-    /// Rounds that left their tube, with their tick.
+    /// Rounds that left their tube, with their tick: the first
+    /// [`MAX_LISTED_ROUNDS`] (~120 B each, for the report's table).
     pub rounds: Vec<(u64, rt_core::model::RoundExit)>,
+    /// Every round that left its tube.
+    pub rounds_total: u64,
 }
 
 impl Collector {
@@ -109,6 +116,7 @@ impl Collector {
             notes: Notes::default(),
             dt_ns,
             rounds: Vec::new(),
+            rounds_total: 0,
         })
     }
 }
@@ -167,7 +175,10 @@ impl Consumer for Collector {
                     exit.round,
                     exit.tube
                 ));
-                self.rounds.push((tick, exit));
+                self.rounds_total += 1;
+                if self.rounds.len() < MAX_LISTED_ROUNDS {
+                    self.rounds.push((tick, exit));
+                }
             }
             Event::Stoppage { tick, stoppage } => self.notes.push(format!(
                 "{} STOPPAGE with round {}: {}; the burst ended (reset to clear)",
@@ -211,7 +222,7 @@ fn write_impacts(
     line!(
         out,
         "rounds ({} left their tubes, {} flown; deviation + = right of the aim):",
-        c.rounds.len(),
+        c.rounds_total,
         impacts.len()
     );
     line!(
@@ -233,6 +244,19 @@ fn write_impacts(
             i.time_of_flight_s
         );
     }
+    write_unlisted(out, c);
+}
+
+/// The line saying how many rounds the table leaves out, if any.
+fn write_unlisted(out: &mut String, c: &Collector) {
+    let listed = c.rounds.len() as u64;
+    if c.rounds_total > listed {
+        line!(
+            out,
+            "  … {} more rounds not listed here (the first {MAX_LISTED_ROUNDS} are)",
+            c.rounds_total - listed
+        );
+    }
 }
 
 /// The rounds table of a gun whose rounds have a chamber (AGS-17): each
@@ -251,7 +275,8 @@ pub fn write_gun_rounds(out: &mut String, plan: &Plan, c: &Collector) {
     let ignition = |(tick, e): &(u64, rt_core::model::RoundExit)| {
         (tick * plan.dt_ns + e.offset_ns) as f64 * 1e-9 - e.time_in_bore_s
     };
-    line!(out, "rounds ({} fired):", gun.len());
+    let unlisted = c.rounds_total - c.rounds.len() as u64;
+    line!(out, "rounds ({} fired):", gun.len() as u64 + unlisted);
     line!(
         out,
         "  round  ignition [s]  peak [MPa]  muzzle [m/s]  in bore [ms]  cycle [s]  bounce v [mrad]  bounce h [mrad]"
@@ -274,6 +299,7 @@ pub fn write_gun_rounds(out: &mut String, plan: &Plan, c: &Collector) {
             (e.traverse_rad - e.laid_traverse_rad) * 1e3
         );
     }
+    write_unlisted(out, c);
 }
 
 /// The run's report (profile, events, impacts, peaks, loop statistics),
@@ -357,6 +383,35 @@ mod tests {
         assert_eq!(tail.len(), NOTES_TAIL);
         assert_eq!(*tail[0], format!("line {}", NOTES_HEAD + 123));
         assert_eq!(*tail[NOTES_TAIL - 1], format!("line {}", total - 1));
+    }
+
+    #[test]
+    fn rounds_past_the_listed_ones_are_counted_not_kept() {
+        let mut c = Collector::new(None, 1_000_000).expect("collector");
+        let exit = rt_core::model::RoundExit {
+            round: 0,
+            tube: 0,
+            offset_ns: 0,
+            laid_elevation_rad: 0.0,
+            laid_traverse_rad: 0.0,
+            elevation_rad: 0.0,
+            traverse_rad: 0.0,
+            pitch_rate_rad_s: 0.0,
+            yaw_rate_rad_s: 0.0,
+            tip_velocity_m_s: [0.0; 3],
+            height_m: 0.0,
+            muzzle_velocity_m_s: 0.0,
+            peak_pressure_pa: 0.0,
+            time_in_bore_s: 0.0,
+        };
+        for k in 0..MAX_LISTED_ROUNDS as u64 + 7 {
+            c.event(&Event::RoundExit { tick: k, exit });
+        }
+        assert_eq!(c.rounds.len(), MAX_LISTED_ROUNDS);
+        assert_eq!(c.rounds_total, MAX_LISTED_ROUNDS as u64 + 7);
+        let mut out = String::new();
+        write_unlisted(&mut out, &c);
+        assert!(out.contains("… 7 more rounds not listed here"), "{out}");
     }
 
     #[test]
