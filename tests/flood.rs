@@ -19,9 +19,9 @@ fn number_after(text: &str, key: &str) -> u64 {
         .unwrap_or_else(|| panic!("number after {key} in {text}"))
 }
 
-#[test]
-fn a_command_flood_is_rejected_counted_and_does_not_lock_out_the_operator() {
-    let prefix = iox_prefix("flood");
+/// A 7-s driver on `prefix` (no ROS 2, no real-time measures, up to 10 000
+/// late ticks before it drops), started and serving.
+fn start_driver(prefix: &str, extra: &[&str]) -> Guard {
     let mut drv = launchsim();
     drv.args([
         "run",
@@ -32,14 +32,28 @@ fn a_command_flood_is_rejected_counted_and_does_not_lock_out_the_operator() {
         "--duration",
         "7s",
     ])
-    .env("LAUNCHSIM_IOX_PREFIX", &prefix);
-    let mut drv = spawn(drv);
-    wait_for_driver(&prefix);
+    .args(extra)
+    .env("LAUNCHSIM_IOX_PREFIX", prefix);
+    let drv = spawn(drv);
+    wait_for_driver(prefix);
+    drv
+}
+
+/// `launchsim bench flood` at 100 000 commands/s for 3 s on `prefix`.
+fn flood_client(prefix: &str, extra: &[&str]) -> std::process::Command {
     let mut flood = launchsim();
     flood
         .args(["bench", "flood", "--rate", "100000", "--duration", "3s"])
-        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
-    let mut flood = spawn(flood);
+        .args(extra)
+        .env("LAUNCHSIM_IOX_PREFIX", prefix);
+    flood
+}
+
+#[test]
+fn a_command_flood_is_rejected_counted_and_does_not_lock_out_the_operator() {
+    let prefix = iox_prefix("flood");
+    let mut drv = start_driver(&prefix, &[]);
+    let mut flood = spawn(flood_client(&prefix, &[]));
     std::thread::sleep(std::time::Duration::from_millis(1500));
     let o = launchsim()
         .args(["fire", "--timeout", "2s"])
@@ -80,33 +94,8 @@ fn a_command_flood_is_rejected_counted_and_does_not_lock_out_the_operator() {
 #[test]
 fn a_flood_of_well_formed_commands_leaves_a_bounded_summary() {
     let prefix = iox_prefix("flood_valid");
-    let mut drv = launchsim();
-    drv.args([
-        "run",
-        "--no-ros",
-        "--no-rt",
-        "--no-record",
-        "--no-foxglove",
-        "--max-late",
-        "10000",
-        "--duration",
-        "7s",
-    ])
-    .env("LAUNCHSIM_IOX_PREFIX", &prefix);
-    let mut drv = spawn(drv);
-    wait_for_driver(&prefix);
-    let mut flood = launchsim();
-    flood
-        .args([
-            "bench",
-            "flood",
-            "--valid",
-            "--rate",
-            "100000",
-            "--duration",
-            "3s",
-        ])
-        .env("LAUNCHSIM_IOX_PREFIX", &prefix);
+    let mut drv = start_driver(&prefix, &["--no-record", "--no-foxglove"]);
+    let flood = flood_client(&prefix, &["--valid"]);
     let (ok, fout, ferr) = output(spawn(flood).take());
     assert!(ok, "{fout}{ferr}");
     let (ok, out, err) = output(drv.take());
