@@ -67,7 +67,7 @@ impl Notes {
         self.omitted
     }
 
-    /// The kept lines, in order, the head then the tail.
+    /// The first lines (at most [`NOTES_HEAD`]).
     pub fn head(&self) -> &[String] {
         &self.head
     }
