@@ -9,13 +9,6 @@ use bridges::motion_thread::MotionThreadReport;
 use bridges::ros::RosStats;
 use recordings::recorder::RecordReport;
 
-/// `writeln!` into a `String` (which cannot fail).
-macro_rules! line {
-    ($out:expr, $($t:tt)*) => {{
-        let _ = writeln!($out, $($t)*);
-    }};
-}
-
 /// What a paced run reports besides the loop statistics.
 pub(crate) struct BridgeReport {
     pub(crate) outputs: Vec<stations::outputs::thread::OutputReport>,

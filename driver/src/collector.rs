@@ -18,13 +18,6 @@ use rt_core::{LoopStats, MotionFrame};
 use crate::error::{Error, Result};
 use crate::plan::Plan;
 
-/// `writeln!` into a `String` (which cannot fail).
-macro_rules! line {
-    ($out:expr, $($t:tt)*) => {{
-        let _ = writeln!($out, $($t)*);
-    }};
-}
-
 /// Event lines the report keeps from the start of a run.
 pub const NOTES_HEAD: usize = 1000;
 /// Event lines the report keeps from the end of a run.

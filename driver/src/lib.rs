@@ -17,6 +17,14 @@
 //! in a `say` callback for the lines a paced run tells while it starts, and
 //! a [`Progress`] callback for long work).
 
+/// `writeln!` into a `String` (which cannot fail); the modules below use it
+/// with `std::fmt::Write` in scope.
+macro_rules! line {
+    ($out:expr, $($t:tt)*) => {{
+        let _ = writeln!($out, $($t)*);
+    }};
+}
+
 mod bridge_summary;
 pub mod collector;
 pub mod error;

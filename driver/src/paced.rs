@@ -32,13 +32,6 @@ pub use crate::run_record::RecordOptions;
 use crate::run_record::{RunFacts, record_config, topic_names};
 use crate::signal::{install_stop_signal, stop_flag, stopped};
 
-/// `writeln!` into a `String` (which cannot fail).
-macro_rules! line {
-    ($out:expr, $($t:tt)*) => {{
-        let _ = writeln!($out, $($t)*);
-    }};
-}
-
 /// How a paced run publishes and records.
 #[derive(Clone, Debug)]
 pub struct PacedOptions {
