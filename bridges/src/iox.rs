@@ -385,7 +385,7 @@ impl ControlPorts {
             // Only the control thread subscribes. Every client's publisher
             // data segment holds max_subscribers × COMMAND_BUFFER records, and
             // the driver maps it (under mlockall: resident) while the client
-            // is connected: 1.8 MiB a client with one subscriber, 7.2 with
+            // is connected: 1.9 MiB a client with one subscriber, 7.2 with
             // four (`scripts/soak`, NOTES issue 16).
             .max_subscribers(1)
             .subscriber_max_buffer_size(COMMAND_BUFFER)
