@@ -285,6 +285,47 @@ fn bench_tick_times_identical_offline_runs_and_refuses_a_single_one() {
 }
 
 #[test]
+fn bench_loop_pools_its_runs_and_refuses_a_spin_past_four_fifths_of_a_tick() {
+    let o = launchsim(&[
+        "bench",
+        "loop",
+        "--profile",
+        "mfu",
+        "--duration",
+        "200ms",
+        "--fire-every",
+        "100ms",
+        "--reps",
+        "2",
+        "--no-rt",
+        "--spin-us",
+        "800",
+    ]);
+    let (out, err) = text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("run 1/2: wake-up p50="), "{out}");
+    assert!(out.contains("run 2/2: wake-up p50="), "{out}");
+    assert!(out.contains("tick compute     n=400 "), "{out}");
+    assert!(
+        out.lines()
+            .any(|l| l.starts_with("RESULT tick_compute_us p50=") && l.ends_with("ticks=400")),
+        "{out}"
+    );
+    let o = launchsim(&["bench", "loop", "--reps", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o).1.contains("--reps 0"), "{}", text(&o).1);
+    let o = launchsim(&["bench", "loop", "--spin-us", "801", "--no-rt"]);
+    assert_ne!(o.status.code(), Some(0));
+    assert!(
+        text(&o)
+            .1
+            .contains("--spin-us 801: at most four fifths of a tick (800 µs"),
+        "{}",
+        text(&o).1
+    );
+}
+
+#[test]
 fn a_ros_distro_mismatch_is_refused_before_any_dds_starts() {
     let o = Command::new(env!("CARGO_BIN_EXE_launchsim"))
         .args([

@@ -51,6 +51,12 @@ pub struct LoopArgs {
     /// Real-time options of the loop thread.
     #[command(flatten)]
     pub rt: RtArgs,
+    /// Paced runs of the same launches, one after another: each run's line,
+    /// then the percentiles of all their ticks as one sample (a p99 of one
+    /// 3.5-s run rests on its 35 worst ticks, which one burst of the host's
+    /// other work can make).
+    #[arg(long, default_value_t = 1)]
+    pub reps: usize,
 }
 
 struct Job {
@@ -175,20 +181,54 @@ pub(crate) fn setup(
     Ok((profile, launches, cueing, dt_ns))
 }
 
+/// `p50/p99` of a histogram, µs, for a run's line.
+fn p50_p99(h: &rt_core::stats::Histogram) -> String {
+    let [a, b] = h.quantiles([0.5, 0.99]);
+    format!("p50={:.1}µs p99={:.1}µs", a as f64 / 1e3, b as f64 / 1e3)
+}
+
 /// `launchsim bench loop`.
 pub fn run(a: LoopArgs) -> Result<()> {
+    anyhow::ensure!(a.reps >= 1, "--reps 0: at least one run");
     let (profile, launches, cueing, dt_ns) = setup(&a.launches)?;
-    let job = Job {
-        launches,
-        rt: a.rt.config(dt_ns)?,
-        cueing,
-    };
-    let (stats, report) = motion_profiles::build(&profile, dt_ns, job)??;
-    if let Some(w) = report.warning() {
-        eprintln!("launchsim: {w}");
+    let rt = a.rt.config(dt_ns)?;
+    let mut pooled = LoopStats::default();
+    let mut granted = String::new();
+    for k in 1..=a.reps {
+        let job = Job {
+            launches,
+            rt: rt.clone(),
+            cueing: cueing.clone(),
+        };
+        let (stats, report) = motion_profiles::build(&profile, dt_ns, job)??;
+        if k == 1 {
+            if let Some(w) = report.warning() {
+                eprintln!("launchsim: {w}");
+            }
+            granted = report.granted.join(", ");
+        }
+        if a.reps > 1 {
+            out!(
+                "run {k}/{}: wake-up {}  tick compute {} p99.9={:.1}µs  late {} overruns {}",
+                a.reps,
+                p50_p99(&stats.wake_latency_ns),
+                p50_p99(&stats.compute_ns),
+                stats.compute_ns.quantile(0.999) as f64 / 1e3,
+                stats.late,
+                stats.overruns
+            );
+        }
+        pooled.merge(&stats);
+        if driver::signal::stopped() {
+            break;
+        }
     }
-    out!("real-time: {}", report.granted.join(", "));
-    out!("{stats}");
-    out!("{}", stats.result_line());
+    out!("real-time: {granted}");
+    if a.reps > 1 {
+        out!("all runs' ticks as one sample:");
+    }
+    out!("{pooled}");
+    out!("{}", pooled.result_line());
+    out!("{}", pooled.compute_result_line());
     Ok(())
 }

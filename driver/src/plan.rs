@@ -100,23 +100,32 @@ pub struct RtArgs {
     #[arg(long)]
     pub no_rt: bool,
     /// Sleep until this many µs before each tick's release, then spin on the
-    /// clock to it: the tick starts on time however slowly the host wakes a
-    /// sleeping CPU (virtual machines), for this share of the loop's CPU.
-    /// Less than half a tick. 0: sleep to the release.
+    /// clock to it, for this share of the loop's CPU: the tick starts on
+    /// time however slowly the host wakes a sleeping CPU, and (in a virtual
+    /// machine whose host runs others on the core while this one sleeps) a
+    /// sleep shorter than the host's halt polling keeps the tick's caches
+    /// warm (`--spin-us 800` at 1 kHz: BENCHMARKS.md, issue 15). At most
+    /// four fifths of a tick. 0: sleep to the release.
     #[arg(long, default_value_t = 0)]
     pub spin_us: u64,
 }
 
 impl RtArgs {
     /// The loop thread's real-time setup these options ask for, at ticks
-    /// of `dt_ns`; refuses a spin of half a tick or more.
+    /// of `dt_ns`; refuses a spin of more than four fifths of a tick: the
+    /// fifth left asleep is the motion thread's (it runs on the loop's CPU
+    /// while the loop sleeps) and keeps the loop's share of its CPU below
+    /// the kernel's real-time throttling (95 % by default).
     pub fn config(&self, dt_ns: u64) -> Result<RtConfig> {
         let spin_ns = self.spin_us.saturating_mul(1_000);
-        if spin_ns.saturating_mul(2) >= dt_ns {
+        let max_spin_ns = dt_ns / 5 * 4;
+        if spin_ns > max_spin_ns {
             invalid!(
-                "--spin-us {}: must be less than half a tick ({} µs at this rate)",
+                "--spin-us {}: at most four fifths of a tick ({} µs at this rate), so that the \
+                 loop's CPU sleeps a fifth of each tick (the motion thread's time, and the \
+                 kernel's real-time throttling at 95 %)",
                 self.spin_us,
-                dt_ns / 2_000
+                max_spin_ns / 1_000
             );
         }
         if self.no_rt {
@@ -305,7 +314,7 @@ mod tests {
     }
 
     #[test]
-    fn the_spin_reaches_the_loop_and_half_a_tick_is_refused() {
+    fn the_spin_reaches_the_loop_and_more_than_four_fifths_of_a_tick_is_refused() {
         assert_eq!(
             args(0, false).config(1_000_000).expect("accepted").spin_ns,
             0
@@ -322,18 +331,19 @@ mod tests {
             100_000
         );
         assert_eq!(
-            args(499, false)
+            args(800, false)
                 .config(1_000_000)
                 .expect("accepted")
                 .spin_ns,
-            499_000
+            800_000
         );
-        let e = args(500, false)
+        let e = args(801, false)
             .config(1_000_000)
             .expect_err("refused")
             .to_string();
-        assert!(e.contains("--spin-us 500") && e.contains("500 µs"), "{e}");
-        assert!(args(300, false).config(500_000).is_err());
+        assert!(e.contains("--spin-us 801") && e.contains("800 µs"), "{e}");
+        assert!(args(401, false).config(500_000).is_err());
+        assert!(args(400, false).config(500_000).is_ok());
         assert!(args(u64::MAX, false).config(1_000_000).is_err());
     }
 }

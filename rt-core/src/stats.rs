@@ -251,6 +251,21 @@ impl LoopStats {
 }
 
 impl LoopStats {
+    /// Adds another run's statistics into these (the histograms merged,
+    /// the counters summed): several runs' ticks as one sample.
+    pub fn merge(&mut self, other: &LoopStats) {
+        self.wake_latency_ns.merge(&other.wake_latency_ns);
+        self.compute_ns.merge(&other.compute_ns);
+        self.ticks += other.ticks;
+        self.late += other.late;
+        self.overruns += other.overruns;
+        self.dropped += other.dropped;
+        self.sink_overflows += other.sink_overflows;
+        self.event_overflows += other.event_overflows;
+        self.rejected_commands += other.rejected_commands;
+        self.faults += other.faults;
+    }
+
     /// The machine-readable line the benchmark scripts parse:
     /// `RESULT wake_latency_us p50=… p99=… p99.9=… max=… ticks=… late=… overruns=… dropped=…`.
     pub fn result_line(&self) -> String {
@@ -266,6 +281,20 @@ impl LoopStats {
             self.late,
             self.overruns,
             self.dropped
+        )
+    }
+
+    /// `RESULT tick_compute_us p50=… p99=… p99.9=… max=… ticks=…`.
+    pub fn compute_result_line(&self) -> String {
+        let c = &self.compute_ns;
+        let [p50, p99, p999] = c.quantiles([0.5, 0.99, 0.999]);
+        format!(
+            "RESULT tick_compute_us p50={:.1} p99={:.1} p99.9={:.1} max={:.1} ticks={}",
+            p50 as f64 / 1e3,
+            p99 as f64 / 1e3,
+            p999 as f64 / 1e3,
+            c.max() as f64 / 1e3,
+            self.ticks
         )
     }
 }
@@ -290,6 +319,39 @@ impl fmt::Display for LoopStats {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn merged_runs_are_one_sample_and_their_counters_add() {
+        let (mut a, mut b, mut one) =
+            (LoopStats::default(), LoopStats::default(), Histogram::new());
+        for v in (1..=99u64).map(|v| v * 1_000) {
+            a.compute_ns.record(v);
+            one.record(v);
+        }
+        b.compute_ns.record(500_000);
+        one.record(500_000);
+        a.ticks = 99;
+        b.ticks = 1;
+        a.late = 2;
+        b.late = 3;
+        b.rejected_commands = 4;
+        let mut pooled = a.clone();
+        pooled.merge(&b);
+        assert_eq!(pooled.compute_ns.count(), 100);
+        for q in [0.5, 0.99, 0.999, 1.0] {
+            assert_eq!(pooled.compute_ns.quantile(q), one.quantile(q), "q {q}");
+        }
+        assert!(
+            pooled.compute_ns.quantile(0.99) < 100_000,
+            "the 99th of 100"
+        );
+        assert_eq!(pooled.compute_ns.max(), 500_000);
+        assert_eq!((pooled.ticks, pooled.late), (100, 5));
+        assert_eq!(pooled.rejected_commands, 4);
+        let line = pooled.compute_result_line();
+        assert!(line.starts_with("RESULT tick_compute_us p50="), "{line}");
+        assert!(line.ends_with(" max=500.0 ticks=100"), "{line}");
+    }
 
     #[test]
     fn buckets_cover_every_value_and_are_monotonic() {
