@@ -51,10 +51,10 @@ pub struct LoopArgs {
     /// Real-time options of the loop thread.
     #[command(flatten)]
     pub rt: RtArgs,
-    /// Paced runs of the same launches, one after another: each run's line,
-    /// then the percentiles of all their ticks as one sample (a p99 of one
-    /// 3.5-s run rests on its 35 worst ticks, which one burst of the host's
-    /// other work can make).
+    /// Paced runs of the same launches, one after another. Prints each
+    /// run's line, then the percentiles of all their ticks as one sample:
+    /// one 3.5-s run's p99 is its 35 worst ticks, and one burst of the
+    /// host's other work can make those.
     #[arg(long, default_value_t = 1)]
     pub reps: usize,
 }
@@ -194,6 +194,8 @@ pub fn run(a: LoopArgs) -> Result<()> {
     let rt = a.rt.config(dt_ns)?;
     let mut pooled = LoopStats::default();
     let mut granted = String::new();
+    let mut warned: Option<String> = None;
+    let mut runs = 0;
     for k in 1..=a.reps {
         let job = Job {
             launches,
@@ -201,12 +203,15 @@ pub fn run(a: LoopArgs) -> Result<()> {
             cueing: cueing.clone(),
         };
         let (stats, report) = motion_profiles::build(&profile, dt_ns, job)??;
+        let w = report.warning();
+        if w.is_some() && w != warned {
+            eprintln!("launchsim: run {k}: {}", w.as_deref().unwrap_or_default());
+            warned = w;
+        }
         if k == 1 {
-            if let Some(w) = report.warning() {
-                eprintln!("launchsim: {w}");
-            }
             granted = report.granted.join(", ");
         }
+        runs = k;
         if a.reps > 1 {
             out!(
                 "run {k}/{}: wake-up {}  tick compute {} p99.9={:.1}µs  late {} overruns {}",
@@ -224,6 +229,12 @@ pub fn run(a: LoopArgs) -> Result<()> {
         }
     }
     out!("real-time: {granted}");
+    if driver::signal::stopped() {
+        out!(
+            "stopped by a signal in run {runs} of {}: that run is cut short",
+            a.reps
+        );
+    }
     if a.reps > 1 {
         out!("all runs' ticks as one sample:");
     }

@@ -99,13 +99,12 @@ pub struct RtArgs {
     /// Ask for no real-time measures at all (no SCHED_FIFO, mlockall, affinity).
     #[arg(long)]
     pub no_rt: bool,
-    /// Sleep until this many µs before each tick's release, then spin on the
-    /// clock to it, for this share of the loop's CPU: the tick starts on
-    /// time however slowly the host wakes a sleeping CPU, and (in a virtual
-    /// machine whose host runs others on the core while this one sleeps) a
-    /// sleep shorter than the host's halt polling keeps the tick's caches
-    /// warm (`--spin-us 800` at 1 kHz: BENCHMARKS.md, issue 15). At most
-    /// four fifths of a tick. 0: sleep to the release.
+    /// Spin on the clock for this many µs before each tick's release, and
+    /// sleep only before that. The tick then starts on time. On a virtual
+    /// machine a short sleep also keeps the tick's caches warm (the host
+    /// runs other work on a vCPU's core during long sleeps: inferred,
+    /// BENCHMARKS.md, issue 15). `800` at 1 kHz; at most four fifths of a
+    /// tick. 0: sleep to the release.
     #[arg(long, default_value_t = 0)]
     pub spin_us: u64,
 }
@@ -121,9 +120,8 @@ impl RtArgs {
         let max_spin_ns = dt_ns / 5 * 4;
         if spin_ns > max_spin_ns {
             invalid!(
-                "--spin-us {}: at most four fifths of a tick ({} µs at this rate), so that the \
-                 loop's CPU sleeps a fifth of each tick (the motion thread's time, and the \
-                 kernel's real-time throttling at 95 %)",
+                "--spin-us {}: at most four fifths of a tick ({} µs at this rate); the \
+                 loop's CPU must sleep the rest",
                 self.spin_us,
                 max_spin_ns / 1_000
             );

@@ -269,14 +269,9 @@ impl LoopStats {
     /// The machine-readable line the benchmark scripts parse:
     /// `RESULT wake_latency_us p50=… p99=… p99.9=… max=… ticks=… late=… overruns=… dropped=…`.
     pub fn result_line(&self) -> String {
-        let w = &self.wake_latency_ns;
-        let [p50, p99, p999] = w.quantiles([0.5, 0.99, 0.999]);
         format!(
-            "RESULT wake_latency_us p50={:.1} p99={:.1} p99.9={:.1} max={:.1} ticks={} late={} overruns={} dropped={}",
-            p50 as f64 / 1e3,
-            p99 as f64 / 1e3,
-            p999 as f64 / 1e3,
-            w.max() as f64 / 1e3,
+            "{} ticks={} late={} overruns={} dropped={}",
+            result_us("wake_latency_us", &self.wake_latency_ns),
             self.ticks,
             self.late,
             self.overruns,
@@ -286,17 +281,24 @@ impl LoopStats {
 
     /// `RESULT tick_compute_us p50=… p99=… p99.9=… max=… ticks=…`.
     pub fn compute_result_line(&self) -> String {
-        let c = &self.compute_ns;
-        let [p50, p99, p999] = c.quantiles([0.5, 0.99, 0.999]);
         format!(
-            "RESULT tick_compute_us p50={:.1} p99={:.1} p99.9={:.1} max={:.1} ticks={}",
-            p50 as f64 / 1e3,
-            p99 as f64 / 1e3,
-            p999 as f64 / 1e3,
-            c.max() as f64 / 1e3,
+            "{} ticks={}",
+            result_us("tick_compute_us", &self.compute_ns),
             self.ticks
         )
     }
+}
+
+/// `RESULT name p50=… p99=… p99.9=… max=…` of `h`, in µs.
+fn result_us(name: &str, h: &Histogram) -> String {
+    let [p50, p99, p999] = h.quantiles([0.5, 0.99, 0.999]);
+    format!(
+        "RESULT {name} p50={:.1} p99={:.1} p99.9={:.1} max={:.1}",
+        p50 as f64 / 1e3,
+        p99 as f64 / 1e3,
+        p999 as f64 / 1e3,
+        h.max() as f64 / 1e3
+    )
 }
 
 impl fmt::Display for LoopStats {
