@@ -96,14 +96,7 @@ impl ModelVisitor for Ticks {
 }
 
 fn line(name: &str, h: &Histogram) -> String {
-    let [p50, p99, p999] = h.quantiles([0.5, 0.99, 0.999]);
-    format!(
-        "RESULT {name} p50={:.2} p99={:.2} p99.9={:.2} max={:.2} us",
-        p50 as f64 / 1e3,
-        p99 as f64 / 1e3,
-        p999 as f64 / 1e3,
-        h.max() as f64 / 1e3
-    )
+    format!("{} us", h.result_us(name, 2))
 }
 
 /// `launchsim bench cueing`.

@@ -144,6 +144,21 @@ impl Histogram {
         self.max = self.max.max(other.max);
     }
 
+    /// `RESULT name p50=… p99=… p99.9=… max=…` in µs with `decimals`
+    /// decimals: the line the benchmark scripts parse.
+    pub fn result_us(&self, name: &str, decimals: usize) -> String {
+        let [p50, p99, p999] = self.quantiles([0.5, 0.99, 0.999]);
+        let us = |v: u64| v as f64 / 1e3;
+        format!(
+            "RESULT {name} p50={:.d$} p99={:.d$} p99.9={:.d$} max={:.d$}",
+            us(p50),
+            us(p99),
+            us(p999),
+            us(self.max),
+            d = decimals
+        )
+    }
+
     /// `p50 … p99 … p99.9 … max` in µs.
     pub fn summary(&self) -> String {
         format!(
@@ -271,7 +286,7 @@ impl LoopStats {
     pub fn result_line(&self) -> String {
         format!(
             "{} ticks={} late={} overruns={} dropped={}",
-            result_us("wake_latency_us", &self.wake_latency_ns),
+            self.wake_latency_ns.result_us("wake_latency_us", 1),
             self.ticks,
             self.late,
             self.overruns,
@@ -283,22 +298,10 @@ impl LoopStats {
     pub fn compute_result_line(&self) -> String {
         format!(
             "{} ticks={}",
-            result_us("tick_compute_us", &self.compute_ns),
+            self.compute_ns.result_us("tick_compute_us", 1),
             self.ticks
         )
     }
-}
-
-/// `RESULT name p50=… p99=… p99.9=… max=…` of `h`, in µs.
-fn result_us(name: &str, h: &Histogram) -> String {
-    let [p50, p99, p999] = h.quantiles([0.5, 0.99, 0.999]);
-    format!(
-        "RESULT {name} p50={:.1} p99={:.1} p99.9={:.1} max={:.1}",
-        p50 as f64 / 1e3,
-        p99 as f64 / 1e3,
-        p999 as f64 / 1e3,
-        h.max() as f64 / 1e3
-    )
 }
 
 impl fmt::Display for LoopStats {
