@@ -13,20 +13,24 @@ pub struct CommonArgs {
     /// Bundled profile name or path to a profile TOML.
     #[arg(long, default_value = motion_profiles::DEFAULT_PROFILE)]
     pub profile: String,
-    /// How long to run (5s, 1500ms, ...).
-    #[arg(long, default_value = "5s")]
+    /// How long to run, with its unit (5s, 1500ms, 2min, ...).
+    #[arg(long, default_value = "5s", allow_hyphen_values = true)]
     pub duration: String,
     /// Fire a launch at this sim time (repeatable).
-    #[arg(long = "fire-at", value_name = "TIME")]
+    #[arg(long = "fire-at", value_name = "TIME", allow_hyphen_values = true)]
     pub fire_at: Vec<String>,
     /// Fire the profile's program NAME starting at TIME, at its laying (repeatable).
-    #[arg(long = "program-at", value_name = "NAME@TIME")]
+    #[arg(
+        long = "program-at",
+        value_name = "NAME@TIME",
+        allow_hyphen_values = true
+    )]
     pub program_at: Vec<String>,
     /// Do not fly the rounds to impact (exits are still reported).
     #[arg(long)]
     pub no_flights: bool,
-    /// Tick rate, overriding the profile's dt_ns (must divide 1 s into whole ns).
-    #[arg(long)]
+    /// Tick rate, Hz, overriding the profile's dt_ns (must divide 1 s into whole ns).
+    #[arg(long, allow_hyphen_values = true, value_parser = positive_hz)]
     pub rate_hz: Option<u64>,
     /// Write every frame to this CSV file.
     #[arg(long, value_name = "FILE")]
@@ -36,19 +40,33 @@ pub struct CommonArgs {
     #[arg(long, default_value = motion_profiles::platform::AUTO_PLATFORM)]
     pub platform: String,
     /// Engage the platform at this sim time (it starts parked).
-    #[arg(long = "engage-at", value_name = "TIME")]
+    #[arg(long = "engage-at", value_name = "TIME", allow_hyphen_values = true)]
     pub engage_at: Vec<String>,
     /// Park the platform at this sim time.
-    #[arg(long = "park-at", value_name = "TIME")]
+    #[arg(long = "park-at", value_name = "TIME", allow_hyphen_values = true)]
     pub park_at: Vec<String>,
     /// E-stop the platform at this sim time.
-    #[arg(long = "estop-at", value_name = "TIME")]
+    #[arg(long = "estop-at", value_name = "TIME", allow_hyphen_values = true)]
     pub estop_at: Vec<String>,
     /// Set the vibro-isolation (ww4) at this sim time: MODE (passive,
     /// active, off-faulted), optionally with gains MODE:K_S1,K_S2 or
     /// MODE:K_S1F,K_S1R,K_S2F,K_S2R (repeatable).
-    #[arg(long = "isolation-at", value_name = "MODE[:GAINS]@TIME")]
+    #[arg(
+        long = "isolation-at",
+        value_name = "MODE[:GAINS]@TIME",
+        allow_hyphen_values = true
+    )]
     pub isolation_at: Vec<String>,
+}
+
+/// `--rate-hz`: a whole positive number of Hz (a negative one is named as
+/// such, not as an unknown option).
+fn positive_hz(s: &str) -> Result<u64, String> {
+    match s.trim().parse::<i128>() {
+        Ok(v) if v > 0 && v <= u64::MAX as i128 => Ok(v as u64),
+        Ok(v) => Err(format!("{v} Hz: the rate must be positive")),
+        Err(_) => Err(format!("`{s}` is not a whole number of Hz")),
+    }
 }
 
 impl CommonArgs {

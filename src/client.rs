@@ -41,7 +41,7 @@ pub fn no_driver(message: String) -> anyhow::Error {
 #[derive(Args, Clone, Debug)]
 pub struct ClientArgs {
     /// How long to wait for the driver's acknowledgement.
-    #[arg(long, default_value = "2s")]
+    #[arg(long, default_value = "2s", allow_hyphen_values = true)]
     pub timeout: String,
 }
 

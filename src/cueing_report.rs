@@ -19,10 +19,10 @@ pub struct ReportArgs {
     #[arg(long, default_value = ".")]
     pub out: PathBuf,
     /// Launch time (default: 1 s after the engage ramp and the cues' fade-in have ended).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub fire_at: Option<String>,
     /// Run length (default: 8 s after the launch, for the washout to return).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub duration: Option<String>,
 }
 

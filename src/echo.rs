@@ -21,7 +21,7 @@ pub struct EchoArgs {
     #[arg(long, default_value_t = 100)]
     pub every: u64,
     /// Give up when no frame arrives for this long.
-    #[arg(long, default_value = "2s")]
+    #[arg(long, default_value = "2s", allow_hyphen_values = true)]
     pub timeout: String,
 }
 

@@ -21,7 +21,7 @@ pub struct EventsArgs {
     #[arg(long)]
     pub idle: Option<String>,
     /// How long to wait for a driver to appear.
-    #[arg(long, default_value = "2s")]
+    #[arg(long, default_value = "2s", allow_hyphen_values = true)]
     pub timeout: String,
 }
 

@@ -15,16 +15,21 @@ use crate::client::{ClientArgs, send_and_wait};
 #[derive(Args, Clone, Debug)]
 pub struct FireArgs {
     /// Sim time of the launch (default: now).
-    #[arg(long, value_name = "TIME", conflicts_with = "after")]
+    #[arg(
+        long,
+        value_name = "TIME",
+        conflicts_with = "after",
+        allow_hyphen_values = true
+    )]
     pub at: Option<String>,
     /// Delay after the driver receives the command.
-    #[arg(long, value_name = "DELAY")]
+    #[arg(long, value_name = "DELAY", allow_hyphen_values = true)]
     pub after: Option<String>,
     /// A program: a name from the running profile, or a program TOML file.
     #[arg(long, value_name = "NAME|FILE")]
     pub program: Option<String>,
     /// Launcher elevation the trainee fires at, degrees (checked against the model's).
-    #[arg(long, value_name = "DEG")]
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
     pub elevation: Option<f64>,
     #[command(flatten)]
     pub client: ClientArgs,

@@ -21,10 +21,15 @@ pub struct IsolationArgs {
     #[arg(long, value_name = "GAINS", allow_hyphen_values = true)]
     pub gains: Option<String>,
     /// Sim time to apply it at (default: the next tick).
-    #[arg(long, value_name = "TIME", conflicts_with = "after")]
+    #[arg(
+        long,
+        value_name = "TIME",
+        conflicts_with = "after",
+        allow_hyphen_values = true
+    )]
     pub at: Option<String>,
     /// Delay after the driver receives the command.
-    #[arg(long, value_name = "DELAY")]
+    #[arg(long, value_name = "DELAY", allow_hyphen_values = true)]
     pub after: Option<String>,
     #[command(flatten)]
     pub client: ClientArgs,

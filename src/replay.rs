@@ -17,7 +17,7 @@ pub struct ReplayArgs {
     /// The recording.
     pub file: PathBuf,
     /// Speed: 1 = as recorded, 0.5 = half speed (0.01 to 100).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub rate: f64,
     /// Start over at the end until Ctrl-C.
     #[arg(long = "loop")]
@@ -26,10 +26,10 @@ pub struct ReplayArgs {
     #[arg(long)]
     pub paused: bool,
     /// First sim time to replay.
-    #[arg(long, value_name = "TIME")]
+    #[arg(long, value_name = "TIME", allow_hyphen_values = true)]
     pub start: Option<String>,
     /// Last sim time to replay.
-    #[arg(long, value_name = "TIME")]
+    #[arg(long, value_name = "TIME", allow_hyphen_values = true)]
     pub end: Option<String>,
     /// Do not publish on ROS 2.
     #[arg(long)]

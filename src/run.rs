@@ -58,13 +58,34 @@ pub struct BridgeArgs {
     #[arg(long, default_value_t = 0, value_name = "N")]
     pub wait_subscribers: usize,
     /// How long `--wait-subscribers` waits.
-    #[arg(long, default_value = "60s", value_name = "DURATION")]
+    #[arg(
+        long,
+        default_value = "60s",
+        value_name = "DURATION",
+        allow_hyphen_values = true
+    )]
     pub wait_timeout: String,
+    /// With outputs to platform controllers and an `--engage-at`, wait this
+    /// long at most for every controller to be ready before the loop starts
+    /// (exit 1 if one is not); `0s`: start at once (the engage is then
+    /// refused while a controller is not ready).
+    #[arg(
+        long,
+        default_value = "30s",
+        value_name = "DURATION",
+        allow_hyphen_values = true
+    )]
+    pub wait_outputs: String,
     /// Start a new recording file every this long (`0`: one file). Bounds
     /// the recorder's memory in an all-day run: the MCAP writer holds every
     /// chunk's index until it closes the file (2 min: 1500 chunks, an index
     /// vector of 2048 entries, ~260 KiB; 5 min doubled it to 4096).
-    #[arg(long, default_value = "2min", value_name = "DURATION")]
+    #[arg(
+        long,
+        default_value = "2min",
+        value_name = "DURATION",
+        allow_hyphen_values = true
+    )]
     pub split_every: String,
     /// Take no command over ROS 2 (no services, no ~/command topic): only
     /// the local console (iceoryx2) may fire and move the platform.
@@ -102,7 +123,7 @@ pub struct FoxgloveArgs {
     #[arg(long, default_value = "127.0.0.1")]
     pub foxglove_bind: String,
     /// Frames per second it sends (decimated from the loop's rate).
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
     pub foxglove_rate: f64,
 }
 
@@ -182,6 +203,10 @@ pub fn run(a: PacedArgs) -> Result<()> {
         foxglove: a.bridges.foxglove.options(plan.dt_ns)?,
         outputs: a.bridges.outputs.clone(),
         wait_subscribers: wait,
+        wait_outputs: std::time::Duration::from_nanos(
+            rt_core::time::parse_duration_ns(&a.bridges.wait_outputs)
+                .map_err(|e| anyhow::anyhow!("--wait-outputs: {e}"))?,
+        ),
     };
     print_report(driver::paced::paced(
         &plan,

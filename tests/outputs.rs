@@ -474,13 +474,81 @@ fn sigterm_parks_the_controller_before_the_driver_stops() {
 }
 
 #[test]
+fn a_scripted_engage_at_zero_waits_for_the_moog_to_be_ready_and_is_applied() {
+    // Issue 29: `--engage-at 0s` with a Moog was refused because the
+    // controller had not answered yet; the run now waits for it (bounded).
+    let dir = temp_dir("out_wait_ready");
+    let m = stand_in(&dir, "moog", "moog", &[]);
+    let (ok, out, err) = run(
+        &dir,
+        &[
+            "--duration",
+            "4s",
+            "--engage-at",
+            "0s",
+            "--output",
+            &format!("moog:{}", m.target()),
+        ],
+    );
+    assert!(ok, "{out}{err}");
+    let r = m.finish();
+    assert_clean(&r, "moog");
+    assert!(
+        out.contains("waiting for the outputs' controllers to be ready")
+            && out.contains("outputs ready after"),
+        "{out}"
+    );
+    assert!(
+        !out.contains("not ready"),
+        "the engage was not refused: {out}"
+    );
+    assert!(
+        states(&r).contains(&"ENGAGED".to_string()),
+        "{:?}",
+        states(&r)
+    );
+}
+
+#[test]
+fn a_controller_that_never_answers_stops_a_scripted_engage_before_the_loop() {
+    let dir = temp_dir("out_wait_silent");
+    let sink = std::net::UdpSocket::bind("127.0.0.1:0").expect("bind");
+    let port = sink.local_addr().expect("addr").port();
+    let (ok, out, err) = run(
+        &dir,
+        &[
+            "--duration",
+            "2s",
+            "--engage-at",
+            "0s",
+            "--wait-outputs",
+            "1s",
+            "--output",
+            &format!("moog:127.0.0.1:{port}"),
+        ],
+    );
+    assert!(!ok, "{out}{err}");
+    assert!(
+        err.contains("output 1 (")
+            && err.contains("not ready after 1.0 s")
+            && err.contains("the loop did not start"),
+        "{err}"
+    );
+}
+
+#[test]
 fn engage_waits_for_a_controller_that_never_answered() {
     let dir = temp_dir("out_silent_start");
     let sink = std::net::UdpSocket::bind("127.0.0.1:0").expect("bind");
     let port = sink.local_addr().expect("addr").port();
     // Many commands queued ahead of the engage at tick 0: the output's
-    // first report still comes first.
-    let mut args: Vec<String> = vec!["--duration".into(), "2s".into()];
+    // first report still comes first (the run asked not to wait for it).
+    let mut args: Vec<String> = vec![
+        "--duration".into(),
+        "2s".into(),
+        "--wait-outputs".into(),
+        "0s".into(),
+    ];
     for k in 0..31 {
         args.push("--fire-at".into());
         args.push(format!("{}ms", 1000 + 10 * k));

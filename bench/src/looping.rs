@@ -36,10 +36,15 @@ pub struct LaunchArgs {
     /// `--burst 10 --fire-every 1.2s --duration 3.5s` measures two bursts.
     #[arg(long, default_value_t = 1)]
     pub burst: u32,
-    /// Motion platform (engaged at the start): bundled name, path, `auto`
-    /// (the profile's station) or `none`.
+    /// Motion platform (engaged at the start): bundled name, path or
+    /// `auto` (the profile's station), as `run` and `sim` take it.
     #[arg(long, default_value = motion_profiles::platform::AUTO_PLATFORM)]
     pub platform: String,
+    /// Measure the loop without the cueing stage (a benchmark's baseline:
+    /// every run of `run` and `sim` drives a platform, parked unless
+    /// engaged).
+    #[arg(long, conflicts_with = "platform")]
+    pub no_platform: bool,
 }
 
 /// `launchsim bench loop`.
@@ -154,6 +159,7 @@ pub(crate) fn setup(
         fire_every,
         burst,
         platform,
+        no_platform,
     } = a;
     let (rate_hz, burst) = (*rate_hz, *burst);
     if rate_hz == 0 || NS_PER_S % rate_hz != 0 {
@@ -166,10 +172,10 @@ pub(crate) fn setup(
         bail!("--duration {duration}: shorter than one tick");
     }
     let fire_every_ticks = parse_duration_ns(fire_every).context("--fire-every")? / dt_ns;
-    let cueing = match platform.as_str() {
-        "none" => None,
-        p => Some(driver::cueing(
-            &motion_profiles::load_platform(profile.platform_named(p), dt_ns)?,
+    let cueing = match no_platform {
+        true => None,
+        false => Some(driver::cueing(
+            &motion_profiles::load_platform(profile.platform_named(platform), dt_ns)?,
             dt_ns,
         )?),
     };

@@ -60,6 +60,7 @@ pub fn run(a: RecorderBenchArgs) -> Result<()> {
         frames: Handoff::new(16_384),
         events: Handoff::new(16),
         diagnostics: Handoff::new(4),
+        events_through: None,
     };
     let frames_in = ports.frames.clone();
     let rec = recorder::spawn(

@@ -73,6 +73,10 @@ pub struct ControlPortsSpec {
     pub ros_diagnostics: Option<Arc<Handoff<Diagnostics>>>,
     /// Events to the recorder.
     pub recorder_events: Option<Arc<Handoff<EventRecord>>>,
+    /// Set after each pass over the loop's events: every event of a tick
+    /// below it is in `recorder_events` (or counted as its overflow). The
+    /// recorder splits a part only once it covers the part's last tick.
+    pub recorder_events_through: Option<Arc<std::sync::atomic::AtomicU64>>,
     /// Events to the live view (it counts what it could not take).
     pub view_events: Option<Arc<Handoff<EventRecord>>>,
     /// Diagnostics to the recorder.
@@ -267,6 +271,9 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                 // Only the loop's events keep a stopping thread alive: commands
                 // still arriving then are rejected, but cannot hold it up.
                 let mut any = false;
+                // Read before the pass (acquire): every event of the ticks
+                // below it is in the handoff by now.
+                let through = intake.now_tick();
                 while let Some(e) = spec.exec_events.pop() {
                     any = true;
                     if !spec.collector_events.push(e) {
@@ -281,6 +288,9 @@ pub fn spawn(mut intake: Intake, spec: ControlPortsSpec) -> Result<Control, IoxE
                             em.report.flight_overflows += 1;
                         }
                     }
+                }
+                if let Some(w) = &spec.recorder_events_through {
+                    w.store(through, Ordering::Release);
                 }
                 if let Some(f) = &spec.flights {
                     while let Some((tick, impact)) = f.impacts.pop() {

@@ -101,6 +101,53 @@ pub fn start(
     Ok(threads)
 }
 
+/// Waits until every output's controller is ready (a scripted engage at the
+/// loop's first ticks would otherwise be refused while a Moog still
+/// answers "waiting"), at most `timeout`, polling its board; a stop signal
+/// ends the wait. `Err` names the first output not ready and why.
+pub fn wait_ready(
+    boards: &[Arc<bridges::diag::OutputBoard>],
+    timeout: std::time::Duration,
+    say: &dyn Fn(&str),
+) -> Result<()> {
+    let t0 = std::time::Instant::now();
+    let not_ready = || boards.iter().map(|b| b.get()).find(|s| s.health != "ready");
+    if not_ready().is_none() {
+        return Ok(());
+    }
+    say(&format!(
+        "waiting for the outputs' controllers to be ready before the loop starts (a scripted engage; at most {:.1} s, --wait-outputs)",
+        timeout.as_secs_f64()
+    ));
+    loop {
+        let Some(s) = not_ready() else {
+            say(&format!(
+                "outputs ready after {:.1} s: starting",
+                t0.elapsed().as_secs_f64()
+            ));
+            return Ok(());
+        };
+        if crate::signal::stopped() {
+            invalid!(
+                "stopped by signal while waiting for output {} ({}) to be ready",
+                s.number,
+                s.what
+            );
+        }
+        if t0.elapsed() >= timeout {
+            invalid!(
+                "output {} ({}) not ready after {:.1} s: {} ({}); the loop did not start (--wait-outputs 0s starts at once, the engage then refused)",
+                s.number,
+                s.what,
+                timeout.as_secs_f64(),
+                s.health,
+                s.message
+            );
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
 /// Stops the outputs after the loop (each parks its controller first).
 pub fn finish(threads: Vec<OutputThread>) -> Result<Vec<OutputReport>> {
     let mut v = Vec::new();

@@ -55,6 +55,10 @@ pub struct PacedOptions {
     /// Before the loop starts, wait for this many iceoryx2 motion
     /// subscribers, at most this long (none: start at once).
     pub wait_subscribers: Option<(usize, Duration)>,
+    /// With outputs and a scripted engage, wait at most this long for
+    /// every output's controller to be ready before the loop starts (zero:
+    /// start at once).
+    pub wait_outputs: Duration,
 }
 
 struct PacedJob<'a> {
@@ -68,6 +72,7 @@ struct PacedJob<'a> {
     collector: Collector,
     iceoryx: bool,
     wait_subscribers: Option<(usize, Duration)>,
+    wait_outputs: Duration,
     ros: Option<RosConfig>,
     intake: IntakeConfig,
     record: Option<RecorderConfig>,
@@ -142,6 +147,7 @@ impl ModelVisitor for PacedJob<'_> {
             ros_events: None,
             ros_diagnostics: None,
             recorder_events: None,
+            recorder_events_through: None,
             view_events: None,
             recorder_diagnostics: None,
             recorder_health: None,
@@ -164,8 +170,21 @@ impl ModelVisitor for PacedJob<'_> {
             &mut spec,
             self.say,
         )?;
-        // After the outputs' first reports (a Moog's "waiting"): the queue
-        // is first in, first out, so they apply at tick 0 before any engage.
+        // A scripted engage waits for the controllers (bounded).
+        let scripted_engage = self
+            .commands
+            .iter()
+            .any(|c| c.1 == rt_core::CommandKind::Engage);
+        if scripted_engage && !self.wait_outputs.is_zero() && !spec.outputs.is_empty() {
+            install_stop_signal();
+            if let Err(e) = crate::outputs::wait_ready(&spec.outputs, self.wait_outputs, self.say) {
+                let _ = crate::outputs::finish(outputs);
+                return Err(e);
+            }
+        }
+        // After the outputs' first reports (a Moog's "waiting", then its
+        // "ready"): the queue is first in, first out, so they apply at tick
+        // 0 before any engage.
         schedule_commands(&output_tx, &self.commands)?;
         let ros_bridge = match self.ros {
             None => None,
@@ -214,7 +233,9 @@ impl ModelVisitor for PacedJob<'_> {
                     events: Handoff::new(8192),
                     diagnostics: Handoff::new(4),
                     health: Default::default(),
+                    events_through: Some(Default::default()),
                 };
+                spec.recorder_events_through = ports.events_through.clone();
                 spec.recorder_health = Some(ports.health.clone());
                 counters.push(handoff_counter(
                     "frames not taken by the recorder",
@@ -456,6 +477,7 @@ pub fn paced(
         collector: Collector::new(o.csv.as_deref(), plan.dt_ns)?,
         iceoryx: o.iceoryx,
         wait_subscribers: o.wait_subscribers,
+        wait_outputs: o.wait_outputs,
         ros: o.ros.clone(),
         intake,
         flight: motion_profiles::flight_of(&plan.profile).filter(|_| plan.flights),

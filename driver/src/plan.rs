@@ -189,6 +189,20 @@ pub fn plan(a: &RunRequest) -> Result<Plan> {
             a.duration
         );
     }
+    // A command takes effect at the first tick at or after its time: one
+    // inside the last tick's span would fall after the run's last tick.
+    let within = |t: u64, what: &str| -> Result<u64> {
+        let tick = tick_at_or_after(t, dt_ns);
+        if tick >= ticks {
+            invalid!(
+                "{what}: after the run's last tick ({} at {}; --duration {}), so it would never take effect",
+                ticks - 1,
+                format_ns_as_s((ticks - 1) * dt_ns),
+                a.duration
+            );
+        }
+        Ok(tick)
+    };
     let mut commands = Vec::new();
     for (flag, times, kind) in [
         ("--fire-at", &a.fire_at, CommandKind::Fire),
@@ -204,7 +218,7 @@ pub fn plan(a: &RunRequest) -> Result<Plan> {
                     a.duration
                 );
             }
-            commands.push((tick_at_or_after(t, dt_ns), kind));
+            commands.push((within(t, &format!("{flag} {f}"))?, kind));
         }
     }
     for spec in &a.program_at {
@@ -237,7 +251,13 @@ pub fn plan(a: &RunRequest) -> Result<Plan> {
                     a.duration
                 );
             }
-            commands.push((tick_at_or_after(t, dt_ns), kind));
+            commands.push((
+                within(
+                    t,
+                    &format!("--program-at {spec}: its shot at {}", format_ns_as_s(t)),
+                )?,
+                kind,
+            ));
         }
     }
     for spec in &a.isolation_at {
@@ -255,7 +275,7 @@ pub fn plan(a: &RunRequest) -> Result<Plan> {
             );
         }
         commands.push((
-            tick_at_or_after(t, dt_ns),
+            within(t, &format!("--isolation-at {spec}"))?,
             CommandKind::SetIsolation(setting),
         ));
     }

@@ -51,8 +51,18 @@ pub enum ProfileError {
         /// What is wrong, with the values.
         message: String,
     },
+    /// Neither a bundled name nor a file that exists.
+    #[error("`{spec}`: no bundled {what} of that name and no such file (bundled: {bundled})")]
+    NotFound {
+        /// What was asked for.
+        spec: String,
+        /// "profile" or "platform".
+        what: &'static str,
+        /// The bundled names, comma-separated.
+        bundled: String,
+    },
     /// The `model` key names no known model.
-    #[error("{file}: `model` = \"{model}\": unknown model (known: mfu, bm21, ags17)")]
+    #[error("{file}: `model` = \"{model}\": unknown model (known: mfu, bm21, ags17, ww4)")]
     UnknownModel {
         /// File.
         file: String,
@@ -74,6 +84,33 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
     (line, column)
+}
+
+/// Reads a profile or platform file, or names the bundled ones when `spec`
+/// is neither one of them nor a file.
+pub(crate) fn read_spec(
+    spec: &str,
+    what: &'static str,
+    bundled: &[(&str, &str)],
+) -> Result<String, ProfileError> {
+    std::fs::read_to_string(spec).map_err(|source| {
+        if source.kind() == std::io::ErrorKind::NotFound {
+            ProfileError::NotFound {
+                spec: spec.to_string(),
+                what,
+                bundled: bundled
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            }
+        } else {
+            ProfileError::Io {
+                file: spec.to_string(),
+                source,
+            }
+        }
+    })
 }
 
 pub(crate) fn parse_error(file: &str, text: &str, e: toml::de::Error) -> ProfileError {

@@ -233,10 +233,7 @@ pub fn load_platform(spec: &str, dt_ns: u64) -> Result<PlatformProfile, ProfileE
     if let Some((name, text)) = BUNDLED_PLATFORMS.iter().find(|(n, _)| *n == spec) {
         return platform_from_text(&format!("<bundled platform {name}>"), text, dt_ns);
     }
-    let text = std::fs::read_to_string(spec).map_err(|source| ProfileError::Io {
-        file: spec.to_string(),
-        source,
-    })?;
+    let text = crate::check::read_spec(spec, "platform", BUNDLED_PLATFORMS)?;
     platform_from_text(spec, &text, dt_ns)
 }
 

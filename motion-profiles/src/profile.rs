@@ -242,10 +242,7 @@ pub fn load(spec: &str) -> Result<Profile, ProfileError> {
     if let Some((name, text)) = BUNDLED.iter().find(|(n, _)| *n == spec) {
         return from_text(&format!("<bundled {name}>"), text);
     }
-    let text = std::fs::read_to_string(spec).map_err(|source| ProfileError::Io {
-        file: spec.to_string(),
-        source,
-    })?;
+    let text = crate::check::read_spec(spec, "profile", BUNDLED)?;
     from_text(spec, &text)
 }
 

@@ -2,10 +2,13 @@
 //! platform profile the loader accepts (the bundled one with up to 14 keys
 //! changed by factors up to 1000 either way, a random tick rate, and half
 //! the time `park_time_s` cut to exactly the bound the loader computed),
-//! random vehicle motion (steps, NaN, ±1e300, noise, sines, rest) and random
+//! random vehicle motion (steps, NaN, ±1e300, noise, sines, rest, held
+//! tilts), now and then with every position limit scaled up together (the
+//! box coupled to the stroke: the strokes bind in every direction), and random
 //! commands at random ticks (engage, park, e-stop, and each of them repeated
 //! every tick), ending with an e-stop and, input allowing, an engage and a
-//! park. Every tick, every DOF and actuator limit holds (`common::Checker`)
+//! park. Every tick, every DOF and actuator limit holds, the lengths inside
+//! the usable stroke (the end-stop cushion is a limit; `common::Checker`)
 //! and every promise of the states is kept (`common::Promises`): every park
 //! and e-stop parks within `park_time_s` and within its own bound, an
 //! e-stop never moves an axis away from park beyond its stopping reach, a
@@ -34,7 +37,17 @@ use rt_core::frame::BodyKinematics;
 /// takes the span the gate certified), 22780 (a descent's path coordinate
 /// rounded past its end and moved an axis 8e-22 m beyond park: the plan
 /// now never moves back or past its end).
-const REGRESSIONS: &[u64] = &[22603, 22780];
+/// Each with the generator it was found with.
+const REGRESSIONS: &[(u64, Gen)] = &[(22603, Gen::V1), (22780, Gen::V1)];
+
+/// The generator's versions: a seed names a case only with its version.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Gen {
+    /// Sessions 5-15: no coupled boxes, no held tilts.
+    V1,
+    /// Issue 29: coupled boxes and held tilts too.
+    V2,
+}
 
 /// The bundled platform the cases vary: `LAUNCHSIM_FUZZ_PLATFORM` names
 /// it (default: the default platform).
@@ -115,8 +128,17 @@ fn value_mut<'a>(t: &'a mut toml::Table, key: &str) -> Option<&'a mut toml::Valu
     Some(v)
 }
 
+/// Multiplies the number at `key` by `f` (nothing if it is not there).
+fn scale(t: &mut toml::Table, key: &str, f: f64) {
+    if let Some(v) = value_mut(t, key)
+        && let Some(x) = v.as_float().or(v.as_integer().map(|i| i as f64))
+    {
+        *v = toml::Value::Float(x * f);
+    }
+}
+
 /// A random profile text and tick for seed `rng`.
-fn random_profile(rng: &mut Rng, keys: &[String]) -> (String, u64) {
+fn random_profile(rng: &mut Rng, keys: &[String], generator: Gen) -> (String, u64) {
     let mut t = bundled();
     let n = rng.below(15);
     for _ in 0..n {
@@ -134,6 +156,24 @@ fn random_profile(rng: &mut Rng, keys: &[String]) -> (String, u64) {
         };
         let f = if rng.chance(0.02) { -f } else { f };
         *v = toml::Value::Float(x * f);
+    }
+    // Coupled boxes (issue 29): every position limit scaled by one factor,
+    // so that the DOF box's corners reach past the stroke and the strokes,
+    // not the DOF limits, bound the motion in every direction at once.
+    if generator == Gen::V2 && rng.chance(0.3) {
+        let f = rng.log(1.0, 4.0);
+        for ax in ["surge", "sway", "heave"] {
+            for end in ["min_m", "max_m"] {
+                scale(&mut t, &format!("limits.{ax}.{end}"), f);
+            }
+        }
+        for ax in ["roll", "pitch", "yaw"] {
+            for end in ["min_deg", "max_deg"] {
+                scale(&mut t, &format!("limits.{ax}.{end}"), f);
+            }
+        }
+        // The tilt may then use the wider rotations.
+        scale(&mut t, "tilt.max_deg", f.min(2.0));
     }
     // The cueing source and the translational orders.
     let cueing = value_mut(&mut t, "cueing").and_then(|v| v.as_table_mut());
@@ -178,11 +218,15 @@ enum Motion {
     NaN,
     Noise(f64),
     Sine([f64; 6], f64),
+    /// A held specific force across and along (up to 1.5 g) with a slow
+    /// rotation: the tilt coordination holds the platform tilted, so that
+    /// the parks and e-stops that follow start from a tilted pose.
+    Tilt([f64; 6]),
 }
 
-fn random_motion(rng: &mut Rng) -> Motion {
+fn random_motion(rng: &mut Rng, generator: Gen) -> Motion {
     let six = |rng: &mut Rng, a: f64| std::array::from_fn(|_| rng.range(-a, a));
-    match rng.below(8) {
+    match rng.below(if generator == Gen::V2 { 10 } else { 8 }) {
         0 => Motion::Rest,
         1 | 2 => {
             let a = rng.log(0.01, 200.0);
@@ -191,6 +235,17 @@ fn random_motion(rng: &mut Rng) -> Motion {
         3 => Motion::Huge([1e6, 1e30, 1e300, f64::MAX, -1e300][rng.below(5) as usize]),
         4 => Motion::NaN,
         5 => Motion::Noise(rng.log(0.1, 500.0)),
+        8 | 9 => {
+            let g = 9.80665;
+            Motion::Tilt([
+                rng.range(-1.5 * g, 1.5 * g),
+                rng.range(-1.5 * g, 1.5 * g),
+                rng.range(-0.3 * g, 0.3 * g),
+                rng.range(-0.5, 0.5),
+                rng.range(-0.5, 0.5),
+                rng.range(-0.5, 0.5),
+            ])
+        }
         _ => {
             let a = rng.log(0.1, 200.0);
             Motion::Sine(six(rng, a), rng.log(0.05, 80.0))
@@ -201,7 +256,7 @@ fn random_motion(rng: &mut Rng) -> Motion {
 fn body(m: &Motion, t: f64, rng: &mut Rng) -> BodyKinematics {
     let v: [f64; 6] = match m {
         Motion::Rest => [0.0; 6],
-        Motion::Step(a) => *a,
+        Motion::Step(a) | Motion::Tilt(a) => *a,
         Motion::Huge(x) => common::huge(*x),
         Motion::NaN => common::NOT_FINITE,
         Motion::Noise(a) => std::array::from_fn(|_| rng.range(-*a, *a)),
@@ -219,13 +274,14 @@ struct Outcome {
     accepted: bool,
     ticks: u64,
     parks: u64,
+    tilted: u64,
     worst: Worst,
 }
 
 /// One case: `Err` with what broke.
-fn case(seed: u64, keys: &[String]) -> Result<Outcome, String> {
+fn case(seed: u64, keys: &[String], generator: Gen) -> Result<Outcome, String> {
     let mut rng = Rng::new(seed);
-    let (text, dt_ns) = random_profile(&mut rng, keys);
+    let (text, dt_ns) = random_profile(&mut rng, keys, generator);
     let mut p = match platform_from_text("fuzz.toml", &text, dt_ns) {
         Ok(p) => p,
         Err(e) => {
@@ -274,8 +330,14 @@ fn case(seed: u64, keys: &[String]) -> Result<Outcome, String> {
         PlatformCommand::EStop,
     ];
     for _ in 0..1 + rng.below(16) {
-        let m = random_motion(&mut rng);
-        let ticks = ((rng.log(0.001, 3.0) * per_s) as u64).max(1);
+        let m = random_motion(&mut rng, generator);
+        // A tilt is held long enough for the tilt coordination to reach it.
+        let longest = if matches!(m, Motion::Tilt(_)) {
+            8.0
+        } else {
+            3.0
+        };
+        let ticks = ((rng.log(0.001, longest) * per_s) as u64).max(1);
         let valid = rng.chance(0.95);
         let (cmd, every_tick) = match rng.below(10) {
             0..=2 => (None, false),
@@ -315,7 +377,7 @@ fn case(seed: u64, keys: &[String]) -> Result<Outcome, String> {
         }
     }
     // An e-stop with the motion going on, then (valid input) engage and park.
-    let m = random_motion(&mut rng);
+    let m = random_motion(&mut rng, generator);
     let limit = (cfg.park_time_s * per_s).ceil() as u64 + 2;
     pr.command(&mut c, k, PlatformCommand::EStop)?;
     for _ in 0..limit {
@@ -371,6 +433,7 @@ fn case(seed: u64, keys: &[String]) -> Result<Outcome, String> {
         accepted: true,
         ticks: k,
         parks: pr.completed,
+        tilted: pr.tilted_descents,
         worst,
     })
 }
@@ -383,11 +446,14 @@ fn every_accepted_profile_keeps_every_limit_and_every_promise_of_its_states() {
     let seconds = env("LAUNCHSIM_FUZZ_SECONDS");
     let first = env("LAUNCHSIM_FUZZ_SEED").unwrap_or(1);
     let started = std::time::Instant::now();
-    let (mut n, mut accepted, mut ticks, mut parks) = (0u64, 0u64, 0u64, 0u64);
+    let (mut n, mut accepted, mut ticks, mut parks, mut tilted) = (0u64, 0u64, 0u64, 0u64, 0u64);
     let mut worst = Worst::default();
     let mut failures = Vec::new();
-    let seeds = REGRESSIONS.iter().copied().chain(first..);
-    for seed in seeds {
+    let seeds = REGRESSIONS
+        .iter()
+        .copied()
+        .chain((first..).map(|s| (s, Gen::V2)));
+    for (seed, generator) in seeds {
         let done = match seconds {
             Some(s) => started.elapsed().as_secs() >= s,
             None => n >= cases + REGRESSIONS.len() as u64,
@@ -396,12 +462,13 @@ fn every_accepted_profile_keeps_every_limit_and_every_promise_of_its_states() {
             break;
         }
         n += 1;
-        match case(seed, &keys) {
+        match case(seed, &keys, generator) {
             Ok(o) => {
                 if o.accepted {
                     accepted += 1;
                     ticks += o.ticks;
                     parks += o.parks;
+                    tilted += o.tilted;
                     worst.merge(&o.worst);
                 }
             }
@@ -413,7 +480,7 @@ fn every_accepted_profile_keeps_every_limit_and_every_promise_of_its_states() {
     }
     let secs = started.elapsed().as_secs_f64();
     println!(
-        "FUZZ cases {n} accepted {accepted} ticks {ticks} parks {parks} in {secs:.1} s: {:.0} cases/min, {:.0} ticks/min",
+        "FUZZ cases {n} accepted {accepted} ticks {ticks} parks {parks} (descents from a tilt > 1°: {tilted}) in {secs:.1} s: {:.0} cases/min, {:.0} ticks/min",
         accepted as f64 * 60.0 / secs,
         ticks as f64 * 60.0 / secs
     );

@@ -37,7 +37,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -149,6 +149,10 @@ pub struct RecordReport {
     pub indexed: u32,
     /// Parts it could not (each left as recorded), with why.
     pub index_failures: Vec<String>,
+    /// Parts closed after [`SPLIT_WAIT`] without word that the events of
+    /// their last ticks had come (a control thread stalled that long); such
+    /// a part may lack an event of its last ticks.
+    pub early_splits: u32,
 }
 
 /// CPU time of the calling thread (user + system), ns.
@@ -173,7 +177,20 @@ pub struct RecorderPorts {
     /// Where the recorder reports its own trouble (read by the control
     /// thread for `/diagnostics`).
     pub health: Arc<RecorderHealth>,
+    /// Every event of a tick below this is in `events` (the control
+    /// thread's pass over the loop's events). With it, a part is closed
+    /// only once the events of its last ticks are in it, so that every
+    /// part re-simulates (a command applied in a part's last ticks used to
+    /// reach the recorder after the split, issue 29). `None`: split at
+    /// once (no control thread, as in benchmarks).
+    pub events_through: Option<Arc<AtomicU64>>,
 }
+
+/// How long a split waits for the events of the part it closes before it
+/// splits anyway (counted in [`RecordReport::early_splits`]): the control
+/// thread passes over the loop's events at least every 10 ms, and the frame
+/// handoff holds 16 s, so no frame is lost by the wait.
+pub const SPLIT_WAIT: Duration = Duration::from_secs(1);
 
 /// Free space below which the recording stops, closing its file complete
 /// (summary and footer written) rather than failing mid-chunk: 1 MiB, plus
@@ -679,6 +696,9 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
             let mut last_flush = Instant::now();
             let mut next_split = split;
             let mut indexer = cfg.indexer.clone().map(Indexer::new);
+            // The first frame of the next part, while the split waits for
+            // the events of the ticks before it, and since when.
+            let mut held: Option<(MotionFrame, Instant)> = None;
             loop {
                 let stopping = stop_in.load(Ordering::Acquire);
                 let mut any = false;
@@ -686,10 +706,34 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                     state.event(&e);
                     any = true;
                 }
-                while let Some(f) = ports.frames.pop() {
+                loop {
+                    let (f, since) = match held.take() {
+                        Some(h) => h,
+                        None => match ports.frames.pop() {
+                            Some(f) => (f, Instant::now()),
+                            None => break,
+                        },
+                    };
                     if let Some(at) = next_split
                         && f.tick >= at
                     {
+                        // Events come by another thread than frames: the
+                        // part is closed once every event of a tick before
+                        // `f` is in it (then taken: the acquire load first).
+                        let covered = ports
+                            .events_through
+                            .as_ref()
+                            .is_none_or(|w| w.load(Ordering::Acquire) >= f.tick);
+                        if !covered && !stopping && since.elapsed() < SPLIT_WAIT {
+                            held = Some((f, since));
+                            break;
+                        }
+                        if !covered {
+                            state.report.early_splits += 1;
+                        }
+                        while let Some(e) = ports.events.pop() {
+                            state.event(&e);
+                        }
                         let closed = part_path(&cfg.path, state.report.parts);
                         state.next_part(&cfg, f.tick);
                         if let Some(ix) = &mut indexer {
@@ -699,6 +743,11 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                     }
                     state.frame(&f);
                     any = true;
+                }
+                if held.is_some() {
+                    // Waiting for the control thread's next pass.
+                    std::thread::sleep(Duration::from_millis(1));
+                    continue;
                 }
                 while let Some(d) = ports.diagnostics.pop() {
                     state.diagnostics(&d);
@@ -747,6 +796,12 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                 ports.events.overflows().to_string(),
             );
             end.insert("write errors".into(), state.report.write_errors.to_string());
+            if state.report.early_splits > 0 {
+                end.insert(
+                    "parts closed before the events of their last ticks came".into(),
+                    state.report.early_splits.to_string(),
+                );
+            }
             state.close(end);
             finish(state.report, indexer)
         })

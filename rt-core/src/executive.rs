@@ -141,8 +141,11 @@ impl<M: Model> Executive<M> {
         self.cueing.as_deref()
     }
 
-    /// The next tick to execute, readable from any thread (a relaxed atomic
-    /// store per tick): lets command intake turn relative times into ticks.
+    /// The next tick to execute, readable from any thread (a release store
+    /// per tick, after the tick's events are handed over): lets command
+    /// intake turn relative times into ticks, and tells a reader that loads
+    /// it with acquire that every event of the ticks before it is in the
+    /// event handoff.
     pub fn progress(&self) -> Arc<AtomicU64> {
         self.progress.clone()
     }
@@ -217,28 +220,39 @@ impl<M: Model> Executive<M> {
     /// run ends. Schedules a park now (id [`STOP_PARK_ID`]) unless the platform
     /// is parked or already on its way down, and extends the run by the bound
     /// of the park (or of the e-stop under way), so that it finishes inside
-    /// the run. Returns `false` when there is nothing to wait for (no
-    /// platform, or parked): the run may end at once. No allocation.
+    /// the run. Called again when dropped ticks carried the run past that
+    /// end before the platform parked (a stall), it extends the run again
+    /// from where it is: the end is always reached through park. Returns
+    /// `false` when there is nothing to wait for (no platform, or parked):
+    /// the run may end at once. No allocation.
     pub fn begin_stop(&mut self) -> bool {
         let Some(c) = self.cueing.as_ref() else {
             return false;
         };
         let b = *c.bounds();
-        let wait = match c.state() {
+        let state = c.state();
+        let wait = match state {
             PlatformState::Parked => return false,
             PlatformState::EStop => b.estop_ticks,
             PlatformState::Parking => b.park_ticks,
-            PlatformState::Engaging | PlatformState::Active => {
-                // Due now: within the run (the loop runs tick `current`).
-                self.schedule(Command {
-                    kind: CommandKind::Park,
-                    when: When::Now,
-                    id: STOP_PARK_ID,
-                });
-                b.park_ticks
-            }
+            PlatformState::Engaging | PlatformState::Active => b.park_ticks,
         };
+        // Extended first: the park is then due within the run even when
+        // dropped ticks have carried it past its planned end.
         self.last_tick = self.last_tick.max(self.current + wait + 1);
+        let parking = self
+            .pending
+            .iter()
+            .flatten()
+            .any(|p| p.command.kind == CommandKind::Park && p.command.id == STOP_PARK_ID);
+        if matches!(state, PlatformState::Engaging | PlatformState::Active) && !parking {
+            // Due now (the loop runs tick `current` next).
+            self.schedule(Command {
+                kind: CommandKind::Park,
+                when: When::Now,
+                id: STOP_PARK_ID,
+            });
+        }
         true
     }
 
@@ -430,7 +444,7 @@ impl<M: Model> Executive<M> {
                 c.note_gap(count);
             }
             self.current = next;
-            self.progress.store(next, Ordering::Relaxed);
+            self.progress.store(next, Ordering::Release);
         }
     }
 
@@ -545,7 +559,7 @@ impl<M: Model> Executive<M> {
         }
         self.stats.ticks += 1;
         self.current += 1;
-        self.progress.store(self.current, Ordering::Relaxed);
+        self.progress.store(self.current, Ordering::Release);
     }
 
     /// Runs ticks up to and including `last_tick` on a virtual clock as fast

@@ -105,7 +105,8 @@ pub fn wait_until_ns(now: u64, release: u64, spin_ns: u64) -> u64 {
 
 /// Runs the executive paced until its last tick or until `stop` is set
 /// (then, and at the last tick with `Executive::set_park_at_end`, it parks
-/// the platform first).
+/// the platform first, and does not end before it is parked, however many
+/// ticks a stall drops on the way).
 /// Call on the thread meant to be the loop thread: it applies `rt` first.
 pub fn run_paced<M: Model, S: FrameSink>(
     exec: &mut Executive<M>,
@@ -129,7 +130,7 @@ pub fn run_paced<M: Model, S: FrameSink>(
     // A stop (signal) parks the platform first: the run goes on, extended
     // by the park's bound if need be, until it is parked.
     let mut stopping = false;
-    while exec.next_tick() <= exec.last_tick() {
+    loop {
         if !stopping && stop.load(Ordering::Relaxed) {
             stopping = true;
             if !exec.begin_stop() {
@@ -140,9 +141,19 @@ pub fn run_paced<M: Model, S: FrameSink>(
             break;
         }
         // The planned end parks first too when asked (outputs to a real
-        // controller): the run is extended by the park's bound.
-        if !stopping && exec.park_at_end() && exec.next_tick() == exec.last_tick() {
+        // controller): the run is extended by the park's bound. `>=`: a
+        // stall across the last tick drops the ticks up to the end, and the
+        // end must still be reached through park.
+        if !stopping && exec.park_at_end() && exec.next_tick() >= exec.last_tick() {
             stopping = exec.begin_stop();
+        }
+        if exec.next_tick() > exec.last_tick() {
+            // Dropped ticks (a stall) carried the run past its end while the
+            // platform was still on its way down: the run goes on, extended
+            // from here, until it is parked.
+            if !(stopping && exec.begin_stop()) {
+                break;
+            }
         }
         let k = exec.next_tick();
         let release = t0 + k * period;

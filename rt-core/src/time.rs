@@ -21,9 +21,12 @@ pub struct DurationParseError {
     pub why: &'static str,
 }
 
-/// Parses `5s`, `1.25s`, `250ms`, `100us`, `2000ns`, `10min`, `8h` or a
-/// bare number of seconds (`1.5`) into exact integer nanoseconds. Negative
-/// values, more precision than a nanosecond and overflow are errors.
+/// Parses `5s`, `1.25s`, `250ms`, `100us`, `2000ns`, `10min` or `8h` into
+/// exact integer nanoseconds. The unit is required but for zero (a bare `5`
+/// could be seconds or milliseconds: issue 29 found it silently taken as
+/// seconds);
+/// negative values, more precision than a nanosecond and overflow are
+/// errors.
 pub fn parse_duration_ns(text: &str) -> Result<u64, DurationParseError> {
     let t = text.trim();
     for (unit, factor) in [("min", 60u64), ("h", 3600)] {
@@ -50,6 +53,12 @@ pub fn parse_duration_ns(text: &str) -> Result<u64, DurationParseError> {
         (n, 6)
     } else if let Some(n) = t.strip_suffix('s') {
         (n, 9)
+    } else if !t.is_empty()
+        && t.bytes().all(|b| b.is_ascii_digit() || b == b'.')
+        && !t.bytes().all(|b| b == b'0' || b == b'.')
+    {
+        // Zero is zero in every unit; any other bare number is ambiguous.
+        return Err(err("no unit"));
     } else {
         (t, 9)
     };
@@ -126,7 +135,7 @@ mod tests {
         assert_eq!(parse_duration_ns("250ms"), Ok(250_000_000));
         assert_eq!(parse_duration_ns("100us"), Ok(100_000));
         assert_eq!(parse_duration_ns("7ns"), Ok(7));
-        assert_eq!(parse_duration_ns("0.1"), Ok(100_000_000));
+        assert_eq!(parse_duration_ns("0.1s"), Ok(100_000_000));
         assert_eq!(parse_duration_ns("1.000000001s"), Ok(1_000_000_001));
         assert_eq!(parse_duration_ns(".5s"), Ok(500_000_000));
         assert_eq!(parse_duration_ns("10min"), Ok(600 * NS_PER_S));
@@ -144,6 +153,16 @@ mod tests {
         assert!(parse_duration_ns("s").is_err());
         assert!(parse_duration_ns("1e3s").is_err());
         assert!(parse_duration_ns("99999999999999999999s").is_err());
+    }
+
+    #[test]
+    fn a_bare_number_is_refused_asking_for_its_unit() {
+        assert_eq!(parse_duration_ns("0"), Ok(0));
+        for t in ["5", "0.1", "1500"] {
+            let e = parse_duration_ns(t).expect_err(t);
+            assert!(e.why.starts_with("no unit"), "{t}: {e}");
+            assert!(e.to_string().contains(&format!("`{t}`")), "{e}");
+        }
     }
 
     #[test]

@@ -86,7 +86,7 @@ impl Intake {
 
     /// The next tick the loop will execute.
     pub fn now_tick(&self) -> u64 {
-        self.progress.load(Ordering::Relaxed)
+        self.progress.load(Ordering::Acquire)
     }
 
     /// Rejects a record because the driver is stopping: counted, and through
@@ -125,7 +125,7 @@ impl Intake {
     /// through [`Intake::translate`].
     pub fn submit(&mut self, rec: &CommandRecord, now_ns: u64, out: &mut impl FnMut(EventRecord)) {
         self.stats.received += 1;
-        let now_tick = self.progress.load(Ordering::Relaxed);
+        let now_tick = self.progress.load(Ordering::Acquire);
         if !self.take_token(rec.sender, now_ns) {
             self.stats.rejected += 1;
             self.stats.rate_limited += 1;

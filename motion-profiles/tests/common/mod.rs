@@ -79,7 +79,8 @@ pub struct Worst {
     pub acceleration: f64,
     /// DOF jerk (difference of consecutive accelerations).
     pub jerk: f64,
-    /// Stroke: distance from mid-stroke over half the stroke.
+    /// Stroke: distance from mid-stroke over half the usable stroke (1 =
+    /// at the end-stop cushion).
     pub stroke: f64,
     /// Actuator velocity, acceleration, jerk (finite differences).
     pub actuator_velocity: f64,
@@ -126,6 +127,9 @@ impl Worst {
         )
     }
 }
+
+/// How far past the usable stroke a length may round, m.
+pub const USABLE_TOL_M: f64 = 1e-12;
 
 /// Every limit of the profile, at every tick.
 pub struct Checker {
@@ -250,11 +254,19 @@ impl Checker {
             "tick {k}: lengths are not the pose's"
         );
         let mid = 0.5 * (act.min_length_m + act.max_length_m);
-        let half = 0.5 * (act.max_length_m - act.min_length_m);
+        let half = 0.5 * (act.max_length_m - act.min_length_m) - self.cfg.stroke_margin_m;
+        // The usable stroke, not the true one: the end-stop cushion is a
+        // limit like any other (issue 29). 1 pm for the rounding of the
+        // lengths' last bits.
+        let (lo, hi) = (
+            act.min_length_m + self.cfg.stroke_margin_m - USABLE_TOL_M,
+            act.max_length_m - self.cfg.stroke_margin_m + USABLE_TOL_M,
+        );
         for (i, li) in l.iter().enumerate() {
             ensure!(
-                *li >= act.min_length_m && *li <= act.max_length_m,
-                "tick {k} actuator {i} length {li}"
+                *li >= lo && *li <= hi,
+                "tick {k} actuator {} length {li} m outside the usable stroke [{lo}, {hi}] m",
+                i + 1
             );
             w.stroke = w.stroke.max((li - mid).abs() / half);
         }
@@ -308,6 +320,9 @@ pub struct Promises {
     pub worst: Worst,
     /// Parks and e-stops completed.
     pub completed: u64,
+    /// Descents that began from a pose tilted by more than 1° in roll or
+    /// pitch.
+    pub tilted_descents: u64,
 }
 
 impl Promises {
@@ -322,6 +337,7 @@ impl Promises {
             descent: None,
             worst: Worst::default(),
             completed: 0,
+            tilted_descents: 0,
         }
     }
 
@@ -484,6 +500,9 @@ impl Promises {
             }
         }
         if c.phase() == "descent" {
+            if self.descent.is_none() && st[3].p.abs().max(st[4].p.abs()) > 1f64.to_radians() {
+                self.tilted_descents += 1;
+            }
             if let Some((d0, s0)) = self.descent {
                 for i in 0..6 {
                     ensure!(

@@ -446,12 +446,13 @@ impl PlatformConfig {
         }
         let g = &self.geometry;
         let a = &self.actuators;
+        // The neutral and park poses lie inside the band (the usable stroke
+        // less the descents' room): the engage ends at neutral through the
+        // gate's checks, and the way down to park needs the room.
         let check_reachable = |pose: &Pose, key: &str, what: &str| -> Result<(), PlatformError> {
             let l = g.lengths(pose);
-            let (lo, hi) = (
-                a.min_length_m + self.stroke_margin_m,
-                a.max_length_m - self.stroke_margin_m,
-            );
+            let (lo, hi) = a.usable_stroke(self.stroke_margin_m);
+            let (band_lo, band_hi) = a.band(self.stroke_margin_m);
             for (i, li) in l.iter().enumerate() {
                 if !(*li >= lo && *li <= hi) {
                     return Err(err(
@@ -459,6 +460,16 @@ impl PlatformConfig {
                         format!(
                             "{what} is unreachable: actuator {} would be {li:.5} m, outside the usable stroke [{lo:.5}, {hi:.5}] m",
                             i + 1
+                        ),
+                    ));
+                }
+                if !(*li >= band_lo && *li <= band_hi) {
+                    return Err(err(
+                        key,
+                        format!(
+                            "{what} is too close to an end of the usable stroke: actuator {} would be {li:.5} m, outside [{band_lo:.5}, {band_hi:.5}] m (the usable stroke less the {:.5} m the way down to park keeps at each end)",
+                            i + 1,
+                            a.descent_room(self.stroke_margin_m)
                         ),
                     ));
                 }

@@ -3,7 +3,9 @@
 //! controller's answers read; its health reported to the executive as
 //! `CommandKind::Output` commands and to `/diagnostics`.
 //!
-//! Pacing: the thread polls every eighth of a period (0.5 to 2 ms) and sends
+//! Pacing: before the loop's first frame a Moog is sent its sequence's
+//! packets on the thread's own clock (it connects, and answers idle, before
+//! the loop starts). Then the thread polls every eighth of a period (0.5 to 2 ms) and sends
 //! each sample as soon as the frame after its instant is there, so the
 //! packets leave at the loop's paced rate, a sample each, in order (never
 //! two samples merged, never one skipped: a controller that interpolates
@@ -412,6 +414,11 @@ impl Worker {
         let mut board_at = 0.0;
         // After the loop: the own clock, and when to give up on the park.
         let mut after: Option<(f64, f64, f64)> = None;
+        // Before the loop's first frame: the own clock too (a Moog is
+        // connected and answers idle before the loop starts, so that a
+        // scripted engage can wait for it: `--wait-outputs`); outputs
+        // without answers send nothing until there is a sample.
+        let mut before_loop = Some(0.0f64);
         loop {
             next += poll;
             let now_i = Instant::now();
@@ -431,7 +438,14 @@ impl Worker {
             let done = self.loop_done.load(Ordering::Acquire);
             let mut lost = 0;
             while let Some(f) = self.frames.pop() {
+                before_loop = None;
                 lost += self.sampler.push(&f, |s| pending.push(s));
+            }
+            if let Some(next_send) = before_loop.filter(|_| !done)
+                && now >= next_send
+            {
+                self.send(None, now);
+                before_loop = Some(next_send + period);
             }
             if lost > 0 {
                 self.report.frames_lost += lost;

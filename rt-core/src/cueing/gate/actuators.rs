@@ -7,8 +7,8 @@ use super::types::{DescentCert, Span};
 
 /// Rounding allowance when a candidate is compared with the stroke range
 /// certified for the present state: lets a platform at rest against the
-/// usable stroke's end move back. It cannot accumulate past
-/// [`Gate::stroke_slack`] beyond the usable stroke.
+/// band's end move back. It cannot accumulate past the usable stroke's
+/// ends.
 const CERT_TOL: f64 = 1e-9;
 
 impl Gate {
@@ -26,7 +26,7 @@ impl Gate {
         })
     }
 
-    /// All six strokes within the usable stroke over the whole box of poses
+    /// All six strokes within the band over the whole box of poses
     /// the axes pass through until the brake would stop them (a linear bound
     /// from the Jacobian at the box centre plus a curvature bound), the
     /// actuator rates of the next step within limits, and a certified line
@@ -40,10 +40,8 @@ impl Gate {
         span: &[Span; 6],
     ) -> Result<([(f64, f64); 6], DescentCert), [i8; 6]> {
         let a = &self.act;
-        let (lo, hi) = (
-            a.min_length_m + self.stroke_margin_m,
-            a.max_length_m - self.stroke_margin_m,
-        );
+        let (lo, hi) = self.band();
+        let (use_lo, use_hi) = self.usable_stroke();
         let mut c = [0.0; 6];
         let mut r = [0.0; 6];
         for j in 0..6 {
@@ -76,17 +74,17 @@ impl Gate {
             cert[i] = (lc[i] - bound[i] - curvature, lc[i] + bound[i] + curvature);
         }
         // A candidate may not widen the certified stroke range beyond the
-        // usable stroke, nor beyond what the present state already has
-        // certified (so a platform resting near an end can move back).
+        // band, nor beyond what the present state already has certified (so
+        // a platform resting near an end can move back), and never beyond
+        // the usable stroke.
         let mut fail = [0i8; 6];
         let rates = self.rates_ok(l);
         for i in 0..6 {
             // The present length counts as certified too: the brake's motion
             // after "stopped" (< 3e-6 per axis) is not in the certificate.
             let (c_lo, c_hi) = (self.cert[i].0.min(h0[i]), self.cert[i].1.max(h0[i]));
-            let slack = self.stroke_slack();
-            let allowed_hi = hi.max((c_hi + CERT_TOL).min(hi + slack));
-            let allowed_lo = lo.min((c_lo - CERT_TOL).max(lo - slack));
+            let allowed_hi = hi.max((c_hi + CERT_TOL).min(use_hi));
+            let allowed_lo = lo.min((c_lo - CERT_TOL).max(use_lo));
             fail[i] = if cert[i].1 > allowed_hi {
                 1
             } else if cert[i].0 < allowed_lo {

@@ -19,16 +19,12 @@ impl Gate {
     }
 
     /// The least distance of the lengths along the line from `stop` to park
-    /// from the allowed stroke `[lo − slack, hi + slack]`, if it is at least
+    /// from the ends of the usable stroke, if it is at least
     /// `need` everywhere (module doc); `None` otherwise or when the budget
     /// runs out. No allocation.
     pub fn certify_descent(&self, stop: &Pose, need: f64) -> Option<f64> {
         let a = &self.act;
-        let slack = self.stroke_slack();
-        let (lo, hi) = (
-            a.min_length_m + self.stroke_margin_m - slack,
-            a.max_length_m - self.stroke_margin_m + slack,
-        );
+        let (lo, hi) = self.usable_stroke();
         let d: Pose = std::array::from_fn(|i| self.park[i] - stop[i]);
         let w = self.top_radius_m;
         let dx = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();

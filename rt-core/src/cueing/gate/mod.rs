@@ -10,13 +10,19 @@
 //!    and velocity limit and stops within the axis's brake bound
 //!    ([`StopBounds::brake`], measured at construction from the worst states
 //!    the limits allow), per axis;
-//! 2. all six strokes stay inside the usable stroke over the whole box of
+//! 2. all six strokes stay inside the *band* (the usable stroke less the
+//!    descents' room at each end, [`Gate::band`]) over the whole box of
 //!    poses the brakes pass through (Jacobian at the box centre plus a
 //!    curvature bound), and the actuator rates of the step are within their
 //!    limits;
 //! 3. the straight line from where the brakes stop to the park pose keeps
 //!    all six strokes inside the usable stroke (the *descent certificate*,
-//!    below).
+//!    below), for which the band leaves room.
+//!
+//! No length of any state therefore leaves the usable stroke: the end-stop
+//! cushion (`stroke_margin_m`) is never entered, by the brakes nor by the
+//! descents (issue 29: the descents used to be certified a millimetre into
+//! the cushion).
 //!
 //! Every tick the gate tries the wanted jerk (tracking, or the soft stop of
 //! a park) and, failing that, blends of it with the braking jerk; it accepts
@@ -213,11 +219,15 @@ impl Gate {
         &self.bounds
     }
 
-    /// How far beyond the usable stroke (into the stroke margin) rounding
-    /// in the certificate may ever reach: a quarter of the margin, at most
-    /// 1 mm. Lengths therefore never pass the actuators' true ends.
-    pub fn stroke_slack(&self) -> f64 {
-        (0.25 * self.stroke_margin_m).min(1e-3)
+    /// The usable stroke, m ([`ActuatorLimits::usable_stroke`]).
+    pub fn usable_stroke(&self) -> (f64, f64) {
+        self.act.usable_stroke(self.stroke_margin_m)
+    }
+
+    /// The stroke the brakes' boxes are certified inside, m
+    /// ([`ActuatorLimits::band`]).
+    pub fn band(&self) -> (f64, f64) {
+        self.act.band(self.stroke_margin_m)
     }
 
     /// The geometry.

@@ -33,6 +33,39 @@ pub struct ActuatorLimits {
     pub jerk: f64,
 }
 
+impl ActuatorLimits {
+    /// The usable stroke: the lengths less the end-stop cushion
+    /// (`stroke_margin_m`) at both ends, m. No setpoint of any state leaves
+    /// it: it is a limit like the others.
+    pub fn usable_stroke(&self, stroke_margin_m: f64) -> (f64, f64) {
+        (
+            self.min_length_m + stroke_margin_m,
+            self.max_length_m - stroke_margin_m,
+        )
+    }
+
+    /// The room the descents keep at each end of the usable stroke, m: 1 %
+    /// of its half, at most 1 mm (assumed: far below what a rider feels of
+    /// the workspace, and room for the descent certificate's chord bound
+    /// within its 48 evaluations). The straight line down to park can dip
+    /// below both of its ends (a leg's length along a line of poses is
+    /// convex in the translation), and the chord bound that certifies it
+    /// may use the room, never more.
+    pub fn descent_room(&self, stroke_margin_m: f64) -> f64 {
+        let (lo, hi) = self.usable_stroke(stroke_margin_m);
+        (0.005 * (hi - lo)).min(1e-3)
+    }
+
+    /// The band: the usable stroke less [`ActuatorLimits::descent_room`]
+    /// at each end, m. The brakes' boxes of every accepted state are
+    /// certified inside it, and the neutral and park poses lie in it.
+    pub fn band(&self, stroke_margin_m: f64) -> (f64, f64) {
+        let (lo, hi) = self.usable_stroke(stroke_margin_m);
+        let r = self.descent_room(stroke_margin_m);
+        (lo + r, hi - r)
+    }
+}
+
 /// State of one axis.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AxisState {

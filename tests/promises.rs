@@ -1,0 +1,279 @@
+//! Promises that broke under hostile input (issue 29), each kept as the
+//! case that broke it: `../shared/repro/` and the cases the issue names.
+
+mod common;
+
+use std::path::PathBuf;
+
+fn fixture(case: &str, file: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(case)
+        .join(file)
+        .to_str()
+        .expect("utf8")
+        .to_string()
+}
+
+/// The bundled hexapod-6dof's usable stroke: `min_length_m +
+/// stroke_margin_m`, `max_length_m − stroke_margin_m`.
+const USABLE_M: (f64, f64) = (0.70986 + 0.005, 0.99336 - 0.005);
+
+/// Every actuator length of a `sim --csv` file, per row.
+fn lengths(csv: &str) -> Vec<[f64; 6]> {
+    let mut rows = csv.lines();
+    let head: Vec<&str> = rows.next().expect("a header").split(',').collect();
+    let cols: Vec<usize> = (1..=6)
+        .map(|i| {
+            let name = format!("platform_actuator_length_m_{i}");
+            head.iter()
+                .position(|h| *h == name)
+                .unwrap_or_else(|| panic!("no column {name}"))
+        })
+        .collect();
+    rows.map(|r| {
+        let f: Vec<&str> = r.split(',').collect();
+        std::array::from_fn(|i| f[cols[i]].parse().expect("a length"))
+    })
+    .collect()
+}
+
+#[test]
+fn a_park_after_a_launch_a_hundred_times_too_strong_stays_inside_the_usable_stroke() {
+    // ../shared/repro/park-cuts-actuator-margin: the bundled mfu with its
+    // pulse ×100 on hexapod-6dof; the park's descent took actuators 3 and 6
+    // to 0.71409 m, 0.77 mm into the end-stop cushion, for 856 ticks.
+    let dir = std::env::temp_dir().join(format!("launchsim-cushion-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let csv = dir.join("out.csv");
+    let o = common::launchsim()
+        .args([
+            "sim",
+            "--profile",
+            &fixture("park-cuts-actuator-margin", "profile.toml"),
+            "--platform",
+            "hexapod-6dof",
+            "--duration",
+            "17192514us",
+            "--program-at",
+            "same40@8627168us",
+            "--engage-at",
+            "1855667us",
+            "--park-at",
+            "11487677us",
+            "--csv",
+            csv.to_str().expect("utf8"),
+        ])
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).expect("the csv");
+    let _ = std::fs::remove_dir_all(&dir);
+    let rows = lengths(&text);
+    assert_eq!(rows.len(), 17_193, "one row a tick, 0 to 17 192");
+    let (lo, hi) = USABLE_M;
+    let low = rows.iter().flatten().fold(f64::INFINITY, |m, l| m.min(*l));
+    let high = rows.iter().flatten().fold(0.0f64, |m, l| m.max(*l));
+    assert!(
+        low >= lo - 1e-12 && high <= hi + 1e-12,
+        "lengths {low}..{high} m, usable stroke [{lo}, {hi}] m"
+    );
+    // It did descend from a pose near the lower end: the case still
+    // exercises the cushion's edge.
+    assert!(low < lo + 0.01, "the lowest length {low} m");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("parked at the end"), "{out}");
+}
+
+/// How a paced run with an output is stalled near its planned end.
+#[derive(Clone, Copy)]
+struct Stall {
+    name: &'static str,
+    extra: &'static [&'static str],
+    /// SIGTERM this long after the driver says it publishes, s.
+    term_at_s: Option<f64>,
+    /// SIGSTOP this long after it says so, s…
+    stop_at_s: f64,
+    /// …for this long, s.
+    stop_for_s: f64,
+}
+
+/// Runs `launchsim run` for 5 s with an engage at 0 s and a motion4sim
+/// output to a UDP sink (so it parks at its planned end), stalled as `s`
+/// says; returns its stdout and its recording directory.
+fn stalled_run(s: Stall) -> (String, PathBuf) {
+    use std::io::{BufRead, BufReader};
+    use std::time::{Duration, Instant};
+    let dir = common::temp_dir(&format!("stall-{}", s.name));
+    let rec = dir.join("rec");
+    std::fs::create_dir_all(&rec).expect("rec dir");
+    let sink = std::net::UdpSocket::bind("127.0.0.1:0").expect("a UDP sink");
+    let port = sink.local_addr().expect("addr").port();
+    sink.set_read_timeout(Some(Duration::from_millis(100)))
+        .expect("timeout");
+    let draining = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let d = draining.clone();
+    let drain = std::thread::spawn(move || {
+        let mut b = [0u8; 256];
+        while d.load(std::sync::atomic::Ordering::Relaxed) {
+            let _ = sink.recv(&mut b);
+        }
+    });
+    let mut c = common::launchsim();
+    c.args(["run", "--no-ros", "--no-foxglove", "--duration", "5s"])
+        .args(["--engage-at", "0s", "--record-dir"])
+        .arg(&rec)
+        .arg("--output")
+        .arg(format!("motion4sim-position:udp:127.0.0.1:{port}"))
+        .args(s.extra)
+        .env(
+            "LAUNCHSIM_IOX_PREFIX",
+            common::iox_prefix(&format!("stall{}", s.name)),
+        );
+    let mut g = common::spawn(c);
+    let child = g.0.as_mut().expect("child");
+    let pid = child.id() as libc::pid_t;
+    let mut out = BufReader::new(child.stdout.take().expect("stdout"));
+    let mut text = String::new();
+    while !text.contains("publishing on iceoryx2") {
+        let mut line = String::new();
+        assert!(
+            out.read_line(&mut line).expect("reads") > 0,
+            "the driver ended before publishing: {text}"
+        );
+        text.push_str(&line);
+    }
+    let t0 = Instant::now();
+    let at = |secs: f64| {
+        let t = Duration::from_secs_f64(secs);
+        if let Some(w) = t.checked_sub(t0.elapsed()) {
+            std::thread::sleep(w);
+        }
+    };
+    if let Some(t) = s.term_at_s {
+        at(t);
+        // SAFETY: a signal to our own child.
+        unsafe { libc::kill(pid, libc::SIGTERM) };
+    }
+    at(s.stop_at_s);
+    // SAFETY: signals to our own child.
+    unsafe { libc::kill(pid, libc::SIGSTOP) };
+    std::thread::sleep(Duration::from_secs_f64(s.stop_for_s));
+    unsafe { libc::kill(pid, libc::SIGCONT) };
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut out, &mut rest).expect("reads");
+    text.push_str(&rest);
+    let (_, _, err) = common::output(g.take());
+    draining.store(false, std::sync::atomic::Ordering::Relaxed);
+    drain.join().expect("drains");
+    assert!(text.contains("platform:"), "{text}{err}");
+    (text, rec)
+}
+
+#[test]
+fn a_stall_across_the_planned_end_still_ends_through_park_and_every_part_resimulates() {
+    // ../shared/repro/end-stall-skips-park: a 0.3 s stall 0.1 s before the
+    // end dropped the ticks up to it, and the run stopped with the platform
+    // "active at the end", a real controller left up. The end park's
+    // bound (bundled platform) is 3.6 s: the last case stalls longer inside
+    // it.
+    let stalls = [
+        Stall {
+            name: "catchup",
+            extra: &["--no-rt"],
+            term_at_s: None,
+            stop_at_s: 4.7,
+            stop_for_s: 0.8,
+        },
+        Stall {
+            name: "skip",
+            extra: &["--no-rt", "--overrun", "skip"],
+            term_at_s: None,
+            stop_at_s: 4.7,
+            stop_for_s: 0.8,
+        },
+        Stall {
+            // Real-time measures as granted (a warning names what is not).
+            name: "rt",
+            extra: &[],
+            term_at_s: None,
+            stop_at_s: 4.7,
+            stop_for_s: 0.8,
+        },
+        Stall {
+            name: "term",
+            extra: &["--no-rt"],
+            term_at_s: Some(4.6),
+            stop_at_s: 4.6,
+            stop_for_s: 0.8,
+        },
+        Stall {
+            name: "inpark",
+            extra: &["--no-rt"],
+            term_at_s: None,
+            stop_at_s: 5.6,
+            stop_for_s: 4.5,
+        },
+    ];
+    let runs: Vec<_> = stalls
+        .iter()
+        .map(|s| {
+            let s = *s;
+            std::thread::spawn(move || (s.name, stalled_run(s)))
+        })
+        .collect();
+    for r in runs {
+        let (name, (out, rec)) = r.join().expect("the run's thread");
+        assert!(
+            out.contains("parked at the end"),
+            "{name}: not parked at the end: {out}"
+        );
+        assert!(
+            out.contains("dropped"),
+            "{name}: the stall dropped ticks: {out}"
+        );
+        let mut parts: Vec<PathBuf> = std::fs::read_dir(&rec)
+            .expect("rec dir")
+            .map(|e| e.expect("entry").path())
+            .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+            .collect();
+        parts.sort();
+        assert!(!parts.is_empty(), "{name}: no recording");
+        for p in &parts {
+            common::resim_ok(p);
+        }
+    }
+}
+
+#[test]
+fn every_part_of_a_split_recording_resimulates_with_a_command_at_the_seam() {
+    // ../shared/repro/split-part-resim: an engage 1 ms before a 1 s split
+    // had its event written into the next part, so the part holding its
+    // frames failed resim ("tick 999 differs"), in 4 of 5 runs.
+    for (k, at) in ["999ms", "1999ms", "1000ms"].iter().enumerate() {
+        let dir = common::temp_dir(&format!("seam{k}"));
+        let o = common::launchsim()
+            .args(["run", "--no-ros", "--no-foxglove", "--no-rt"])
+            .args(["--duration", "3s", "--split-every", "1s", "--engage-at", at])
+            .arg("--record-dir")
+            .arg(&dir)
+            .env(
+                "LAUNCHSIM_IOX_PREFIX",
+                common::iox_prefix(&format!("seam{k}")),
+            )
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut parts: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .expect("dir")
+            .map(|e| e.expect("entry").path())
+            .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+            .collect();
+        parts.sort();
+        assert_eq!(parts.len(), 3, "three parts: {parts:?}");
+        for p in &parts {
+            common::resim_ok(p);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
