@@ -389,7 +389,14 @@ fn a_client_switches_the_ww4_isolation_live_and_the_recording_resimulates_across
     // Active mounts with new gains from 2 s: acknowledged when applied.
     let (code, out, err) = client(
         &prefix,
-        &["set-isolation", "active", "--gains", "-1,-3", "--at", "2s"],
+        &[
+            "set-isolation",
+            "active",
+            "--gains",
+            "-1,-0.7",
+            "--at",
+            "2s",
+        ],
     );
     assert_eq!(code, Some(0), "{out}{err}");
     assert!(
@@ -402,6 +409,14 @@ fn a_client_switches_the_ww4_isolation_live_and_the_recording_resimulates_across
     assert_eq!(code, Some(1), "{err}");
     assert!(
         err.contains("unstable") && err.contains("k_s2 1.5/1.5"),
+        "{err}"
+    );
+    // So is one that passes the linearisation but cycles once the servos
+    // saturate (issue 29: k_s2 = −3 left the platform swinging ±51 mm).
+    let (code, _, err) = client(&prefix, &["set-isolation", "active", "--gains", "-1,-3"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("k_s2 -3/-3 cycles") && err.contains("servo rate-limited"),
         "{err}"
     );
     let (code, _, err) = client(&prefix, &["set-isolation", "hybrid"]);
@@ -428,10 +443,11 @@ fn a_client_switches_the_ww4_isolation_live_and_the_recording_resimulates_across
     assert_eq!((e.tick, e.count, e.shot), (2000, 1, 1), "{e:?}");
     assert_eq!(
         [e.elevation_rad, e.traverse_rad, e.range_m, e.deviation_m],
-        [-1.0, -1.0, -3.0, -3.0]
+        [-1.0, -1.0, -0.7, -0.7]
     );
     assert!(
-        e.text.contains("isolation active, k_s1 -1/-1, k_s2 -3/-3"),
+        e.text
+            .contains("isolation active, k_s1 -1/-1, k_s2 -0.7/-0.7"),
         "{}",
         e.text
     );

@@ -277,3 +277,126 @@ fn every_part_of_a_split_recording_resimulates_with_a_command_at_the_seam() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+const WW4: &str = include_str!("../motion-profiles/profiles/ww4.toml");
+
+#[test]
+fn ww4_gains_that_cycle_once_the_servos_saturate_are_refused_naming_the_gain_and_the_cycle() {
+    // Issue 29: k_s2 = −3 (and −5) passed the eigenvalue check and left the
+    // platform swinging ±51 mm at 10 s; the servo's 0.5 m/s rate limit.
+    for (spec, gain) in [
+        ("active:-1,-3@0.09s", "k_s2 -3/-3"),
+        ("active:-1,-5@0.2s", "k_s2 -5/-5"),
+    ] {
+        let (ok, out, err) = common::run_cli(&[
+            "sim",
+            "--profile",
+            "ww4",
+            "--duration",
+            "10s",
+            "--fire-at",
+            "0.05s",
+            "--isolation-at",
+            spec,
+        ]);
+        assert!(!ok, "accepted: {out}");
+        assert!(
+            err.contains(&format!("--isolation-at {spec}: {gain} cycles: from "))
+                && err.contains("servo rate-limited"),
+            "{err}"
+        );
+    }
+    // The bundled gain settles after the same launch.
+    let (ok, out, err) = common::run_cli(&[
+        "sim",
+        "--profile",
+        "ww4",
+        "--duration",
+        "10s",
+        "--fire-at",
+        "0.05s",
+        "--isolation-at",
+        "active:-1,-0.5@0.09s",
+    ]);
+    assert!(ok, "{err}");
+    assert!(!out.contains("END STOP"), "{out}");
+    // Gains given with `passive` are checked for the later switch, and the
+    // refusal says so.
+    let (ok, _, err) = common::run_cli(&[
+        "sim",
+        "--profile",
+        "ww4",
+        "--duration",
+        "2s",
+        "--isolation-at",
+        "passive:0,5@1s",
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("unstable") && err.contains("refused with passive too: active would use them"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_ww4_mount_that_reaches_its_travel_strikes_its_stop_an_event_recorded_and_resimulated() {
+    let p = common::edited_profile(
+        &WW4.replacen("servo_stroke_m = 0.03 ", "servo_stroke_m = 0.0005 ", 1),
+        "stops",
+        "stops.toml",
+        "travel_m = 0.04 ",
+        "travel_m = 0.001 ",
+    );
+    let dir = common::temp_dir("stops_rec");
+    let o = common::launchsim()
+        .args([
+            "run",
+            "--no-ros",
+            "--no-iceoryx",
+            "--no-rt",
+            "--no-foxglove",
+        ])
+        .args([
+            "--max-late",
+            "10000",
+            "--duration",
+            "1s",
+            "--fire-at",
+            "0.05s",
+        ])
+        .arg("--profile")
+        .arg(&p)
+        .arg("--record-dir")
+        .arg(&dir)
+        .output()
+        .expect("runs");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("END STOP struck: the rear mount's travel at")
+            && out.contains("END STOP struck: the front mount's travel at"),
+        "{out}"
+    );
+    let file = common::one_file(&dir);
+    let rec = recordings::reader::read_file(&file).expect("reads");
+    let strikes: Vec<_> = rec
+        .events
+        .iter()
+        .filter(|e| e.kind as u32 == bridges::wire::event_kind::STOP_STRUCK)
+        .collect();
+    assert!(strikes.len() >= 2, "{:?}", rec.events);
+    assert!(strikes.iter().all(|e| {
+        [
+            bridges::wire::stop::MOUNT_FRONT,
+            bridges::wire::stop::MOUNT_REAR,
+        ]
+        .contains(&e.reason)
+            && e.text.starts_with("end stop struck at ")
+            && e.text.contains(" m/s")
+    }));
+    common::resim_ok(&file);
+}

@@ -731,7 +731,7 @@ fn a_ros_2_peer_switches_the_ww4_isolation_through_its_service_and_resim_follows
     let mut ros = cyclone_peer("ros_peer.py", &domain);
     ros.args(["calls", replies.to_str().expect("utf8"), "6"])
         .args([
-            "set_isolation=active:-1,-1,-3,-3@0.8",
+            "set_isolation=active:-1,-1,-0.7,-0.7@0.8",
             "set_isolation=active:-1,-1,1.5,1.5@1.2",
             "set_isolation=hybrid@1.4",
             "set_isolation=off-faulted@1.6",
@@ -763,7 +763,7 @@ fn a_ros_2_peer_switches_the_ww4_isolation_through_its_service_and_resim_follows
     assert_eq!(lines.len(), 4, "{r}");
     assert!(
         lines[0].contains("\"success\": true")
-            && lines[0].contains("isolation active, k_s1 -1/-1, k_s2 -3/-3"),
+            && lines[0].contains("isolation active, k_s1 -1/-1, k_s2 -0.7/-0.7"),
         "{r}"
     );
     assert!(

@@ -60,7 +60,7 @@ fn a_salvo_fires_the_pack_at_the_fire_controls_interval_and_flies_every_rocket()
 fn profiles_the_model_cannot_run_are_refused_at_load_with_the_reason() {
     let e = refused(
         "unstable.toml",
-        "platform_gain = -2.0",
+        "platform_gain = -0.5",
         "platform_gain = 1.5",
     );
     assert!(
@@ -119,8 +119,8 @@ fn the_launcher_has_modes_for_passive_and_active_mounts() {
     assert!(active.contains("active mounts"), "{active}");
     let (ok, _, err) = run_cli(&["modes", "--profile", "ags17", "--isolation", "active"]);
     assert!(!ok && err.contains("applies to the WW-4"), "{err}");
-    // The ideal servo's k_s2 = −2 triples the mounts' stiffness: the heave
-    // mode's frequency rises by about √3.
+    // The ideal servo's k_s2 = −0.5 makes the mounts 1.5× stiffer: the
+    // heave mode's frequency rises by about √1.5.
     let f = |s: &str| -> f64 {
         s.lines()
             .find(|l| l.contains("platform heave [m] ("))
@@ -130,7 +130,7 @@ fn the_launcher_has_modes_for_passive_and_active_mounts() {
     };
     let ratio = f(&active) / f(&out);
     assert!(
-        (ratio - 3f64.sqrt()).abs() < 0.15,
+        (ratio - 1.5f64.sqrt()).abs() < 0.1,
         "{ratio}: {out}\n{active}"
     );
 }

@@ -90,6 +90,10 @@
 #define LAUNCHSIM_STOPPAGE_PROJECTILE_STUCK 1u
 #define LAUNCHSIM_STOPPAGE_BOLT_STALLED 2u
 #define LAUNCHSIM_STOPPAGE_SHORT_RECOIL 3u
+#define LAUNCHSIM_EVENT_STOP_STRUCK 14u  /* a physical end stop struck: reason = stop, text = its closing speed */
+/* EventRecord.reason (STOP_STRUCK) */
+#define LAUNCHSIM_STOP_MOUNT_FRONT 1u
+#define LAUNCHSIM_STOP_MOUNT_REAR 2u
 /* EventRecord.reason (rejections) */
 #define LAUNCHSIM_REASON_NONE 0u
 #define LAUNCHSIM_REASON_MALFORMED 1u

@@ -177,6 +177,18 @@ pub mod event_kind {
     /// An automatic weapon's cycle stopped during `tick` (the burst ended):
     /// [`reason`] is a [`super::stoppage`] value, `shot` the round.
     pub const STOPPAGE: u32 = 13;
+    /// A physical end stop was struck during `tick`, `offset_ns` after its
+    /// start: [`reason`] is a [`super::stop`] value, the text names it
+    /// with the closing speed.
+    pub const STOP_STRUCK: u32 = 14;
+}
+
+/// Values of [`EventRecord::reason`] for `STOP_STRUCK` events.
+pub mod stop {
+    /// The front isolation mount's travel (WW-4).
+    pub const MOUNT_FRONT: u32 = 1;
+    /// The rear isolation mount's travel (WW-4).
+    pub const MOUNT_REAR: u32 = 2;
 }
 
 /// Values of [`EventRecord::reason`] for `STOPPAGE` events.
@@ -431,6 +443,8 @@ impl EventRecord {
             event_kind::ROUND_EXIT => "round-exit",
             event_kind::ROUND_IMPACT => "round-impact",
             event_kind::PARKED => "parked",
+            event_kind::STOPPAGE => "stoppage",
+            event_kind::STOP_STRUCK => "stop-struck",
             _ => "unknown",
         }
     }

@@ -179,6 +179,12 @@ impl Consumer for Collector {
                 stoppage.round,
                 stoppage.kind
             )),
+            Event::StopStruck { tick, strike } => self.notes.push(format!(
+                "{} END STOP struck: {} at {:.3} m/s",
+                format_ns_as_s(tick * self.dt_ns + strike.offset_ns),
+                strike.stop,
+                strike.speed_m_s
+            )),
             Event::Parked { tick, report } => self.notes.push(format!(
                 "{} platform parked: {} took {} (bound {})",
                 t(tick),

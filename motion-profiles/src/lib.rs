@@ -79,14 +79,37 @@ pub type RoundFlight =
 pub type IsolationCheck =
     std::sync::Arc<dyn Fn(&rt_core::command::IsolationSetting) -> Result<(), String> + Send + Sync>;
 
+/// Settings whose verdicts an isolation check keeps.
+pub const ISOLATION_VERDICTS_KEPT: usize = 64;
+
 /// The profile's isolation check; `None` for models without one (every
 /// `set-isolation` is refused then).
 pub fn isolation_check(profile: &Profile) -> Option<IsolationCheck> {
     match &profile.model {
         ModelProfile::Ww4(p) => {
             let sys = p.stability_system().ok()?;
+            let interval = p.pack.salvo_interval_s;
+            // A refused setting costs up to ~0.15 s of simulation
+            // (`ww4::settle`): the last verdicts are kept, so that a client
+            // repeating one cannot keep the control thread busy.
+            let memo = std::sync::Mutex::new(Vec::<(
+                rt_core::command::IsolationSetting,
+                Result<(), String>,
+            )>::new());
             Some(std::sync::Arc::new(move |s| {
-                ww4::stability::check_setting(&sys, s)
+                if let Ok(m) = memo.lock()
+                    && let Some((_, r)) = m.iter().find(|(k, _)| k == s)
+                {
+                    return r.clone();
+                }
+                let r = ww4::stability::check_setting(&sys, interval, s);
+                if let Ok(mut m) = memo.lock() {
+                    if m.len() >= ISOLATION_VERDICTS_KEPT {
+                        let _ = m.remove(0);
+                    }
+                    m.push((*s, r.clone()));
+                }
+                r
             }))
         }
         _ => None,

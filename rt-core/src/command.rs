@@ -252,6 +252,13 @@ pub enum Event {
         /// What happened.
         stoppage: crate::model::Stoppage,
     },
+    /// A physical end stop was struck during `tick`.
+    StopStruck {
+        /// The tick whose step it happened in.
+        tick: u64,
+        /// Which, and how hard.
+        strike: crate::model::StopStrike,
+    },
 }
 
 /// Sending side of the command queue; cheap to clone, usable from any thread.

@@ -28,6 +28,12 @@ pub enum DiscretiseError {
     /// The transition matrix is not finite (dt far too large for the model's rates).
     #[error("the transition matrix is not finite")]
     NonFinite,
+    /// The system matrix has a non-finite entry, or its eigenvalues did not
+    /// converge within a bounded number of iterations.
+    #[error(
+        "the linearised system has no eigenvalues (a value is not finite, or the decomposition did not converge)"
+    )]
+    NoEigenvalues,
 }
 
 /// Continuous state space `x' = A x + B u`.

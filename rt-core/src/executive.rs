@@ -505,6 +505,9 @@ impl<M: Model> Executive<M> {
         while let Some(stoppage) = self.model.take_stoppage() {
             self.emit(Event::Stoppage { tick, stoppage });
         }
+        while let Some(strike) = self.model.take_stop_strike() {
+            self.emit(Event::StopStruck { tick, strike });
+        }
         let mut frame_flags = pacing_flags;
         let out_ok = self.out.is_finite();
         let valid = out_ok && self.model.state_is_finite();

@@ -30,6 +30,38 @@ pub struct Mode {
     pub dominant_share: f64,
 }
 
+/// Iterations a bounded decomposition may take (QR sweeps; a 16×16 matrix
+/// converges in a few dozen).
+pub const MAX_DECOMPOSITION_ITERATIONS: usize = 10_000;
+
+/// The eigenvalues of `a`, bounded: `None` for a matrix with a non-finite
+/// entry or one whose Schur decomposition does not converge within
+/// [`MAX_DECOMPOSITION_ITERATIONS`] (nalgebra's unbounded
+/// `complex_eigenvalues` loops forever on a NaN: issue 29 found a loader
+/// spinning on a NaN in a WW-4 profile).
+pub fn eigenvalues(a: &DMatrix<f64>) -> Option<DVector<Complex<f64>>> {
+    if !a.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, MAX_DECOMPOSITION_ITERATIONS)
+        .map(|s| s.complex_eigenvalues())
+}
+
+/// The singular values of `a`, bounded as [`eigenvalues`] is.
+pub fn singular_values(a: &DMatrix<f64>) -> Option<DVector<f64>> {
+    if !a.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    nalgebra::linalg::SVD::try_new(
+        a.clone(),
+        false,
+        false,
+        f64::EPSILON,
+        MAX_DECOMPOSITION_ITERATIONS,
+    )
+    .map(|s| s.singular_values)
+}
+
 /// The modes of `model`, slowest first; one entry per complex pair.
 pub fn modes(model: &LinearisedModel) -> Result<Vec<Mode>, DiscretiseError> {
     let n = model.mass.nrows();
@@ -40,7 +72,7 @@ pub fn modes(model: &LinearisedModel) -> Result<Vec<Mode>, DiscretiseError> {
         &DVector::zeros(n),
     )?;
     let a = ss.a;
-    let eig = a.clone().complex_eigenvalues();
+    let eig = eigenvalues(&a).ok_or(DiscretiseError::NoEigenvalues)?;
     let ac: DMatrix<Complex<f64>> = a.map(|v| Complex::new(v, 0.0));
     let mut out = Vec::new();
     for lambda in eig.iter().copied() {

@@ -179,6 +179,41 @@ impl std::fmt::Display for StoppageKind {
     }
 }
 
+/// Which end stop was struck.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopKind {
+    /// An isolation mount's element reached the end of its travel (the
+    /// WW-4's mounts: 0 front, 1 rear).
+    MountTravel {
+        /// The mount.
+        mount: u8,
+    },
+}
+
+impl std::fmt::Display for StopKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::MountTravel { mount } => write!(
+                f,
+                "the {} mount's travel",
+                if *mount == 0 { "front" } else { "rear" }
+            ),
+        }
+    }
+}
+
+/// A physical end stop struck: the motion went as far as the hardware
+/// lets it (a sign that a setting or a launch asks too much of it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StopStrike {
+    /// Which stop.
+    pub stop: StopKind,
+    /// The closing speed at contact, m/s.
+    pub speed_m_s: f64,
+    /// When in the step that reports it, ns after the step's start.
+    pub offset_ns: u64,
+}
+
 /// A stoppage of an automatic weapon: the burst ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Stoppage {
@@ -294,6 +329,13 @@ pub trait Model: Send {
     /// (as [`Model::take_round_exit`]); models without a cycle keep the
     /// default.
     fn take_stoppage(&mut self) -> Option<Stoppage> {
+        None
+    }
+
+    /// An end stop struck during the last [`Model::step`], one a call
+    /// until `None` (as [`Model::take_round_exit`]); models without stops
+    /// keep the default.
+    fn take_stop_strike(&mut self) -> Option<StopStrike> {
         None
     }
 }

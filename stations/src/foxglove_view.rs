@@ -219,6 +219,7 @@ pub fn spawn(cfg: ViewConfig, ports: ViewPorts) -> Result<FoxgloveView, ViewErro
                             log::Level::Warning
                         }
                         event_kind::FAULT | event_kind::STOPPAGE => log::Level::Error,
+                        event_kind::STOP_STRUCK => log::Level::Warning,
                         _ => log::Level::Info,
                     };
                     if events_ch.has_sinks() {

@@ -9,7 +9,7 @@
 //! the guide, range and deviation.
 //!
 //! Sweep the control law (`isolation.carrier_gain=…`,
-//! `isolation.platform_gain=-4:0:1`), the mode
+//! `isolation.platform_gain=-0.7:0:0.1`), the mode
 //! (`isolation.mode=passive,active`), the servo's bandwidth
 //! (`isolation.servo_time_constant_s=…`), the carrier
 //! (`carrier.input=standing,harmonic,road`), the exit angle

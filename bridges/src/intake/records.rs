@@ -158,6 +158,22 @@ impl Intake {
                 r.set_text(&format!("{count} tick(s) dropped from {}", at(first)));
             }
             Event::RoundExit { tick, exit } => r = round_exit_record(tick, dt, &exit),
+            Event::StopStruck { tick, strike } => {
+                use rt_core::model::StopKind;
+                r.kind = event_kind::STOP_STRUCK;
+                r.tick = tick;
+                r.offset_ns = strike.offset_ns.min(u32::MAX as u64) as u32;
+                r.reason = match strike.stop {
+                    StopKind::MountTravel { mount: 0 } => crate::wire::stop::MOUNT_FRONT,
+                    StopKind::MountTravel { .. } => crate::wire::stop::MOUNT_REAR,
+                };
+                r.set_text(&format!(
+                    "end stop struck at {}: {} at {:.3} m/s",
+                    format_ns_as_s(tick * dt + strike.offset_ns),
+                    strike.stop,
+                    strike.speed_m_s
+                ));
+            }
             Event::Stoppage { tick, stoppage: st } => {
                 use rt_core::model::StoppageKind;
                 r.kind = event_kind::STOPPAGE;

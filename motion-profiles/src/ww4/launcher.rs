@@ -106,6 +106,47 @@ pub struct MountParams {
     pub damping_n_s_per_m: f64,
 }
 
+/// The mounts' end stops: beyond `travel_m` either way from static an
+/// element's deflection meets a stop, a stiff spring and damper that only
+/// pushes back (it never pulls the platform onto it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MountStops {
+    /// The elements' travel either way from static, m.
+    pub travel_m: f64,
+    /// The stop's stiffness, N/m.
+    pub stiffness_n_per_m: f64,
+    /// The stop's damping, N·s/m.
+    pub damping_n_s_per_m: f64,
+}
+
+impl MountStops {
+    /// No stops (the tests of the launcher's equations).
+    pub const NONE: Self = Self {
+        travel_m: f64::INFINITY,
+        stiffness_n_per_m: 0.0,
+        damping_n_s_per_m: 0.0,
+    };
+
+    /// The stop's force against a deflection `d` at rate `dd`, N (its
+    /// sign opposes `d`; 0 inside the travel).
+    #[inline]
+    pub fn force_n(&self, d: f64, dd: f64, damped: bool) -> f64 {
+        let pen = d.abs() - self.travel_m;
+        if pen <= 0.0 {
+            return 0.0;
+        }
+        let s = d.signum();
+        let c = if damped { self.damping_n_s_per_m } else { 0.0 };
+        -s * (self.stiffness_n_per_m * pen + c * s * dd).max(0.0)
+    }
+
+    /// The stop's stored energy at deflection `d`, J.
+    pub fn energy_j(&self, d: f64) -> f64 {
+        let pen = (d.abs() - self.travel_m).max(0.0);
+        0.5 * self.stiffness_n_per_m * pen * pen
+    }
+}
+
 /// The launcher: platform, mounts, guide and its joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LauncherParams {
@@ -115,6 +156,8 @@ pub struct LauncherParams {
     pub platform_inertia_kg_m2: f64,
     /// The two mounts (front, rear).
     pub mounts: [MountParams; 2],
+    /// Their end stops (both alike).
+    pub stops: MountStops,
     /// The guide's pivot from `S_w` in the platform's frame, m.
     pub pivot_m: [f64; 2],
     /// Guide mass (empty tubes), kg.
@@ -481,6 +524,7 @@ impl Launcher {
             0.0
         };
         -(self.preload_n[i] + m.stiffness_n_per_m * d + c * dd)
+            + self.p.stops.force_n(d, dd, self.damped)
     }
 
     /// Every generalised force but the inertial ones: gravity, mounts,
@@ -577,7 +621,9 @@ impl Launcher {
         }
         for i in 0..2 {
             let (d, _) = self.mount_deflection(i, q, qd, base);
-            v += self.preload_n[i] * d + 0.5 * self.p.mounts[i].stiffness_n_per_m * d * d;
+            v += self.preload_n[i] * d
+                + 0.5 * self.p.mounts[i].stiffness_n_per_m * d * d
+                + self.p.stops.energy_j(d);
         }
         v += self.preload_n_m * q[B] + 0.5 * self.p.joint_stiffness_n_m_per_rad * q[B] * q[B];
         t + v
@@ -606,6 +652,7 @@ pub(crate) mod tests {
                     damping_n_s_per_m: 3.0e3,
                 },
             ],
+            stops: MountStops::NONE,
             pivot_m: [0.1, 0.45],
             guide_kg: 80.0,
             guide_inertia_kg_m2: 25.0,

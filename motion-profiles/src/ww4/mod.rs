@@ -15,5 +15,6 @@ pub mod launcher;
 pub mod model;
 pub mod profile;
 pub mod rocket;
+pub mod settle;
 pub mod stability;
 pub mod system;

@@ -25,7 +25,8 @@ use nalgebra::DMatrix;
 use rt_core::cueing::geometry::{quaternion, specific_force};
 use rt_core::frame::BodyKinematics;
 use rt_core::model::{
-    LinearisedModel, Model, ModelOutput, ModelRefusal, RoundExit, Stoppage, StoppageKind,
+    LinearisedModel, Model, ModelOutput, ModelRefusal, RoundExit, StopKind, StopStrike, Stoppage,
+    StoppageKind,
 };
 
 use super::isolation::{Gains, IsolationMode};
@@ -61,7 +62,14 @@ pub struct Ww4Model {
     s: Ww4State,
     exit: Option<RoundExit>,
     stoppage: Option<Stoppage>,
+    /// The end stops struck in the last tick, oldest first (at most
+    /// [`STRIKES_PER_TICK`]: a contact lasts milliseconds).
+    strikes: [Option<StopStrike>; STRIKES_PER_TICK],
 }
+
+/// End-stop strikes one tick reports at most (a strike is a contact that
+/// lasts milliseconds: two mounts cannot strike more often in one tick).
+pub const STRIKES_PER_TICK: usize = 4;
 
 impl Ww4Model {
     /// The model of `sys` for ticks of `dt_ns`, sub-steps of `h_s`, the
@@ -85,6 +93,7 @@ impl Ww4Model {
             pivot_height_m,
             exit: None,
             stoppage: None,
+            strikes: [None; STRIKES_PER_TICK],
         };
         m.reset();
         m
@@ -213,6 +222,7 @@ impl Model for Ww4Model {
     fn step(&mut self, out: &mut ModelOutput) {
         self.exit = None;
         self.stoppage = None;
+        self.strikes = [None; STRIKES_PER_TICK];
         *out = self.output();
         self.s.last_rates = self.rates();
         let mut left = self.dt_s;
@@ -223,8 +233,22 @@ impl Model for Ww4Model {
             }
             let wait = self.ignite_due();
             let h = self.h_s.min(left).min(if wait > 0.0 { wait } else { left });
-            let (ev, x, used) = self.sys.step(&mut self.s.sys, h);
+            let (ev, x, used, speeds) = self.sys.step(&mut self.s.sys, h);
             left -= used;
+            for (mount, bit) in [event::STOP_FRONT, event::STOP_REAR]
+                .into_iter()
+                .enumerate()
+            {
+                if ev & bit != 0
+                    && let Some(slot) = self.strikes.iter_mut().find(|s| s.is_none())
+                {
+                    *slot = Some(StopStrike {
+                        stop: StopKind::MountTravel { mount: mount as u8 },
+                        speed_m_s: speeds[mount],
+                        offset_ns: ((self.dt_s - left) * 1e9).round().max(1.0) as u64,
+                    });
+                }
+            }
             if let Some(x) = x {
                 self.exit = Some(self.round_exit(&x, self.dt_s - left));
             }
@@ -294,6 +318,11 @@ impl Model for Ww4Model {
 
     fn take_stoppage(&mut self) -> Option<Stoppage> {
         self.stoppage.take()
+    }
+
+    fn take_stop_strike(&mut self) -> Option<StopStrike> {
+        let first = self.strikes.iter_mut().find(|s| s.is_some())?;
+        first.take()
     }
 
     fn state(&self) -> Ww4State {

@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 use super::carrier::{CarrierInput, HalfCar, RoadTable, iso8608_gd0_m3};
 use super::isolation::{Gains, IsolationMode, ServoParams};
-use super::launcher::{LauncherParams, MountParams, ThrustReaction};
+use super::launcher::{LauncherParams, MountParams, MountStops, ThrustReaction};
 use super::model::Ww4Model;
 use super::rocket::RocketParams;
 use super::stability;
@@ -43,10 +43,41 @@ pub struct MountsToml {
     pub stiffness_n_per_m: [f64; 2],
     /// `c_w11`, `c_w12`, N·s/m.
     pub damping_n_s_per_m: [f64; 2],
-    /// The elements' travel either way from static, m.
+    /// The elements' travel either way from static, m: there they meet
+    /// their end stops.
     pub travel_m: f64,
+    /// The end stops' stiffness, N/m (default: ten times the stiffer
+    /// element's, [`STOP_STIFFNESS_FACTOR`]).
+    #[serde(default)]
+    pub stop_stiffness_n_per_m: Option<f64>,
+    /// The end stops' damping, N·s/m (default: ten times the more damped
+    /// element's).
+    #[serde(default)]
+    pub stop_damping_n_s_per_m: Option<f64>,
     /// Their places ahead of the carrier's centre of mass, m.
     pub on_carrier_m: [f64; 2],
+}
+
+/// A stop's stiffness and damping over the element's when the profile
+/// names none (assumed: a rubber bump stop an order of magnitude stiffer
+/// than the element; with the element's 10 % damping ratio this damps a
+/// bounce on the stop at about 30 % of critical, as rubber does).
+pub const STOP_STIFFNESS_FACTOR: f64 = 10.0;
+
+impl MountsToml {
+    /// The end stops.
+    pub fn stops(&self) -> MountStops {
+        let max = |v: [f64; 2]| v[0].max(v[1]);
+        MountStops {
+            travel_m: self.travel_m,
+            stiffness_n_per_m: self
+                .stop_stiffness_n_per_m
+                .unwrap_or(STOP_STIFFNESS_FACTOR * max(self.stiffness_n_per_m)),
+            damping_n_s_per_m: self
+                .stop_damping_n_s_per_m
+                .unwrap_or(STOP_STIFFNESS_FACTOR * max(self.damping_n_s_per_m)),
+        }
+    }
 }
 
 /// `[guide]`.
@@ -322,6 +353,7 @@ impl Ww4Profile {
                     stiffness_n_per_m: m.stiffness_n_per_m[k],
                     damping_n_s_per_m: m.damping_n_s_per_m[k],
                 }),
+                stops: m.stops(),
                 pivot_m: pl.pivot_m,
                 guide_kg: g.mass_kg,
                 guide_inertia_kg_m2: g.pitch_inertia_kg_m2,
@@ -475,6 +507,12 @@ impl Ww4Profile {
                 "\"rocket\" (thrust on the rocket alone) or \"guide\" (the printed equations: the guide takes its reaction)",
             ));
         }
+        if let Some(k) = m.stop_stiffness_n_per_m {
+            c.positive("mounts.stop_stiffness_n_per_m", k)?;
+        }
+        if let Some(c_s) = m.stop_damping_n_s_per_m {
+            c.non_negative("mounts.stop_damping_n_s_per_m", c_s)?;
+        }
         c.positive("isolation.servo_stroke_m", i.servo_stroke_m)?;
         c.positive("isolation.servo_rate_m_s", i.servo_rate_m_s)?;
         if i.servo_stroke_m > m.travel_m {
@@ -579,12 +617,13 @@ impl Ww4Profile {
             ),
         ])?;
         // What only the built system can tell: it stands, and the loop of
-        // the profile's gains is stable (checked active whatever the
-        // starting mode: a command may switch to it).
+        // the profile's gains is stable and settles with its limits
+        // (checked active whatever the starting mode: a command may switch
+        // to it).
         let sys = self
             .stability_system()
             .map_err(|e| invalid("mounts.x_m", format!("{:?}", m.x_m), &e))?;
-        stability::check(&sys, IsolationMode::Active, self.gains())
+        stability::check_gains(&sys, self.gains(), self.pack.salvo_interval_s)
             .map_err(|e| invalid("isolation.platform_gain", i.platform_gain.to_string(), &e))?;
         Ok(())
     }

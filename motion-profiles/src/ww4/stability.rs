@@ -57,8 +57,11 @@ pub fn least_damped(sys: &System, s: &SysState) -> (f64, f64) {
             jac[(i, j)] = (rh[i] - rl[i]) / (2.0 * scale[j]);
         }
     }
-    jac.complex_eigenvalues()
-        .iter()
+    // Bounded: a NaN in the profile must not hang the loader (issue 29).
+    let Some(eig) = rt_core::modal::eigenvalues(&jac) else {
+        return (f64::NAN, 0.0);
+    };
+    eig.iter()
         .map(|l| (l.re, l.im.abs() / std::f64::consts::TAU))
         .fold(
             (f64::NEG_INFINITY, 0.0),
@@ -80,17 +83,14 @@ pub fn check(sys: &System, mode: IsolationMode, gains: [Gains; 2]) -> Result<(),
         s.gains = gains;
         s.loaded &= loaded;
         let (re, hz) = least_damped(sys, &s);
+        if re.is_nan() {
+            return Err(format!(
+                "the loop's linearisation is not finite (pack {what}): a value of the profile is not finite or absurd"
+            ));
+        }
         if re >= -MARGIN_PER_S {
             // Verdict first and short: an event's text keeps 95 bytes.
-            let g = |v: f64| {
-                let t = format!("{v:.4}");
-                let t = t.trim_end_matches('0').trim_end_matches('.');
-                if t == "-0" {
-                    "0".to_string()
-                } else {
-                    t.to_string()
-                }
-            };
+            let g = short;
             return Err(format!(
                 "unstable, pack {what}: {hz:.1} Hz mode {} {re:.2}/s; k_s1 {}/{}, k_s2 {}/{}; servo lag {} s",
                 if re > 0.0 { "grows" } else { "barely decays" },
@@ -105,21 +105,51 @@ pub fn check(sys: &System, mode: IsolationMode, gains: [Gains; 2]) -> Result<(),
     Ok(())
 }
 
+/// The gains' whole check: the linearised loop ([`check`], pack full and
+/// empty) and then the loop with its limits ([`super::settle::check`]: the
+/// servos' rate and stroke, the mounts' stops), which the linearisation
+/// cannot see. `salvo_interval_s` is the fire control's (the worst launch).
+/// The verdict names the gains first.
+pub fn check_gains(sys: &System, gains: [Gains; 2], salvo_interval_s: f64) -> Result<(), String> {
+    check(sys, IsolationMode::Active, gains)?;
+    super::settle::check(sys, gains, salvo_interval_s).map_err(|e| {
+        format!(
+            "k_s2 {}/{} {e}",
+            short(gains[0].platform),
+            short(gains[1].platform)
+        )
+    })
+}
+
+/// A gain as the verdicts print it: four decimals at most, no trailing
+/// zeros, no `-0`.
+fn short(v: f64) -> String {
+    let t = format!("{v:.4}");
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    if t == "-0" {
+        "0".to_string()
+    } else {
+        t.to_string()
+    }
+}
+
 /// A `set-isolation` command's setting, checked before it is sent: the
 /// mode known; the gains, if given, finite, within ±50 and, in the active
-/// mode, a stable loop (checked whatever the mode: a later mode-only
-/// command may switch to active with them). A mode-only setting keeps
-/// gains that were checked when they were set.
+/// mode, a loop that is stable and settles with its limits
+/// ([`check_gains`]; checked whatever the mode: a later mode-only command
+/// may switch to active with them, and the refusal says so). A mode-only
+/// setting keeps gains that were checked when they were set.
 pub fn check_setting(
     sys: &System,
+    salvo_interval_s: f64,
     setting: &rt_core::command::IsolationSetting,
 ) -> Result<(), String> {
-    if IsolationMode::from_code(setting.mode).is_none() {
+    let Some(mode) = IsolationMode::from_code(setting.mode) else {
         return Err(format!(
             "isolation mode {} is not passive (0), active (1) or off-faulted (2)",
             setting.mode
         ));
-    }
+    };
     let Some(g) = setting.gains() else {
         return Ok(());
     };
@@ -134,7 +164,11 @@ pub fn check_setting(
         ));
     }
     let gains = super::isolation::device_gains(g);
-    check(sys, IsolationMode::Active, gains)
+    check_gains(sys, gains, salvo_interval_s).map_err(|e| match mode {
+        IsolationMode::Active => e,
+        // Kept for a later switch to active, which would use them.
+        m => format!("{e}; refused with {} too: active would use them", m.name()),
+    })
 }
 
 #[cfg(test)]
@@ -173,18 +207,20 @@ mod tests {
         use rt_core::command::IsolationSetting;
         let sys =
             System::new(params(ThrustReaction::Guide, IsolationMode::Active)).expect("stands");
-        assert!(check_setting(&sys, &IsolationSetting::new(1, None)).is_ok());
+        assert!(check_setting(&sys, 0.5, &IsolationSetting::new(1, None)).is_ok());
         assert!(
             check_setting(
                 &sys,
+                0.5,
                 &IsolationSetting::new(0, Some([-1.0, -1.0, -2.0, -2.0]))
             )
             .is_ok()
         );
-        let e = check_setting(&sys, &IsolationSetting::new(3, None)).expect_err("mode");
+        let e = check_setting(&sys, 0.5, &IsolationSetting::new(3, None)).expect_err("mode");
         assert!(e.contains("isolation mode 3"), "{e}");
         let e = check_setting(
             &sys,
+            0.5,
             &IsolationSetting::new(1, Some([f64::NAN, 0.0, 0.0, 0.0])),
         )
         .expect_err("nan");
@@ -192,10 +228,15 @@ mod tests {
         // Unstable gains are refused even with the passive mode asked for.
         let e = check_setting(
             &sys,
+            0.5,
             &IsolationSetting::new(0, Some([-1.0, -1.0, 1.5, 1.5])),
         )
         .expect_err("unstable");
         assert!(e.contains("unstable"), "{e}");
+        assert!(
+            e.contains("refused with passive too: active would use them"),
+            "{e}"
+        );
     }
 
     #[test]

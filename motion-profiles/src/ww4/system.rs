@@ -29,6 +29,10 @@ pub mod event {
     pub const EXIT: u32 = 2;
     /// A rocket will not leave the guide (burnt out held, or stopped on it).
     pub const STUCK: u32 = 4;
+    /// The front mount struck its end stop.
+    pub const STOP_FRONT: u32 = 8;
+    /// The rear mount struck its end stop.
+    pub const STOP_REAR: u32 = 16;
 }
 
 /// The whole system's parameters.
@@ -138,7 +142,9 @@ struct Rates {
     ud: [f64; 2],
 }
 
-const GUARDS: usize = 3;
+/// The rocket's three guards (release, exit, stopped) and one per mount
+/// (its end stop met or left).
+const GUARDS: usize = 5;
 
 impl System {
     /// The system at rest with every tube loaded; `Err` names what cannot
@@ -328,24 +334,50 @@ impl System {
         self.p.launcher.elevation_rad + s.q[A] + s.q[B]
     }
 
-    fn guards(&self, s: &SysState) -> [f64; GUARDS] {
+    /// The mounts' deflections and their rates.
+    pub fn deflections(&self, s: &SysState) -> [(f64, f64); 2] {
+        let (b, _) = self.base(s);
+        std::array::from_fn(|i| self.launcher.mount_deflection(i, &s.q, &s.qd, &b))
+    }
+
+    /// Which mounts are on their end stops.
+    pub fn on_stops(&self, s: &SysState) -> [bool; 2] {
+        let travel = self.p.launcher.stops.travel_m;
+        self.deflections(s).map(|(d, _)| d.abs() > travel)
+    }
+
+    /// The located events' guards: each crosses from negative to zero at
+    /// its event. The mounts' are oriented by `on_stop` at the sub-step's
+    /// start (meeting the stop, or leaving it: both are kinks of the force,
+    /// and RK4 keeps its order only if the step ends there).
+    fn guards(&self, s: &SysState, on_stop: [bool; 2]) -> [f64; GUARDS] {
         let never = -1.0;
+        let travel = self.p.launcher.stops.travel_m;
+        let mut g = [never; GUARDS];
+        if travel.is_finite() {
+            for (i, (d, _)) in self.deflections(s).into_iter().enumerate() {
+                // Scaled to metres-like magnitudes for the bracket's end test.
+                g[3 + i] = if on_stop[i] {
+                    travel - d.abs()
+                } else {
+                    d.abs() - travel
+                };
+            }
+        }
         let Some(a) = s.active.filter(|a| !a.stuck) else {
-            return [never; GUARDS];
+            return g;
         };
         let r = &self.p.rocket;
         let t = s.t - a.ignited_at_s;
         if !a.released {
-            let g = self.p.launcher.gravity_m_per_s2;
-            let push = r.thrust_n(t) - r.mass_at(t) * g * self.elevation_rad(s).sin() - r.detent_n;
-            // Scaled to metres-like magnitudes for the bracket's end test.
-            return [push / r.detent_n.max(1.0), never, never];
+            let gr = self.p.launcher.gravity_m_per_s2;
+            let push = r.thrust_n(t) - r.mass_at(t) * gr * self.elevation_rad(s).sin() - r.detent_n;
+            g[0] = push / r.detent_n.max(1.0);
+            return g;
         }
-        [
-            never,
-            s.q[XI] - (self.p.rest_along_m + r.travel_m),
-            -s.qd[XI],
-        ]
+        g[1] = s.q[XI] - (self.p.rest_along_m + r.travel_m);
+        g[2] = -s.qd[XI];
+        g
     }
 
     /// The motor's corners ahead of `s` within `h`: the step ends there.
@@ -410,19 +442,22 @@ impl System {
 
     /// Advances `s` by `h`, landing on every event; returns the events,
     /// the exit if a rocket left (one rocket moves at a time, so at most
-    /// one) and the time advanced (`h` unless 16 events fell in it: the
-    /// caller steps on with the rest).
-    pub fn step(&self, s: &mut SysState, h: f64) -> (u32, Option<Exit>, f64) {
+    /// one), the time advanced (`h` unless 16 events fell in it: the
+    /// caller steps on with the rest) and per mount the closing speed of
+    /// the last strike on its end stop in the step (0: none), m/s.
+    pub fn step(&self, s: &mut SysState, h: f64) -> (u32, Option<Exit>, f64, [f64; 2]) {
         let (mut events, mut exit) = (0, None);
+        let mut strikes = [0.0; 2];
         let mut left = h;
         for _ in 0..16 {
             if left <= 1e-15 {
                 break;
             }
             let dt = self.corner(s, left);
-            let before = self.guards(s);
+            let on_stop = self.on_stops(s);
+            let before = self.guards(s, on_stop);
             let trial = self.rk4(s, dt);
-            let after = self.guards(&trial);
+            let after = self.guards(&trial, on_stop);
             let crossed = |a: &[f64; GUARDS], b: &[f64; GUARDS]| {
                 (0..GUARDS).find(|&i| a[i] < 0.0 && b[i] >= 0.0)
             };
@@ -444,7 +479,7 @@ impl System {
                 if !(t > lo && t < hi) {
                     t = 0.5 * (lo + hi);
                 }
-                let g = self.guards(&self.rk4(s, t))[which];
+                let g = self.guards(&self.rk4(s, t), on_stop)[which];
                 if g >= 0.0 {
                     (hi, f_hi) = (t, g);
                     if side == -1 {
@@ -461,6 +496,16 @@ impl System {
             }
             let mut at = self.rk4(s, hi);
             left -= hi;
+            if which >= 3 {
+                // A mount met (or left) its stop: the rocket goes on.
+                let i = which - 3;
+                if !on_stop[i] {
+                    events |= [event::STOP_FRONT, event::STOP_REAR][i];
+                    strikes[i] = self.deflections(&at)[i].1.abs();
+                }
+                *s = at;
+                continue;
+            }
             let mut a = at.active.unwrap_or_default();
             match which {
                 0 => {
@@ -488,7 +533,7 @@ impl System {
             }
             *s = at;
         }
-        (events, exit, h - left.max(0.0))
+        (events, exit, h - left.max(0.0), strikes)
     }
 
     /// A rocket still held at burnout will not leave: stuck.

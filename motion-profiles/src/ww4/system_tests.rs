@@ -4,7 +4,7 @@
 
 use super::*;
 use crate::ww4::carrier::CarrierInput;
-use crate::ww4::launcher::{MountParams, ThrustReaction};
+use crate::ww4::launcher::{MountParams, MountStops, ThrustReaction};
 
 /// A launcher of the WW-4's class (round figures; the profile cites its
 /// own).
@@ -27,6 +27,11 @@ pub(crate) fn params(thrust: ThrustReaction, mode: IsolationMode) -> Ww4Params {
                     damping_n_s_per_m: 2.5e3,
                 },
             ],
+            stops: MountStops {
+                travel_m: 0.04,
+                stiffness_n_per_m: 6.3e6,
+                damping_n_s_per_m: 2.5e4,
+            },
             pivot_m: [0.0, 0.4],
             guide_kg: 60.0,
             guide_inertia_kg_m2: 16.0,
@@ -69,7 +74,7 @@ fn launch(p: Ww4Params, h: f64, until: f64) -> (Vec<(f64, f64, f64)>, Option<Exi
         if k == (0.05 / h).round() as usize {
             assert!(sys.ignite(&mut s));
         }
-        let (e, x, used) = sys.step(&mut s, h);
+        let (e, x, used, _) = sys.step(&mut s, h);
         assert!((used - h).abs() < 1e-15, "{used}");
         all |= e;
         exit = exit.or(x);

@@ -13,6 +13,7 @@ uint8 ROUND_EXIT=10
 uint8 ROUND_IMPACT=11
 uint8 PARKED=12
 uint8 STOPPAGE=13
+uint8 STOP_STRUCK=14
 
 # Reasons of REJECTED.
 uint32 REASON_NONE=0
@@ -42,6 +43,11 @@ uint32 PARKED_ENGAGE_REFUSED=4
 uint32 STOPPAGE_PROJECTILE_STUCK=1
 uint32 STOPPAGE_BOLT_STALLED=2
 uint32 STOPPAGE_SHORT_RECOIL=3
+
+# Stops of STOP_STRUCK (a physical end stop struck; the text names it with
+# the closing speed).
+uint32 STOP_MOUNT_FRONT=1
+uint32 STOP_MOUNT_REAR=2
 
 # Stamp: system clock when the driver published the event.
 std_msgs/Header header

@@ -132,10 +132,10 @@ impl Geometry {
     pub fn smallest_singular_value(&self, pose: &Pose) -> f64 {
         let jac = self.jacobian(pose);
         let jm = nalgebra::DMatrix::from_fn(6, 6, |i, j| jac[i][j]);
-        jm.singular_values()
-            .iter()
-            .cloned()
-            .fold(f64::INFINITY, f64::min)
+        // Bounded (NaN when not finite or not converged): the loader runs it.
+        crate::modal::singular_values(&jm).map_or(f64::NAN, |s| {
+            s.iter().cloned().fold(f64::INFINITY, f64::min)
+        })
     }
 
     /// A symmetric hexapod: base joints in pairs on a circle of radius
