@@ -16,7 +16,21 @@ fn list<E: std::fmt::Display>(
 }
 
 /// `launchsim profiles`.
-pub fn profiles() -> Result<()> {
+#[derive(clap::Args, Clone, Debug)]
+pub struct ProfilesArgs {
+    /// Print every key of every model's profile and of the platform
+    /// profiles, with its unit, admissible range and meaning (Markdown:
+    /// docs/profile-keys.md is this).
+    #[arg(long)]
+    pub keys: bool,
+}
+
+/// `launchsim profiles`.
+pub fn profiles(a: ProfilesArgs) -> Result<()> {
+    if a.keys {
+        print!("{}", motion_profiles::keys::reference());
+        return Ok(());
+    }
     list(
         motion_profiles::BUNDLED,
         motion_profiles::DEFAULT_PROFILE,

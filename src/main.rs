@@ -59,8 +59,8 @@ enum Verb {
     Sim(sim::SimArgs),
     /// Print the linearised model's natural frequencies, damping and dominant coordinates.
     Modes(modes::ModesArgs),
-    /// List the bundled profiles.
-    Profiles,
+    /// List the bundled profiles (or, with --keys, every profile key with its unit and range).
+    Profiles(listing::ProfilesArgs),
     /// Benchmarks (the bench crate): loop latency, bridges, recorder, cueing stage, the BM-21 vertical sweep.
     Bench(launchsim_bench::BenchArgs),
     /// Fire a launch (or a program) on the running driver; exit 0 when acknowledged.
@@ -133,7 +133,7 @@ fn main() -> ExitCode {
         Verb::Run(a) => run::run(*a),
         Verb::Sim(a) => sim::run(a),
         Verb::Modes(a) => modes::print(a),
-        Verb::Profiles => listing::profiles(),
+        Verb::Profiles(a) => listing::profiles(a),
         Verb::Bench(a) => launchsim_bench::run(a),
         Verb::Fire(a) => fire::run(a),
         Verb::SetIsolation(a) => isolation::run(a),

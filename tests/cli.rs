@@ -77,7 +77,7 @@ fn a_negative_mass_is_named_with_its_value() {
     assert!(
         err.contains("vehicle.body_mass_kg")
             && err.contains("-3800")
-            && err.contains("greater than 0"),
+            && err.contains("must lie in [10, 1000000] kg"),
         "{err}"
     );
 }
@@ -389,7 +389,8 @@ fn a_bad_platform_profile_is_refused_with_file_key_and_reason() {
         &PLATFORM.replace("velocity_deg_s = 30.0", "velocity_deg_s = -30.0"),
     );
     assert!(
-        err.contains("`limits.roll.velocity_deg_s`") && err.contains("got -30°/s"),
+        err.contains("`limits.roll.velocity_deg_s` = -30 °/s")
+            && err.contains("must lie in (0, 1000] °/s"),
         "{err}"
     );
     let err = platform_fails_with(
@@ -413,7 +414,10 @@ fn platform_refusals_name_the_key_as_the_file_writes_it_in_its_units() {
         (
             "[tilt]\nscale = 0.3",
             "[tilt]\nscale = nan",
-            &["`tilt.scale`", "got NaN"],
+            &[
+                "`tilt.scale` = NaN",
+                "must be a finite number in [-100, 100]",
+            ],
         ),
         (
             "max_deg = 15.0",
@@ -428,7 +432,7 @@ fn platform_refusals_name_the_key_as_the_file_writes_it_in_its_units() {
         (
             "max_m = 0.259",
             "max_m = 1e300",
-            &["`limits.surge.max_m`", "[0.001, 5] m, got 1e300 m"],
+            &["`limits.surge.max_m` = 1e300 m", "must lie in [0.001, 5] m"],
         ),
         (
             "base_radius_m = 0.747",
@@ -438,7 +442,7 @@ fn platform_refusals_name_the_key_as_the_file_writes_it_in_its_units() {
         (
             "name = \"hexapod-6dof\"",
             "name = \" \"",
-            &["`name`", "1 to 64 characters"],
+            &["`name`", "text of 1 to 64 bytes"],
         ),
     ] {
         let err = platform_fails_with("keys.toml", &PLATFORM.replacen(from, to, 1));

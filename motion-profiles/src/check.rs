@@ -121,6 +121,19 @@ pub(crate) fn parse_error(file: &str, text: &str, e: toml::de::Error) -> Profile
         let start = span.start.min(text.len());
         let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
         let upto = &text[..line_end];
+        // Name the key too when the error is on a `key = value` line and
+        // toml did not (a wrong type, a duplicate).
+        let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+        if let Some((key, _)) = text[line_start..line_end].split_once('=') {
+            let key = key.trim();
+            let bare = !key.is_empty()
+                && key
+                    .bytes()
+                    .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-' || b == b'.');
+            if bare && !message.contains(&format!("`{key}`")) {
+                message = format!("`{key}`: {message}");
+            }
+        }
         if let Some(table) = upto.lines().rev().find(|l| l.trim_start().starts_with('[')) {
             message = format!("in {}: {message}", table.trim());
         }
@@ -141,7 +154,8 @@ pub(crate) fn parse_as<T: for<'de> Deserialize<'de>>(
     toml::from_str::<T>(text).map_err(|e| parse_error(file, text, e))
 }
 
-/// Range checks shared by all profiles.
+/// A range that other keys set (each key's own range is in its table:
+/// [`crate::keys`]).
 pub(crate) struct Check<'a> {
     pub file: &'a str,
 }
@@ -167,48 +181,6 @@ impl Check<'_> {
                 value,
                 format!("must lie in [{}, {}]", show(min), show(max)),
             ));
-        }
-        Ok(())
-    }
-
-    /// Each `(key, value, min, max)`: finite and within `[min, max]`.
-    pub fn ranges(&self, checks: &[(&str, f64, f64, f64)]) -> Result<(), ProfileError> {
-        checks
-            .iter()
-            .try_for_each(|(key, value, min, max)| self.range(key, *value, *min, *max))
-    }
-
-    /// Finite and strictly positive.
-    pub fn positive(&self, key: &str, value: f64) -> Result<(), ProfileError> {
-        if !value.is_finite() {
-            return Err(self.invalid(key, value, "must be a finite number".into()));
-        }
-        if value <= 0.0 {
-            return Err(self.invalid(key, value, "must be greater than 0".into()));
-        }
-        Ok(())
-    }
-
-    /// Finite and ≥ 0.
-    pub fn non_negative(&self, key: &str, value: f64) -> Result<(), ProfileError> {
-        if !value.is_finite() {
-            return Err(self.invalid(key, value, "must be a finite number".into()));
-        }
-        if value < 0.0 {
-            return Err(self.invalid(key, value, "must not be negative".into()));
-        }
-        Ok(())
-    }
-
-    /// The tick length.
-    pub fn dt_ns(&self, key: &str, dt_ns: u64) -> Result<(), ProfileError> {
-        if !(MIN_DT_NS..=MAX_DT_NS).contains(&dt_ns) {
-            return Err(ProfileError::Invalid {
-                file: self.file.to_string(),
-                key: key.to_string(),
-                value: dt_ns.to_string(),
-                why: format!("must lie in [{MIN_DT_NS}, {MAX_DT_NS}] ns"),
-            });
         }
         Ok(())
     }

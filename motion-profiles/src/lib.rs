@@ -4,9 +4,11 @@
 pub mod ags17;
 pub mod bm21;
 pub mod check;
+pub mod keys;
 pub mod mfu;
 pub mod output;
 pub mod platform;
+pub mod platform_keys;
 pub mod profile;
 pub mod program;
 pub mod pulse;

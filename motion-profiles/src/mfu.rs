@@ -73,7 +73,8 @@ use rt_core::frame::BodyKinematics;
 use rt_core::model::{LinearisedModel, Model, ModelOutput, ModelRefusal};
 use rt_core::time::dt_s;
 
-use crate::check::{Check, ProfileError, SimSettings};
+use crate::check::{MAX_DT_NS, MIN_DT_NS, SimSettings};
+use crate::keys::Key;
 use crate::pulse::LaunchPulse;
 
 /// Number of generalised coordinates.
@@ -164,235 +165,174 @@ pub struct MfuProfile {
     pub programs: Vec<crate::program::ProgramSpec>,
 }
 
-impl MfuProfile {
-    /// Range checks; every error names the file and the key.
-    pub fn validate(&self, file: &str) -> Result<(), ProfileError> {
-        let c = Check { file };
-        c.dt_ns("sim.dt_ns", self.sim.dt_ns)?;
-        let v = &self.vehicle;
-        for (key, value) in [
-            ("vehicle.front_unsprung_mass_kg", v.front_unsprung_mass_kg),
-            ("vehicle.rear_unsprung_mass_kg", v.rear_unsprung_mass_kg),
-            ("vehicle.body_mass_kg", v.body_mass_kg),
-            ("vehicle.launcher_mass_kg", v.launcher_mass_kg),
-            (
-                "vehicle.body_pitch_inertia_kg_m2",
-                v.body_pitch_inertia_kg_m2,
-            ),
-            (
-                "vehicle.front_tyre_stiffness_n_per_m",
-                v.front_tyre_stiffness_n_per_m,
-            ),
-            (
-                "vehicle.front_suspension_stiffness_n_per_m",
-                v.front_suspension_stiffness_n_per_m,
-            ),
-            (
-                "vehicle.rear_tyre_stiffness_n_per_m",
-                v.rear_tyre_stiffness_n_per_m,
-            ),
-            (
-                "vehicle.rear_suspension_stiffness_n_per_m",
-                v.rear_suspension_stiffness_n_per_m,
-            ),
-            (
-                "vehicle.launcher_horizontal_mount_stiffness_n_per_m",
-                v.launcher_horizontal_mount_stiffness_n_per_m,
-            ),
-            (
-                "vehicle.launcher_vertical_mount_stiffness_n_per_m",
-                v.launcher_vertical_mount_stiffness_n_per_m,
-            ),
-        ] {
-            c.positive(key, value)?;
-        }
-        for (key, value) in [
-            (
-                "vehicle.front_tyre_damping_n_s_per_m",
-                v.front_tyre_damping_n_s_per_m,
-            ),
-            (
-                "vehicle.front_suspension_damping_n_s_per_m",
-                v.front_suspension_damping_n_s_per_m,
-            ),
-            (
-                "vehicle.rear_tyre_damping_n_s_per_m",
-                v.rear_tyre_damping_n_s_per_m,
-            ),
-            (
-                "vehicle.rear_suspension_damping_n_s_per_m",
-                v.rear_suspension_damping_n_s_per_m,
-            ),
-            (
-                "vehicle.launcher_horizontal_mount_damping_n_s_per_m",
-                v.launcher_horizontal_mount_damping_n_s_per_m,
-            ),
-            (
-                "vehicle.launcher_vertical_mount_damping_n_s_per_m",
-                v.launcher_vertical_mount_damping_n_s_per_m,
-            ),
-        ] {
-            c.non_negative(key, value)?;
-        }
-        let g = &self.geometry;
-        for (key, value) in [
-            (
-                "geometry.a1_front_axle_to_body_cg_m",
-                g.a1_front_axle_to_body_cg_m,
-            ),
-            (
-                "geometry.a2_rear_axle_to_body_cg_m",
-                g.a2_rear_axle_to_body_cg_m,
-            ),
-            (
-                "geometry.a5_launcher_stand_to_joint_m",
-                g.a5_launcher_stand_to_joint_m,
-            ),
-            (
-                "geometry.a7_launcher_cg_to_joint_m",
-                g.a7_launcher_cg_to_joint_m,
-            ),
-        ] {
-            c.positive(key, value)?;
-        }
-        // Beyond positivity, what no light truck has: masses of 1e-30 kg or
-        // stiffnesses of 1e300 N/m make a model no tick can discretise.
-        c.ranges(&[
-            (
-                "vehicle.front_unsprung_mass_kg",
-                v.front_unsprung_mass_kg,
-                1.0,
-                1e5,
-            ),
-            (
-                "vehicle.rear_unsprung_mass_kg",
-                v.rear_unsprung_mass_kg,
-                1.0,
-                1e5,
-            ),
-            ("vehicle.body_mass_kg", v.body_mass_kg, 10.0, 1e6),
-            ("vehicle.launcher_mass_kg", v.launcher_mass_kg, 1.0, 1e6),
-            (
-                "vehicle.body_pitch_inertia_kg_m2",
-                v.body_pitch_inertia_kg_m2,
-                1.0,
-                1e7,
-            ),
-            (
-                "vehicle.front_tyre_stiffness_n_per_m",
-                v.front_tyre_stiffness_n_per_m,
-                1.0,
-                1e10,
-            ),
-            (
-                "vehicle.front_suspension_stiffness_n_per_m",
-                v.front_suspension_stiffness_n_per_m,
-                1.0,
-                1e10,
-            ),
-            (
-                "vehicle.rear_tyre_stiffness_n_per_m",
-                v.rear_tyre_stiffness_n_per_m,
-                1.0,
-                1e10,
-            ),
-            (
-                "vehicle.rear_suspension_stiffness_n_per_m",
-                v.rear_suspension_stiffness_n_per_m,
-                1.0,
-                1e10,
-            ),
-            (
-                "vehicle.launcher_horizontal_mount_stiffness_n_per_m",
-                v.launcher_horizontal_mount_stiffness_n_per_m,
-                1.0,
-                1e10,
-            ),
-            (
-                "vehicle.launcher_vertical_mount_stiffness_n_per_m",
-                v.launcher_vertical_mount_stiffness_n_per_m,
-                1.0,
-                1e10,
-            ),
-            (
-                "vehicle.front_tyre_damping_n_s_per_m",
-                v.front_tyre_damping_n_s_per_m,
-                0.0,
-                1e8,
-            ),
-            (
-                "vehicle.front_suspension_damping_n_s_per_m",
-                v.front_suspension_damping_n_s_per_m,
-                0.0,
-                1e8,
-            ),
-            (
-                "vehicle.rear_tyre_damping_n_s_per_m",
-                v.rear_tyre_damping_n_s_per_m,
-                0.0,
-                1e8,
-            ),
-            (
-                "vehicle.rear_suspension_damping_n_s_per_m",
-                v.rear_suspension_damping_n_s_per_m,
-                0.0,
-                1e8,
-            ),
-            (
-                "vehicle.launcher_horizontal_mount_damping_n_s_per_m",
-                v.launcher_horizontal_mount_damping_n_s_per_m,
-                0.0,
-                1e8,
-            ),
-            (
-                "vehicle.launcher_vertical_mount_damping_n_s_per_m",
-                v.launcher_vertical_mount_damping_n_s_per_m,
-                0.0,
-                1e8,
-            ),
-            (
-                "geometry.a1_front_axle_to_body_cg_m",
-                g.a1_front_axle_to_body_cg_m,
-                0.01,
-                20.0,
-            ),
-            (
-                "geometry.a2_rear_axle_to_body_cg_m",
-                g.a2_rear_axle_to_body_cg_m,
-                0.01,
-                20.0,
-            ),
-            (
-                "geometry.a5_launcher_stand_to_joint_m",
-                g.a5_launcher_stand_to_joint_m,
-                0.01,
-                20.0,
-            ),
-            (
-                "geometry.a7_launcher_cg_to_joint_m",
-                g.a7_launcher_cg_to_joint_m,
-                0.01,
-                20.0,
-            ),
-        ])?;
-        c.range(
-            "geometry.a3_body_cg_to_launcher_stand_m",
-            g.a3_body_cg_to_launcher_stand_m,
-            -20.0,
-            20.0,
-        )?;
-        c.range(
-            "geometry.b1_launcher_cg_to_horizontal_mount_m",
-            g.b1_launcher_cg_to_horizontal_mount_m,
-            -10.0,
-            10.0,
-        )?;
-        c.range("geometry.attack_angle_deg", g.attack_angle_deg, 0.0, 90.0)?;
-        c.range("launch.duration_s", self.launch.duration_s, 1e-4, 1.0)?;
-        c.range("launch.amplitude_n_m", self.launch.amplitude_n_m, -1e9, 1e9)?;
-        Ok(())
-    }
+/// Every key of an MFU profile, its unit and its admissible range
+/// ([`crate::keys`]). Beyond positivity, what no light truck has: masses
+/// of 1e-30 kg or stiffnesses of 1e300 N/m make a model no tick can
+/// discretise.
+pub const KEYS: &[Key] = &[
+    Key::choice("model", &["mfu"], "the model"),
+    Key::text("description", 200, "what the profile is"),
+    Key::int(
+        "sim.dt_ns",
+        "ns",
+        MIN_DT_NS as i64,
+        MAX_DT_NS as i64,
+        "tick length",
+    ),
+    Key::num(
+        "vehicle.front_unsprung_mass_kg",
+        "kg",
+        1.0,
+        1e5,
+        "m1, the front axle",
+    ),
+    Key::num(
+        "vehicle.rear_unsprung_mass_kg",
+        "kg",
+        1.0,
+        1e5,
+        "m2, the rear axle",
+    ),
+    Key::num("vehicle.body_mass_kg", "kg", 10.0, 1e6, "m3, the body"),
+    Key::num(
+        "vehicle.launcher_mass_kg",
+        "kg",
+        1.0,
+        1e6,
+        "m4, the launcher",
+    ),
+    Key::num(
+        "vehicle.body_pitch_inertia_kg_m2",
+        "kg·m²",
+        1.0,
+        1e7,
+        "J3, the body's pitch inertia",
+    ),
+    Key::num(
+        "vehicle.front_tyre_stiffness_n_per_m",
+        "N/m",
+        1.0,
+        1e10,
+        "k1",
+    ),
+    Key::num(
+        "vehicle.front_tyre_damping_n_s_per_m",
+        "N·s/m",
+        0.0,
+        1e8,
+        "c1",
+    ),
+    Key::num(
+        "vehicle.front_suspension_stiffness_n_per_m",
+        "N/m",
+        1.0,
+        1e10,
+        "k3",
+    ),
+    Key::num(
+        "vehicle.front_suspension_damping_n_s_per_m",
+        "N·s/m",
+        0.0,
+        1e8,
+        "c3",
+    ),
+    Key::num(
+        "vehicle.rear_tyre_stiffness_n_per_m",
+        "N/m",
+        1.0,
+        1e10,
+        "k2",
+    ),
+    Key::num(
+        "vehicle.rear_tyre_damping_n_s_per_m",
+        "N·s/m",
+        0.0,
+        1e8,
+        "c2",
+    ),
+    Key::num(
+        "vehicle.rear_suspension_stiffness_n_per_m",
+        "N/m",
+        1.0,
+        1e10,
+        "k4",
+    ),
+    Key::num(
+        "vehicle.rear_suspension_damping_n_s_per_m",
+        "N·s/m",
+        0.0,
+        1e8,
+        "c4",
+    ),
+    Key::num(
+        "vehicle.launcher_horizontal_mount_stiffness_n_per_m",
+        "N/m",
+        1.0,
+        1e10,
+        "k5",
+    ),
+    Key::num(
+        "vehicle.launcher_horizontal_mount_damping_n_s_per_m",
+        "N·s/m",
+        0.0,
+        1e8,
+        "c5",
+    ),
+    Key::num(
+        "vehicle.launcher_vertical_mount_stiffness_n_per_m",
+        "N/m",
+        1.0,
+        1e10,
+        "k6",
+    ),
+    Key::num(
+        "vehicle.launcher_vertical_mount_damping_n_s_per_m",
+        "N·s/m",
+        0.0,
+        1e8,
+        "c6",
+    ),
+    Key::num("geometry.a1_front_axle_to_body_cg_m", "m", 0.01, 20.0, "a1"),
+    Key::num("geometry.a2_rear_axle_to_body_cg_m", "m", 0.01, 20.0, "a2"),
+    Key::num(
+        "geometry.a3_body_cg_to_launcher_stand_m",
+        "m",
+        -20.0,
+        20.0,
+        "a3",
+    ),
+    Key::num(
+        "geometry.a5_launcher_stand_to_joint_m",
+        "m",
+        0.01,
+        20.0,
+        "a5",
+    ),
+    Key::num("geometry.a7_launcher_cg_to_joint_m", "m", 0.01, 20.0, "a7"),
+    Key::num(
+        "geometry.b1_launcher_cg_to_horizontal_mount_m",
+        "m",
+        -10.0,
+        10.0,
+        "b1",
+    ),
+    Key::num(
+        "geometry.attack_angle_deg",
+        "°",
+        0.0,
+        90.0,
+        "the launcher's elevation α",
+    ),
+    Key::choice(
+        "launch.shape",
+        &["rectangular", "half-sine", "haversine"],
+        "the pulse's shape",
+    ),
+    Key::num("launch.duration_s", "s", 1e-4, 1.0, "the pulse's length T"),
+    Key::num("launch.amplitude_n_m", "N·m", -1e9, 1e9, "its peak on φ2"),
+];
 
+impl MfuProfile {
     /// M, C, K and the input direction e, assembled from the energies (module doc).
     pub fn matrices(&self) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DVector<f64>) {
         let v = &self.vehicle;

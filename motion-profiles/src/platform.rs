@@ -244,6 +244,8 @@ pub fn platform_from_text(
     dt_ns: u64,
 ) -> Result<PlatformProfile, ProfileError> {
     let f: File = parse_as(file, text)?;
+    let table: toml::Table = parse_as(file, text)?;
+    crate::keys::validate(file, &table, crate::platform_keys::keys())?;
     let bad = |key: &str, message: String| ProfileError::Platform {
         file: file.to_string(),
         key: key.to_string(),
@@ -256,41 +258,13 @@ pub fn platform_from_text(
             base_pair_angle_rad,
             top_pair_angle_rad,
             neutral_height_m,
-        } => {
-            for (k, v, hi, unit) in [
-                ("geometry.base_radius_m", base_radius_m, 10.0, "m"),
-                ("geometry.top_radius_m", top_radius_m, 10.0, "m"),
-                (
-                    "geometry.base_pair_angle_rad",
-                    base_pair_angle_rad,
-                    2.0,
-                    "rad",
-                ),
-                (
-                    "geometry.top_pair_angle_rad",
-                    top_pair_angle_rad,
-                    2.0,
-                    "rad",
-                ),
-            ] {
-                if !(v.is_finite() && v >= 0.0 && v <= hi) || (unit == "m" && v == 0.0) {
-                    return Err(bad(
-                        k,
-                        format!(
-                            "must lie in (0, {hi}] {unit}, got {} {unit}",
-                            rt_core::cueing::validate::show(v)
-                        ),
-                    ));
-                }
-            }
-            Geometry::symmetric(
-                base_radius_m,
-                top_radius_m,
-                base_pair_angle_rad,
-                top_pair_angle_rad,
-                neutral_height_m,
-            )
-        }
+        } => Geometry::symmetric(
+            base_radius_m,
+            top_radius_m,
+            base_pair_angle_rad,
+            top_pair_angle_rad,
+            neutral_height_m,
+        ),
         GeometryToml::Joints {
             base_joints_m,
             top_joints_m,

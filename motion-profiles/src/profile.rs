@@ -237,6 +237,17 @@ pub fn with_param(
     toml::to_string(&doc).map_err(|e| bad(&e.to_string()))
 }
 
+/// The key table of a model (`crate::keys`), by its name.
+pub fn model_keys(model: &str) -> Option<&'static [crate::keys::Key]> {
+    match model {
+        "mfu" => Some(crate::mfu::KEYS),
+        "bm21" => Some(crate::bm21::profile::KEYS),
+        "ags17" => Some(crate::ags17::profile::KEYS),
+        "ww4" => Some(crate::ww4::profile::KEYS),
+        _ => None,
+    }
+}
+
 /// Loads a bundled profile by name, or a file by path.
 pub fn load(spec: &str) -> Result<Profile, ProfileError> {
     if let Some((name, text)) = BUNDLED.iter().find(|(n, _)| *n == spec) {
@@ -248,21 +259,22 @@ pub fn load(spec: &str) -> Result<Profile, ProfileError> {
 
 /// Parses and validates a profile from its text; `file` names it in errors.
 pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
-    // The head is read leniently (only `model`), then the whole file strictly.
-    let head: Head = toml::from_str::<toml::Table>(text)
-        .map_err(|e| parse_error(file, text, e))
-        .and_then(|t| {
-            Head::deserialize(toml::Value::Table(t)).map_err(|e| ProfileError::Parse {
-                file: file.to_string(),
-                line: 1,
-                column: 1,
-                message: e.message().trim().to_string(),
-            })
+    // The head is read leniently (only `model`), then the whole file
+    // strictly (types, unknown and missing keys), then every key against
+    // its model's table (`crate::keys`), then what keys decide together.
+    let table = toml::from_str::<toml::Table>(text).map_err(|e| parse_error(file, text, e))?;
+    let head =
+        Head::deserialize(toml::Value::Table(table.clone())).map_err(|e| ProfileError::Parse {
+            file: file.to_string(),
+            line: 1,
+            column: 1,
+            message: e.message().trim().to_string(),
         })?;
+    let keys = |k: &[crate::keys::Key]| crate::keys::validate(file, &table, k);
     let (model, programs) = match head.model.as_str() {
         "mfu" => {
             let p: MfuProfile = parse_as(file, text)?;
-            p.validate(file)?;
+            keys(crate::mfu::KEYS)?;
             if let Some((i, (key, value))) = p
                 .programs
                 .iter()
@@ -282,6 +294,7 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
         }
         "bm21" => {
             let p: crate::bm21::profile::Bm21Profile = parse_as(file, text)?;
+            keys(crate::bm21::profile::KEYS)?;
             p.validate(file)?;
             let programs =
                 crate::program::resolve_all(file, &p.program_specs(), p.laying_deg(), &["salvo"])?;
@@ -289,6 +302,7 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
         }
         "ags17" => {
             let p: crate::ags17::profile::Ags17Profile = parse_as(file, text)?;
+            keys(crate::ags17::profile::KEYS)?;
             p.validate(file)?;
             let programs =
                 crate::program::resolve_all(file, &p.programs, (p.gun.elevation_deg, 0.0), &[])?;
@@ -296,6 +310,7 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
         }
         "ww4" => {
             let p: crate::ww4::profile::Ww4Profile = parse_as(file, text)?;
+            keys(crate::ww4::profile::KEYS)?;
             p.validate(file)?;
             let programs =
                 crate::program::resolve_all(file, &p.programs, (p.guide.elevation_deg, 0.0), &[])?;

@@ -62,7 +62,7 @@ fn an_unreachable_neutral_pose_is_refused() {
 fn inconsistent_limits_are_refused() {
     let e = load_edited("min_m = -0.241", "min_m = 0.3");
     assert!(
-        e.contains("`limits.surge.min_m`") && e.contains("got 0.3 m"),
+        e.contains("`limits.surge.min_m` = 0.3 m") && e.contains("must lie in [-5, -0.001] m"),
         "{e}"
     );
     let e = load_edited("max_length_m = 0.99336", "max_length_m = 0.5");

@@ -10,7 +10,8 @@ use super::check::Refused;
 use super::cycle::{BoltParams, CycleParams};
 use super::gun::{Gun, GunGeometry};
 use super::mount::{Contact, Joint, Mount, MountParams};
-use crate::check::{Check, ProfileError, SimSettings};
+use crate::check::{MAX_DT_NS, MIN_DT_NS, ProfileError, SimSettings};
+use crate::keys::{Key, Kind};
 
 /// Most rounds the box may hold (the executive's fire table and the
 /// programs' limit: [`crate::program::MAX_PROGRAM_SHOTS`]).
@@ -239,6 +240,366 @@ pub struct Ags17Profile {
     pub programs: Vec<crate::program::ProgramSpec>,
 }
 
+/// Every key of an AGS-17 profile, its unit and its admissible range
+/// ([`crate::keys`]): a 30 mm automatic grenade launcher's class, wide
+/// (seed 003 prints few inputs; `profiles/ags17.toml` cites or assumes
+/// each bundled value). What the keys decide together, and the parts' own
+/// relations (a charge that fits its chamber, a spring that closes the
+/// bolt), are [`Ags17Profile::validate`]'s.
+pub const KEYS: &[Key] = &[
+    Key::choice("model", &["ags17"], "the model"),
+    Key::text("description", 200, "what the profile is"),
+    Key::int(
+        "sim.dt_ns",
+        "ns",
+        MIN_DT_NS as i64,
+        MAX_DT_NS as i64,
+        "tick length",
+    ),
+    Key::num(
+        "integration.shot_step_us",
+        "µs",
+        0.1,
+        50_000.0,
+        "sub-step while the gas acts (at most the tick)",
+    ),
+    Key::num(
+        "integration.cycle_step_us",
+        "µs",
+        0.1,
+        50_000.0,
+        "while the bolt moves",
+    ),
+    Key::num(
+        "integration.rest_step_us",
+        "µs",
+        0.1,
+        50_000.0,
+        "with the bolt closed",
+    ),
+    Key::num("round.charge_kg", "kg", 1e-5, 0.1, "ω, the charge"),
+    Key::num(
+        "round.force_j_per_kg",
+        "J/kg",
+        1e5,
+        2e6,
+        "f, the propellant's force",
+    ),
+    Key::num("round.covolume_m3_per_kg", "m³/kg", 0.0, 0.01, "α"),
+    Key::num(
+        "round.density_kg_per_m3",
+        "kg/m³",
+        500.0,
+        3000.0,
+        "δ, the powder's",
+    ),
+    Key::num("round.chi", "", 0.1, 10.0, "χ of the form function"),
+    Key::num("round.lambda", "", -1.0, 1.0, "λ of the form function"),
+    Key::num(
+        "round.impulse_pa_s",
+        "Pa·s",
+        100.0,
+        1e7,
+        "I_k, the burning's",
+    ),
+    Key::num(
+        "round.adiabatic_exponent",
+        "",
+        1.0,
+        1.67,
+        "k of the gas (above 1)",
+    )
+    .with_kind(Kind::Number {
+        min: 1.0,
+        max: 1.67,
+        above_min: true,
+    }),
+    Key::num("round.grenade_kg", "kg", 0.01, 10.0, "m, the grenade"),
+    Key::num("round.secondary_work_coefficient", "", 1.0, 3.0, "φ"),
+    Key::num("round.caliber_m", "m", 0.005, 0.2, "the bore's diameter"),
+    Key::num(
+        "round.case_base_diameter_m",
+        "m",
+        0.005,
+        0.3,
+        "the case base the gas pushes the bolt with",
+    ),
+    Key::num(
+        "round.travel_m",
+        "m",
+        0.01,
+        5.0,
+        "l_d, the grenade's travel in the bore",
+    ),
+    Key::num("round.chamber_m3", "m³", 1e-7, 1e-2, "w0"),
+    Key::num(
+        "round.shot_start_pa",
+        "Pa",
+        1e5,
+        1e9,
+        "p0, the shot-start pressure",
+    ),
+    Key::num(
+        "round.ignition_pa",
+        "Pa",
+        1e3,
+        1e9,
+        "the primer's pressure at ignition",
+    ),
+    Key::num("round.ambient_pa", "Pa", 0.0, 1e6, "the air's"),
+    Key::num(
+        "round.heat_loss_per_s",
+        "1/s",
+        0.0,
+        1e4,
+        "the gas's heat loss rate",
+    ),
+    Key::choice(
+        "round.pressure_form",
+        &["energy-balance", "printed"],
+        "eq. 7: the energy balance, or as printed",
+    ),
+    Key::pos(
+        "round.grenade_spin_inertia_kg_m2",
+        "kg·m²",
+        1.0,
+        "J_g, about the bore's axis",
+    ),
+    Key::num(
+        "round.twist_m",
+        "m",
+        0.05,
+        100.0,
+        "the rifling's travel per turn",
+    ),
+    Key::choice(
+        "buffer.oil",
+        &["steol-m", "ay", "petroleum"],
+        "Table 2's oil",
+    ),
+    Key::num("buffer.piston_area_m2", "m²", 1e-7, 1e-2, "A_t"),
+    Key::num(
+        "buffer.groove_area_m2",
+        "m²",
+        0.0,
+        1e-2,
+        "a_0, the groove's flow area",
+    ),
+    Key::num(
+        "buffer.hole_area_m2",
+        "m²",
+        1e-8,
+        1e-2,
+        "a_1, the piston's hole",
+    ),
+    Key::num(
+        "buffer.section1_m",
+        "m",
+        0.0,
+        0.5,
+        "the groove's full-area length",
+    ),
+    Key::num(
+        "buffer.section2_m",
+        "m",
+        1e-4,
+        0.5,
+        "λ, where it closes to the hole",
+    ),
+    Key::num("buffer.drag_recoil", "", 0.1, 10.0, "k, recoil"),
+    Key::num("buffer.drag_return", "", 0.1, 10.0, "k, return"),
+    Key::num(
+        "buffer.flow_area_scale",
+        "",
+        0.5,
+        2.0,
+        "every flow area scaled (the study's ±5 %)",
+    ),
+    Key::num("bolt.mass_kg", "kg", 0.1, 50.0, "m2, the free bolt"),
+    Key::num("bolt.stroke_m", "m", 0.01, 0.5, "to the rear stop"),
+    Key::num(
+        "bolt.spring_preload_n",
+        "N",
+        0.0,
+        1e4,
+        "the return spring's preload",
+    ),
+    Key::num("bolt.spring_rate_n_per_m", "N/m", 0.0, 1e6, "its rate"),
+    Key::num("bolt.rear_restitution", "", 0.0, 1.0, "at the rear stop"),
+    Key::num(
+        "bolt.front_restitution",
+        "",
+        0.0,
+        0.99,
+        "at closing (below 1: it must close)",
+    ),
+    Key::num("bolt.friction_n", "N", 0.0, 1e4, "Coulomb friction"),
+    Key::num(
+        "bolt.feed_start_m",
+        "m",
+        0.0,
+        0.5,
+        "the feed segment's start",
+    ),
+    Key::num("bolt.feed_end_m", "m", 0.0, 0.5, "its end"),
+    Key::num("bolt.feed_n", "N", 0.0, 1e4, "the feed's resistance"),
+    Key::num(
+        "bolt.firing_delay_s",
+        "s",
+        0.0,
+        1.0,
+        "closed to the next ignition",
+    ),
+    Key::num(
+        "bolt.breech_open_m",
+        "m",
+        1e-4,
+        0.5,
+        "where the case leaves the chamber",
+    ),
+    Key::num(
+        "bolt.after_effect_end_pa",
+        "Pa",
+        1e3,
+        1e9,
+        "the after-effect ends at this pressure",
+    ),
+    Key::num(
+        "bolt.closed_speed_m_s",
+        "m/s",
+        1e-4,
+        10.0,
+        "below this closing speed the bolt stays closed",
+    ),
+    Key::num(
+        "gun.mass_kg",
+        "kg",
+        1.0,
+        1000.0,
+        "m1, the body with the tripod",
+    ),
+    Key::nums(
+        "gun.inertia_kg_m2",
+        "kg·m²",
+        3,
+        1e-3,
+        1e4,
+        "principal moments at the centre of mass",
+    ),
+    Key::num(
+        "gun.elevation_deg",
+        "°",
+        -10.0,
+        70.0,
+        "the barrel's (the AGS-17 lays from −10° to 70°)",
+    ),
+    Key::nums(
+        "gun.bolt_at_m",
+        "m",
+        3,
+        -2.0,
+        2.0,
+        "the closed bolt's centre of mass from the body's",
+    ),
+    Key::nums(
+        "gun.grenade_at_m",
+        "m",
+        3,
+        -2.0,
+        2.0,
+        "the seated grenade's",
+    ),
+    Key::nums("gun.box_at_m", "m", 3, -2.0, 2.0, "the box's rounds'"),
+    Key::int(
+        "gun.box_rounds",
+        "",
+        1,
+        MAX_BOX_ROUNDS as i64,
+        "rounds in a full box, the chambered one included",
+    ),
+    Key::num("gun.gravity_m_per_s2", "m/s²", 1.0, 30.0, "g"),
+    Key::choice(
+        "tripod.contact",
+        &["unilateral", "bilateral"],
+        "a foot may lift, or linear springs",
+    ),
+    Key::points(
+        "tripod.feet_at_m",
+        "m",
+        3,
+        3,
+        -3.0,
+        3.0,
+        "the three feet from the centre of mass",
+    ),
+    Key::num(
+        "ground.horizontal_stiffness_n_per_m",
+        "N/m",
+        100.0,
+        1e10,
+        "the soil under a foot, along x and y",
+    ),
+    Key::num(
+        "ground.vertical_stiffness_n_per_m",
+        "N/m",
+        100.0,
+        1e10,
+        "along z",
+    ),
+    Key::num(
+        "ground.horizontal_damping_n_s_per_m",
+        "N·s/m",
+        0.0,
+        1e8,
+        "along x and y",
+    ),
+    Key::num(
+        "ground.vertical_damping_n_s_per_m",
+        "N·s/m",
+        0.0,
+        1e8,
+        "along z",
+    ),
+    Key::num(
+        "ground.friction_coefficient",
+        "",
+        0.0,
+        5.0,
+        "a unilateral foot's Coulomb friction",
+    ),
+    Key::nums(
+        "gunner.at_m",
+        "m",
+        3,
+        -3.0,
+        3.0,
+        "where the gunner holds the gun",
+    ),
+    Key::nums(
+        "gunner.stiffness_n_per_m",
+        "N/m",
+        3,
+        0.0,
+        1e7,
+        "the gunner along x, y, z",
+    ),
+    Key::nums(
+        "gunner.damping_n_s_per_m",
+        "N·s/m",
+        3,
+        0.0,
+        1e6,
+        "along x, y, z",
+    ),
+    Key::int(
+        "study.burst_rounds",
+        "",
+        1,
+        MAX_BOX_ROUNDS as i64,
+        "the sweep's burst from rest",
+    ),
+];
+
 fn disc(d: f64) -> f64 {
     std::f64::consts::PI * 0.25 * d * d
 }
@@ -398,12 +759,11 @@ impl Ags17Profile {
         ))
     }
 
-    /// Everything the loader can prove before a gun is built: the ranges,
-    /// the names of the choices, the parts' own refusals mapped to their
-    /// keys, the statics of the tripod, the programs against the box.
+    /// What the loader can prove before a gun is built beyond each key's
+    /// range ([`KEYS`]): the sub-steps against the tick, the parts' own
+    /// refusals mapped to their keys, the statics of the tripod, the
+    /// programs against the box.
     pub fn validate(&self, file: &str) -> Result<(), ProfileError> {
-        let c = Check { file };
-        c.dt_ns("sim.dt_ns", self.sim.dt_ns)?;
         let invalid = |key: &str, value: String, why: String| ProfileError::Invalid {
             file: file.to_string(),
             key: key.to_string(),
@@ -416,10 +776,10 @@ impl Ags17Profile {
             ("integration.cycle_step_us", self.integration.cycle_step_us),
             ("integration.rest_step_us", self.integration.rest_step_us),
         ] {
-            if !(v.is_finite() && (0.1..=dt_us).contains(&v)) {
+            if v > dt_us {
                 return Err(invalid(
                     key,
-                    v.to_string(),
+                    format!("{v} µs"),
                     format!("a sub-step lies in [0.1 µs, the tick ({dt_us} µs)]"),
                 ));
             }
@@ -428,31 +788,10 @@ impl Ags17Profile {
             if dt_us / v > most {
                 return Err(invalid(
                     key,
-                    v.to_string(),
+                    format!("{v} µs"),
                     format!("more than {most} sub-steps per tick of sim.dt_ns"),
                 ));
             }
-        }
-        if self.oil().is_none() {
-            return Err(invalid(
-                "buffer.oil",
-                format!("\"{}\"", self.buffer.oil),
-                "one of Table 2's oils: \"steol-m\", \"ay\", \"petroleum\"".into(),
-            ));
-        }
-        if self.contact().is_none() {
-            return Err(invalid(
-                "tripod.contact",
-                format!("\"{}\"", self.tripod.contact),
-                "\"unilateral\" (a foot may lift) or \"bilateral\" (linear springs)".into(),
-            ));
-        }
-        if self.form().is_none() {
-            return Err(invalid(
-                "round.pressure_form",
-                format!("\"{}\"", self.round.pressure_form),
-                "\"energy-balance\" or \"printed\"".into(),
-            ));
         }
         let part = |table: &str, keys: &[(&str, &str)], r: Refused| {
             let key = keys
@@ -480,83 +819,6 @@ impl Ags17Profile {
             .bolt
             .check()
             .map_err(|r| part("bolt", &[("feed_m", "feed_end_m")], r))?;
-        for (key, v) in [
-            ("round.ignition_pa", self.round.ignition_pa),
-            (
-                "round.grenade_spin_inertia_kg_m2",
-                self.round.grenade_spin_inertia_kg_m2,
-            ),
-            ("round.twist_m", self.round.twist_m),
-            ("gun.mass_kg", self.gun.mass_kg),
-            ("gun.gravity_m_per_s2", self.gun.gravity_m_per_s2),
-            (
-                "ground.horizontal_stiffness_n_per_m",
-                self.ground.horizontal_stiffness_n_per_m,
-            ),
-            (
-                "ground.vertical_stiffness_n_per_m",
-                self.ground.vertical_stiffness_n_per_m,
-            ),
-        ] {
-            c.positive(key, v)?;
-        }
-        for (i, v) in self.gun.inertia_kg_m2.iter().enumerate() {
-            c.positive(&format!("gun.inertia_kg_m2[{i}]"), *v)?;
-        }
-        for (key, v) in [
-            (
-                "ground.horizontal_damping_n_s_per_m",
-                self.ground.horizontal_damping_n_s_per_m,
-            ),
-            (
-                "ground.vertical_damping_n_s_per_m",
-                self.ground.vertical_damping_n_s_per_m,
-            ),
-        ] {
-            c.non_negative(key, v)?;
-        }
-        for i in 0..3 {
-            c.non_negative(
-                &format!("gunner.stiffness_n_per_m[{i}]"),
-                self.gunner.stiffness_n_per_m[i],
-            )?;
-            c.non_negative(
-                &format!("gunner.damping_n_s_per_m[{i}]"),
-                self.gunner.damping_n_s_per_m[i],
-            )?;
-        }
-        let finite = |key: &str, v: &[f64]| {
-            if v.iter().all(|x| x.is_finite()) {
-                Ok(())
-            } else {
-                Err(invalid(key, format!("{v:?}"), "must be finite".into()))
-            }
-        };
-        finite("gun.bolt_at_m", &self.gun.bolt_at_m)?;
-        finite("gun.grenade_at_m", &self.gun.grenade_at_m)?;
-        finite("gun.box_at_m", &self.gun.box_at_m)?;
-        finite("gunner.at_m", &self.gunner.at_m)?;
-        for (i, f) in self.tripod.feet_at_m.iter().enumerate() {
-            finite(&format!("tripod.feet_at_m[{i}]"), f)?;
-        }
-        if !(-10.0..=70.0).contains(&self.gun.elevation_deg) {
-            return Err(invalid(
-                "gun.elevation_deg",
-                self.gun.elevation_deg.to_string(),
-                "the AGS-17 lays from −10° to 70°; small-angle model about that laying".into(),
-            ));
-        }
-        if !(1..=MAX_BOX_ROUNDS).contains(&self.gun.box_rounds) {
-            return Err(invalid(
-                "gun.box_rounds",
-                self.gun.box_rounds.to_string(),
-                format!("a box holds 1 to {MAX_BOX_ROUNDS} rounds"),
-            ));
-        }
-        c.non_negative(
-            "ground.friction_coefficient",
-            self.ground.friction_coefficient,
-        )?;
         Mount::new(self.mount())
             .and_then(|m| m.carrying(&self.carried()))
             .map_err(|e| {

@@ -9,7 +9,8 @@ use super::horizontal::HorizontalParams;
 use super::model::{Bm21Params, TUBES};
 use super::tyre::TyreParams;
 use super::vertical::VerticalParams;
-use crate::check::{Check, ProfileError, SimSettings};
+use crate::check::{Check, MAX_DT_NS, MIN_DT_NS, ProfileError, SimSettings};
+use crate::keys::{Key, Kind};
 use rt_core::frame::STANDARD_GRAVITY_M_PER_S2;
 
 /// `[vehicle]`: seed 000 Table 1.
@@ -149,165 +150,168 @@ pub const ELEVATION_DEG: (f64, f64) = (0.0, 55.0);
 /// 70° right).
 pub const TRAVERSE_DEG: (f64, f64) = (-102.0, 70.0);
 
+/// Every key of a BM-21 profile, its unit and its admissible range
+/// ([`crate::keys`]). Beyond positivity, what no truck has (an integrator
+/// fed 1e-9 m of relaxation length published 1e292 m/s² before it faulted).
+pub const KEYS: &[Key] = &[
+    Key::choice("model", &["bm21"], "the model"),
+    Key::text("description", 200, "what the profile is"),
+    Key::int(
+        "sim.dt_ns",
+        "ns",
+        MIN_DT_NS as i64,
+        MAX_DT_NS as i64,
+        "tick length",
+    ),
+    Key::nums(
+        "vehicle.suspension_stiffness_n_m",
+        "N/m",
+        2,
+        1.0,
+        1e10,
+        "k1, k2 (Table 1)",
+    ),
+    Key::nums(
+        "vehicle.suspension_damping_n_s_m",
+        "N·s/m",
+        2,
+        0.0,
+        1e9,
+        "c1, c2",
+    ),
+    Key::nums(
+        "vehicle.tyre_stiffness_n_m",
+        "N/m",
+        4,
+        1.0,
+        1e10,
+        "k01..k04 (rear per tyre)",
+    ),
+    Key::nums(
+        "vehicle.tyre_damping_n_s_m",
+        "N·s/m",
+        4,
+        0.0,
+        1e9,
+        "c01..c04",
+    ),
+    Key::num("vehicle.front_axle_mass_kg", "kg", 10.0, 1e5, "m1"),
+    Key::num("vehicle.body_mass_kg", "kg", 100.0, 1e6, "m_b"),
+    Key::num(
+        "vehicle.front_axle_roll_inertia_kg_m2",
+        "kg·m²",
+        1.0,
+        1e6,
+        "J_x1",
+    ),
+    Key::num("vehicle.body_roll_inertia_kg_m2", "kg·m²", 10.0, 1e7, "J_x"),
+    Key::num(
+        "vehicle.body_pitch_inertia_kg_m2",
+        "kg·m²",
+        10.0,
+        1e7,
+        "J_y",
+    ),
+    Key::num(
+        "vehicle.a_m",
+        "m",
+        0.05,
+        20.0,
+        "a, front axle to the body's CG",
+    ),
+    Key::num(
+        "vehicle.b_m",
+        "m",
+        0.05,
+        20.0,
+        "b, rear axle to the body's CG",
+    ),
+    Key::num("vehicle.spring_half_track_m", "m", 0.1, 5.0, "A"),
+    Key::num("vehicle.tyre_half_track_m", "m", 0.1, 5.0, "B"),
+    // assumed: truck tyres relax over 0.3-1.5 m; a decade around.
+    Key::num("tyres.relaxation_length_long_m", "m", 0.05, 5.0, "σ_κ"),
+    Key::num("tyres.relaxation_length_lat_m", "m", 0.05, 5.0, "σ_α"),
+    Key::num(
+        "tyres.carcass_damping_ratio",
+        "",
+        0.0,
+        2.0,
+        "the carcass's damping ratio",
+    ),
+    Key::num(
+        "launcher.elevation_deg",
+        "°",
+        ELEVATION_DEG.0,
+        ELEVATION_DEG.1,
+        "φ",
+    ),
+    Key::num(
+        "launcher.traverse_deg",
+        "°",
+        TRAVERSE_DEG.0,
+        TRAVERSE_DEG.1,
+        "β, positive right",
+    ),
+    Key::nums(
+        "launcher.tube1_point_m",
+        "m",
+        3,
+        -10.0,
+        10.0,
+        "tube 1's force point from the body's CG",
+    ),
+    Key::num(
+        "launcher.tube_pitch_m",
+        "m",
+        0.01,
+        1.0,
+        "tube spacing in the 4 × 10 pack",
+    ),
+    Key::num(
+        "rocket.mass_kg",
+        "kg",
+        1.0,
+        1000.0,
+        "at launch (and at most 5 % of the body)",
+    ),
+    Key::num(
+        "rocket.tube_travel_m",
+        "m",
+        0.5,
+        6.0,
+        "from the force point to the muzzle",
+    )
+    .optional(),
+    Key::num("firing.detent_force_n", "N", -1e6, 1e6, "F_k"),
+    Key::num("firing.braking_time_s", "s", 1e-4, 1.0, "t_k"),
+    Key::num("firing.guide_force_start_n", "N", -1e6, 1e6, "F_c1"),
+    Key::num("firing.guide_force_end_n", "N", -1e6, 1e6, "F_c2"),
+    Key::num("firing.muzzle_exit_s", "s", 1e-3, 1.0, "t_c (after t_k)"),
+    Key::num("firing.exhaust_peak_n", "N", -1e6, 1e6, "F_e"),
+    Key::num("firing.exhaust_duration_s", "s", 1e-3, 1.0, "T_e"),
+    Key {
+        kind: Kind::Integers {
+            len: (1, TUBES),
+            min: 1,
+            max: TUBES as i64,
+        },
+        ..Key::int(
+            "salvo.tubes",
+            "",
+            1,
+            TUBES as i64,
+            "tubes in firing order, each once",
+        )
+    },
+    Key::pos("salvo.delay_s", "s", 10.0, "Ts, between shots"),
+];
+
 impl Bm21Profile {
-    /// Range checks; every error names the file and the key.
+    /// What the keys decide together (each key alone: [`KEYS`]); every
+    /// error names the file and the key.
     pub fn validate(&self, file: &str) -> Result<(), ProfileError> {
         let c = Check { file };
-        c.dt_ns("sim.dt_ns", self.sim.dt_ns)?;
         let v = &self.vehicle;
-        for (i, k) in v.suspension_stiffness_n_m.iter().enumerate() {
-            c.positive(&format!("vehicle.suspension_stiffness_n_m[{i}]"), *k)?;
-        }
-        for (i, k) in v.suspension_damping_n_s_m.iter().enumerate() {
-            c.non_negative(&format!("vehicle.suspension_damping_n_s_m[{i}]"), *k)?;
-        }
-        for (i, k) in v.tyre_stiffness_n_m.iter().enumerate() {
-            c.positive(&format!("vehicle.tyre_stiffness_n_m[{i}]"), *k)?;
-        }
-        for (i, k) in v.tyre_damping_n_s_m.iter().enumerate() {
-            c.non_negative(&format!("vehicle.tyre_damping_n_s_m[{i}]"), *k)?;
-        }
-        for (key, value) in [
-            ("vehicle.front_axle_mass_kg", v.front_axle_mass_kg),
-            ("vehicle.body_mass_kg", v.body_mass_kg),
-            (
-                "vehicle.front_axle_roll_inertia_kg_m2",
-                v.front_axle_roll_inertia_kg_m2,
-            ),
-            ("vehicle.body_roll_inertia_kg_m2", v.body_roll_inertia_kg_m2),
-            (
-                "vehicle.body_pitch_inertia_kg_m2",
-                v.body_pitch_inertia_kg_m2,
-            ),
-            ("vehicle.a_m", v.a_m),
-            ("vehicle.b_m", v.b_m),
-            ("vehicle.spring_half_track_m", v.spring_half_track_m),
-            ("vehicle.tyre_half_track_m", v.tyre_half_track_m),
-            (
-                "tyres.relaxation_length_long_m",
-                self.tyres.relaxation_length_long_m,
-            ),
-            (
-                "tyres.relaxation_length_lat_m",
-                self.tyres.relaxation_length_lat_m,
-            ),
-            ("launcher.tube_pitch_m", self.launcher.tube_pitch_m),
-            ("rocket.mass_kg", self.rocket.mass_kg),
-            ("firing.braking_time_s", self.firing.braking_time_s),
-            ("firing.exhaust_duration_s", self.firing.exhaust_duration_s),
-        ] {
-            c.positive(key, value)?;
-        }
-        // Beyond positivity, what no truck has (an integrator fed 1e-9 m of
-        // relaxation length published 1e292 m/s² before it faulted).
-        c.ranges(&[
-            (
-                "vehicle.front_axle_mass_kg",
-                v.front_axle_mass_kg,
-                10.0,
-                1e5,
-            ),
-            ("vehicle.body_mass_kg", v.body_mass_kg, 100.0, 1e6),
-            (
-                "vehicle.front_axle_roll_inertia_kg_m2",
-                v.front_axle_roll_inertia_kg_m2,
-                1.0,
-                1e6,
-            ),
-            (
-                "vehicle.body_roll_inertia_kg_m2",
-                v.body_roll_inertia_kg_m2,
-                10.0,
-                1e7,
-            ),
-            (
-                "vehicle.body_pitch_inertia_kg_m2",
-                v.body_pitch_inertia_kg_m2,
-                10.0,
-                1e7,
-            ),
-            ("vehicle.a_m", v.a_m, 0.05, 20.0),
-            ("vehicle.b_m", v.b_m, 0.05, 20.0),
-            (
-                "vehicle.spring_half_track_m",
-                v.spring_half_track_m,
-                0.1,
-                5.0,
-            ),
-            ("vehicle.tyre_half_track_m", v.tyre_half_track_m, 0.1, 5.0),
-            // assumed: truck tyres relax over 0.3-1.5 m; a decade around.
-            (
-                "tyres.relaxation_length_long_m",
-                self.tyres.relaxation_length_long_m,
-                0.05,
-                5.0,
-            ),
-            (
-                "tyres.relaxation_length_lat_m",
-                self.tyres.relaxation_length_lat_m,
-                0.05,
-                5.0,
-            ),
-            (
-                "launcher.tube_pitch_m",
-                self.launcher.tube_pitch_m,
-                0.01,
-                1.0,
-            ),
-            (
-                "firing.braking_time_s",
-                self.firing.braking_time_s,
-                1e-4,
-                1.0,
-            ),
-            (
-                "firing.exhaust_duration_s",
-                self.firing.exhaust_duration_s,
-                1e-4,
-                1.0,
-            ),
-        ])?;
-        for (i, k) in v.suspension_stiffness_n_m.iter().enumerate() {
-            c.range(
-                &format!("vehicle.suspension_stiffness_n_m[{i}]"),
-                *k,
-                1.0,
-                1e10,
-            )?;
-        }
-        for (i, k) in v.tyre_stiffness_n_m.iter().enumerate() {
-            c.range(&format!("vehicle.tyre_stiffness_n_m[{i}]"), *k, 1.0, 1e10)?;
-        }
-        for (i, k) in v.suspension_damping_n_s_m.iter().enumerate() {
-            c.range(
-                &format!("vehicle.suspension_damping_n_s_m[{i}]"),
-                *k,
-                0.0,
-                1e9,
-            )?;
-        }
-        for (i, k) in v.tyre_damping_n_s_m.iter().enumerate() {
-            c.range(&format!("vehicle.tyre_damping_n_s_m[{i}]"), *k, 0.0, 1e9)?;
-        }
-        c.range(
-            "tyres.carcass_damping_ratio",
-            self.tyres.carcass_damping_ratio,
-            0.0,
-            2.0,
-        )?;
-        let l = &self.launcher;
-        c.range(
-            "launcher.elevation_deg",
-            l.elevation_deg,
-            ELEVATION_DEG.0,
-            ELEVATION_DEG.1,
-        )?;
-        c.range(
-            "launcher.traverse_deg",
-            l.traverse_deg,
-            TRAVERSE_DEG.0,
-            TRAVERSE_DEG.1,
-        )?;
         // Programs may lay the launcher their own way, within its limits.
         for (i, s) in self.programs.iter().enumerate() {
             if let Some(e) = s.elevation_deg {
@@ -327,50 +331,21 @@ impl Bm21Profile {
                 )?;
             }
         }
-        for (i, x) in l.tube1_point_m.iter().enumerate() {
-            c.range(&format!("launcher.tube1_point_m[{i}]"), *x, -10.0, 10.0)?;
-        }
         c.range(
             "rocket.mass_kg",
             self.rocket.mass_kg,
             1.0,
             0.05 * v.body_mass_kg,
         )?;
-        c.range("rocket.tube_travel_m", self.rocket.tube_travel_m, 0.5, 6.0)?;
         let f = &self.firing;
-        for (key, value) in [
-            ("firing.detent_force_n", f.detent_force_n),
-            ("firing.guide_force_start_n", f.guide_force_start_n),
-            ("firing.guide_force_end_n", f.guide_force_end_n),
-            ("firing.exhaust_peak_n", f.exhaust_peak_n),
-        ] {
-            c.range(key, value, -1e6, 1e6)?;
-        }
         c.range(
             "firing.muzzle_exit_s",
             f.muzzle_exit_s,
             f.braking_time_s + 1e-3,
             1.0,
         )?;
-        c.range("firing.exhaust_duration_s", f.exhaust_duration_s, 1e-3, 2.0)?;
         let s = &self.salvo;
-        if s.tubes.is_empty() || s.tubes.len() > TUBES {
-            return Err(ProfileError::Invalid {
-                file: file.into(),
-                key: "salvo.tubes".into(),
-                value: format!("{} tubes", s.tubes.len()),
-                why: format!("must name 1 to {TUBES} tubes"),
-            });
-        }
         for (i, t) in s.tubes.iter().enumerate() {
-            if !(1..=TUBES as u32).contains(t) {
-                return Err(ProfileError::Invalid {
-                    file: file.into(),
-                    key: format!("salvo.tubes[{i}]"),
-                    value: t.to_string(),
-                    why: format!("tubes are numbered 1 to {TUBES}"),
-                });
-            }
             if s.tubes[..i].contains(t) {
                 return Err(ProfileError::Invalid {
                     file: file.into(),
@@ -379,14 +354,6 @@ impl Bm21Profile {
                     why: "this tube is already in the salvo (each tube holds one rocket)".into(),
                 });
             }
-        }
-        if !(s.delay_s.is_finite() && s.delay_s > 0.0 && s.delay_s <= 10.0) {
-            return Err(ProfileError::Invalid {
-                file: file.into(),
-                key: "salvo.delay_s".into(),
-                value: s.delay_s.to_string(),
-                why: "must lie in (0, 10] s".into(),
-            });
         }
         // The vehicle must still have a mass and inertias after the salvo.
         if let Err((n, which)) = super::model::check_masses(&self.params(self.sim.dt_ns)) {

@@ -11,7 +11,8 @@ use super::model::Ww4Model;
 use super::rocket::RocketParams;
 use super::stability;
 use super::system::{MAX_TUBES, System, Ww4Params};
-use crate::check::{Check, ProfileError, SimSettings};
+use crate::check::{MAX_DT_NS, MIN_DT_NS, ProfileError, SimSettings};
+use crate::keys::{Key, Kind};
 
 /// `[integration]`.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
@@ -32,6 +33,367 @@ pub struct PlatformToml {
     /// The guide's pivot from the platform's centre of mass (forward, up), m.
     pub pivot_m: [f64; 2],
 }
+
+/// Every key of a WW-4 profile, its unit and its admissible range
+/// ([`crate::keys`]): a remote 70 mm rocket module on an armoured vehicle's
+/// roof, wide (seed 004 prints no numbers: `profiles/ww4.toml` assumes
+/// nearly all of them). What keys decide together, and the built system's
+/// stability, are [`Ww4Profile::validate`]'s.
+pub const KEYS: &[Key] = &[
+    Key::choice("model", &["ww4"], "the model"),
+    Key::text("description", 200, "what the profile is"),
+    Key::int(
+        "sim.dt_ns",
+        "ns",
+        MIN_DT_NS as i64,
+        MAX_DT_NS as i64,
+        "tick length",
+    ),
+    Key::num(
+        "integration.step_us",
+        "µs",
+        1.0,
+        50_000.0,
+        "RK4 sub-step (at most the tick)",
+    ),
+    Key::num(
+        "platform.mass_kg",
+        "kg",
+        10.0,
+        1e5,
+        "m_w, the module's platform",
+    ),
+    Key::num("platform.pitch_inertia_kg_m2", "kg·m²", 0.1, 1e5, "I_w"),
+    Key::nums(
+        "platform.pivot_m",
+        "m",
+        2,
+        -3.0,
+        3.0,
+        "the guide's trunnion from the platform's centre of mass (forward, up)",
+    ),
+    Key::nums(
+        "mounts.x_m",
+        "m",
+        2,
+        -5.0,
+        5.0,
+        "the mounts ahead of the platform's centre of mass",
+    ),
+    Key::nums(
+        "mounts.stiffness_n_per_m",
+        "N/m",
+        2,
+        1e3,
+        1e9,
+        "k_w11, k_w12",
+    ),
+    Key::nums(
+        "mounts.damping_n_s_per_m",
+        "N·s/m",
+        2,
+        0.0,
+        1e7,
+        "c_w11, c_w12",
+    ),
+    Key::num(
+        "mounts.travel_m",
+        "m",
+        1e-4,
+        0.5,
+        "the elements' travel either way (then the stops)",
+    ),
+    Key::num(
+        "mounts.stop_stiffness_n_per_m",
+        "N/m",
+        1e3,
+        1e11,
+        "the end stops' (default ten times the element's)",
+    )
+    .optional(),
+    Key::num(
+        "mounts.stop_damping_n_s_per_m",
+        "N·s/m",
+        0.0,
+        1e8,
+        "their damping (default ten times the element's)",
+    )
+    .optional(),
+    Key::nums(
+        "mounts.on_carrier_m",
+        "m",
+        2,
+        -10.0,
+        10.0,
+        "the mounts ahead of the carrier's centre of mass",
+    ),
+    Key::num("guide.mass_kg", "kg", 1.0, 1e4, "m_v, the empty tubes"),
+    Key::num("guide.pitch_inertia_kg_m2", "kg·m²", 0.01, 1e5, "I_v"),
+    Key::nums(
+        "guide.cg_m",
+        "m",
+        2,
+        -5.0,
+        5.0,
+        "its centre of mass from the pivot (along, across)",
+    ),
+    Key::num(
+        "guide.joint_stiffness_n_m_per_rad",
+        "N·m/rad",
+        10.0,
+        1e9,
+        "k_31, the elevation drive",
+    ),
+    Key::num(
+        "guide.joint_damping_n_m_s_per_rad",
+        "N·m·s/rad",
+        0.0,
+        1e7,
+        "c_31",
+    ),
+    Key::num(
+        "guide.elevation_deg",
+        "°",
+        -10.0,
+        60.0,
+        "the laid elevation",
+    ),
+    Key::num(
+        "guide.pivot_height_m",
+        "m",
+        0.0,
+        20.0,
+        "the trunnions above the ground",
+    ),
+    Key::num("rocket.mass_kg", "kg", 0.5, 1000.0, "at launch"),
+    Key::pos(
+        "rocket.propellant_kg",
+        "kg",
+        500.0,
+        "its propellant (less than its mass)",
+    ),
+    Key::num("rocket.burn_time_s", "s", 0.01, 60.0, "the motor's burn"),
+    Key::num(
+        "rocket.thrust_rise_s",
+        "s",
+        1e-4,
+        1.0,
+        "the ignition transient (shorter than the burn)",
+    ),
+    Key::num(
+        "rocket.exhaust_velocity_m_s",
+        "m/s",
+        100.0,
+        5000.0,
+        "effective, thrust over mass flow",
+    ),
+    Key::num("rocket.diameter_m", "m", 0.01, 1.0, "calibre"),
+    Key::num("rocket.length_m", "m", 0.1, 10.0, "length"),
+    Key::num(
+        "rocket.spin_at_burnout_rev_s",
+        "rev/s",
+        0.0,
+        200.0,
+        "from the canted nozzles",
+    ),
+    Key::num(
+        "rocket.detent_n",
+        "N",
+        0.0,
+        1e6,
+        "the detent's release force",
+    ),
+    Key::num("rocket.travel_m", "m", 0.05, 10.0, "on the guide to exit"),
+    Key::num(
+        "rocket.rest_along_m",
+        "m",
+        -5.0,
+        5.0,
+        "the loaded rockets' centre of mass from the trunnions",
+    ),
+    Key::choice(
+        "rocket.thrust_reaction",
+        &["guide", "rocket"],
+        "who takes the thrust's reaction",
+    ),
+    Key::nums(
+        "pack.tubes_across_m",
+        "m",
+        1,
+        -1.0,
+        1.0,
+        "the tubes' offsets across the guide, in firing order",
+    )
+    .with_kind(Kind::Numbers {
+        len: (1, MAX_TUBES),
+        min: -1.0,
+        max: 1.0,
+        above_min: false,
+    }),
+    Key::num(
+        "pack.salvo_interval_s",
+        "s",
+        0.0,
+        60.0,
+        "the fire control's least interval",
+    ),
+    Key::choice(
+        "isolation.mode",
+        &["passive", "active", "off-faulted"],
+        "the mounts' mode at the start",
+    ),
+    Key::num(
+        "isolation.carrier_gain",
+        "",
+        -50.0,
+        50.0,
+        "k_s1, on the carrier's displacement",
+    ),
+    Key::num(
+        "isolation.platform_gain",
+        "",
+        -50.0,
+        50.0,
+        "k_s2, on the platform's (checked: the loop must settle)",
+    ),
+    Key::num(
+        "isolation.servo_time_constant_s",
+        "s",
+        0.0,
+        1.0,
+        "the servo's lag (0: ideal)",
+    ),
+    Key::pos(
+        "isolation.servo_stroke_m",
+        "m",
+        0.5,
+        "its stroke either way (inside the mounts' travel)",
+    ),
+    Key::num(
+        "isolation.servo_rate_m_s",
+        "m/s",
+        1e-3,
+        100.0,
+        "its rate limit",
+    ),
+    Key::choice(
+        "carrier.input",
+        &["standing", "harmonic", "road"],
+        "the carrier's motion",
+    ),
+    Key::num("carrier.fade_in_s", "s", 0.0, 60.0, "its fade-in from rest"),
+    Key::num(
+        "carrier.heave_m",
+        "m",
+        0.0,
+        0.2,
+        "harmonic: heave amplitude",
+    ),
+    Key::num(
+        "carrier.pitch_rad",
+        "rad",
+        0.0,
+        0.2,
+        "harmonic: pitch amplitude",
+    ),
+    Key::num(
+        "carrier.frequency_hz",
+        "Hz",
+        0.0,
+        100.0,
+        "harmonic: frequency",
+    ),
+    Key::num(
+        "carrier.pitch_phase_deg",
+        "°",
+        -360.0,
+        360.0,
+        "harmonic: the pitch's phase after the heave",
+    ),
+    Key::choice(
+        "carrier.road_class",
+        &["A", "B", "C", "D", "E", "F", "G", "H"],
+        "road: the ISO 8608 class",
+    ),
+    Key::num(
+        "carrier.speed_m_s",
+        "m/s",
+        0.5,
+        40.0,
+        "road: the vehicle's speed",
+    ),
+    Key::int(
+        "carrier.road_seed",
+        "",
+        0,
+        i64::MAX,
+        "road: which road of the class",
+    ),
+    Key::num(
+        "carrier.road_length_m",
+        "m",
+        50.0,
+        5000.0,
+        "road: its repeat length",
+    ),
+    Key::num(
+        "carrier.vehicle_mass_kg",
+        "kg",
+        100.0,
+        1e6,
+        "road: the vehicle's sprung mass",
+    ),
+    Key::num(
+        "carrier.vehicle_pitch_inertia_kg_m2",
+        "kg·m²",
+        10.0,
+        1e8,
+        "road: its pitch inertia",
+    ),
+    Key::nums(
+        "carrier.axle_m",
+        "m",
+        2,
+        -10.0,
+        10.0,
+        "road: the axles ahead of its centre of mass (front, rear)",
+    ),
+    Key::nums(
+        "carrier.suspension_stiffness_n_per_m",
+        "N/m",
+        2,
+        1e3,
+        1e9,
+        "road: front, rear",
+    ),
+    Key::nums(
+        "carrier.suspension_damping_n_s_per_m",
+        "N·s/m",
+        2,
+        1.0,
+        1e8,
+        "road: front, rear",
+    ),
+    Key::choice(
+        "study.exit",
+        &["model", "prescribed"],
+        "the sweep's exit: the model's, or prescribed",
+    ),
+    Key::num(
+        "study.exit_elevation_deg",
+        "°",
+        -10.0,
+        80.0,
+        "prescribed: the exit elevation",
+    ),
+    Key::num(
+        "study.exit_pitch_rate_rad_s",
+        "rad/s",
+        -5.0,
+        5.0,
+        "prescribed: the exit pitch rate",
+    ),
+];
 
 /// `[mounts]`: front and rear.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
@@ -408,96 +770,44 @@ impl Ww4Profile {
         ))
     }
 
-    /// Refuses, naming the file and the key, what the model cannot run.
+    /// Refuses, naming the file and the key, what the model cannot run
+    /// beyond each key's range ([`KEYS`]): what keys decide together, and
+    /// what only the built system can tell.
     pub fn validate(&self, file: &str) -> Result<(), ProfileError> {
-        let c = Check { file };
-        c.dt_ns("sim.dt_ns", self.sim.dt_ns)?;
         let invalid = |key: &str, value: String, why: &str| ProfileError::Invalid {
             file: file.to_string(),
             key: key.to_string(),
             value,
             why: why.to_string(),
         };
+        let (m, r, i) = (&self.mounts, &self.rocket, &self.isolation);
         let dt_us = self.sim.dt_ns as f64 / 1e3;
-        c.range("integration.step_us", self.integration.step_us, 1.0, dt_us)?;
-        let (pl, m, g, r, i) = (
-            &self.platform,
-            &self.mounts,
-            &self.guide,
-            &self.rocket,
-            &self.isolation,
-        );
-        for (key, v) in [
-            ("platform.mass_kg", pl.mass_kg),
-            ("platform.pitch_inertia_kg_m2", pl.pitch_inertia_kg_m2),
-            ("mounts.stiffness_n_per_m[0]", m.stiffness_n_per_m[0]),
-            ("mounts.stiffness_n_per_m[1]", m.stiffness_n_per_m[1]),
-            ("mounts.travel_m", m.travel_m),
-            ("guide.mass_kg", g.mass_kg),
-            ("guide.pitch_inertia_kg_m2", g.pitch_inertia_kg_m2),
-            (
-                "guide.joint_stiffness_n_m_per_rad",
-                g.joint_stiffness_n_m_per_rad,
-            ),
-            ("rocket.mass_kg", r.mass_kg),
-            ("rocket.propellant_kg", r.propellant_kg),
-            ("rocket.burn_time_s", r.burn_time_s),
-            ("rocket.thrust_rise_s", r.thrust_rise_s),
-            ("rocket.exhaust_velocity_m_s", r.exhaust_velocity_m_s),
-            ("rocket.diameter_m", r.diameter_m),
-            ("rocket.length_m", r.length_m),
-            ("rocket.travel_m", r.travel_m),
-        ] {
-            c.positive(key, v)?;
+        if self.integration.step_us > dt_us {
+            return Err(invalid(
+                "integration.step_us",
+                format!("{} µs", self.integration.step_us),
+                &format!("at most the tick ({dt_us} µs)"),
+            ));
         }
-        for (key, v) in [
-            ("mounts.damping_n_s_per_m[0]", m.damping_n_s_per_m[0]),
-            ("mounts.damping_n_s_per_m[1]", m.damping_n_s_per_m[1]),
-            (
-                "guide.joint_damping_n_m_s_per_rad",
-                g.joint_damping_n_m_s_per_rad,
-            ),
-            ("rocket.detent_n", r.detent_n),
-            ("rocket.spin_at_burnout_rev_s", r.spin_at_burnout_rev_s),
-            ("pack.salvo_interval_s", self.pack.salvo_interval_s),
-            ("isolation.servo_time_constant_s", i.servo_time_constant_s),
-            ("guide.pivot_height_m", g.pivot_height_m),
-        ] {
-            c.non_negative(key, v)?;
-        }
-        c.ranges(&[
-            ("guide.elevation_deg", g.elevation_deg, -10.0, 60.0),
-            ("mounts.x_m[0]", m.x_m[0], -5.0, 5.0),
-            ("mounts.x_m[1]", m.x_m[1], -5.0, 5.0),
-            ("rocket.rest_along_m", r.rest_along_m, -5.0, 5.0),
-        ])?;
         if r.propellant_kg >= r.mass_kg {
             return Err(invalid(
                 "rocket.propellant_kg",
-                r.propellant_kg.to_string(),
+                format!("{} kg", r.propellant_kg),
                 "must be less than rocket.mass_kg (the case and warhead remain)",
             ));
         }
         if r.thrust_rise_s >= r.burn_time_s {
             return Err(invalid(
                 "rocket.thrust_rise_s",
-                r.thrust_rise_s.to_string(),
+                format!("{} s", r.thrust_rise_s),
                 "must be shorter than rocket.burn_time_s",
             ));
         }
         if (m.x_m[0] - m.x_m[1]).abs() < 0.05 {
             return Err(invalid(
                 "mounts.x_m",
-                format!("{:?}", m.x_m),
+                format!("{:?} m", m.x_m),
                 "the two mounts must stand at least 0.05 m apart (they carry the platform's pitch)",
-            ));
-        }
-        let tubes = self.pack.tubes_across_m.len();
-        if tubes == 0 || tubes > MAX_TUBES {
-            return Err(invalid(
-                "pack.tubes_across_m",
-                tubes.to_string(),
-                &format!("a pack holds 1 to {MAX_TUBES} tubes"),
             ));
         }
         if self.thrust().is_none() {
@@ -507,115 +817,24 @@ impl Ww4Profile {
                 "\"rocket\" (thrust on the rocket alone) or \"guide\" (the printed equations: the guide takes its reaction)",
             ));
         }
-        if let Some(k) = m.stop_stiffness_n_per_m {
-            c.positive("mounts.stop_stiffness_n_per_m", k)?;
-        }
-        if let Some(c_s) = m.stop_damping_n_s_per_m {
-            c.non_negative("mounts.stop_damping_n_s_per_m", c_s)?;
-        }
-        c.positive("isolation.servo_stroke_m", i.servo_stroke_m)?;
-        c.positive("isolation.servo_rate_m_s", i.servo_rate_m_s)?;
         if i.servo_stroke_m > m.travel_m {
             return Err(invalid(
                 "isolation.servo_stroke_m",
-                i.servo_stroke_m.to_string(),
+                format!("{} m", i.servo_stroke_m),
                 &format!(
                     "a stroke beyond the mounts' travel (mounts.travel_m = {} m) would bottom the element",
                     m.travel_m
                 ),
             ));
         }
-        c.ranges(&[
-            ("isolation.carrier_gain", i.carrier_gain, -50.0, 50.0),
-            ("isolation.platform_gain", i.platform_gain, -50.0, 50.0),
-        ])?;
-        // Every carrier's values, whichever input is chosen: a sweep or a
-        // command may choose another.
         let car = &self.carrier;
-        c.ranges(&[
-            ("carrier.heave_m", car.heave_m, 0.0, 0.2),
-            ("carrier.pitch_rad", car.pitch_rad, 0.0, 0.2),
-            ("carrier.frequency_hz", car.frequency_hz, 0.0, 100.0),
-            (
-                "carrier.pitch_phase_deg",
-                car.pitch_phase_deg,
-                -360.0,
-                360.0,
-            ),
-            ("carrier.fade_in_s", car.fade_in_s, 0.0, 60.0),
-            ("carrier.speed_m_s", car.speed_m_s, 0.5, 40.0),
-            ("carrier.road_length_m", car.road_length_m, 50.0, 5000.0),
-        ])?;
-        if !matches!(
-            car.road_class.as_str(),
-            "A" | "B" | "C" | "D" | "E" | "F" | "G" | "H"
-        ) {
-            return Err(invalid(
-                "carrier.road_class",
-                format!("\"{}\"", car.road_class),
-                "an ISO 8608 class, \"A\" to \"H\"",
-            ));
-        }
-        for (key, v) in [
-            ("carrier.vehicle_mass_kg", car.vehicle_mass_kg),
-            (
-                "carrier.vehicle_pitch_inertia_kg_m2",
-                car.vehicle_pitch_inertia_kg_m2,
-            ),
-            (
-                "carrier.suspension_stiffness_n_per_m[0]",
-                car.suspension_stiffness_n_per_m[0],
-            ),
-            (
-                "carrier.suspension_stiffness_n_per_m[1]",
-                car.suspension_stiffness_n_per_m[1],
-            ),
-            (
-                "carrier.suspension_damping_n_s_per_m[0]",
-                car.suspension_damping_n_s_per_m[0],
-            ),
-            (
-                "carrier.suspension_damping_n_s_per_m[1]",
-                car.suspension_damping_n_s_per_m[1],
-            ),
-        ] {
-            c.positive(key, v)?;
-        }
         if car.axle_m[0] <= car.axle_m[1] {
             return Err(invalid(
                 "carrier.axle_m",
-                format!("{:?}", car.axle_m),
+                format!("{:?} m", car.axle_m),
                 "the front axle must be ahead of the rear one",
             ));
         }
-        if !matches!(car.input.as_str(), "standing" | "harmonic" | "road") {
-            return Err(invalid(
-                "carrier.input",
-                format!("\"{}\"", car.input),
-                "\"standing\", \"harmonic\" or \"road\"",
-            ));
-        }
-        if !matches!(self.study.exit.as_str(), "model" | "prescribed") {
-            return Err(invalid(
-                "study.exit",
-                format!("\"{}\"", self.study.exit),
-                "\"model\" (the model's exit) or \"prescribed\" (study.exit_elevation_deg, study.exit_pitch_rate_rad_s)",
-            ));
-        }
-        c.ranges(&[
-            (
-                "study.exit_elevation_deg",
-                self.study.exit_elevation_deg,
-                -10.0,
-                80.0,
-            ),
-            (
-                "study.exit_pitch_rate_rad_s",
-                self.study.exit_pitch_rate_rad_s,
-                -5.0,
-                5.0,
-            ),
-        ])?;
         // What only the built system can tell: it stands, and the loop of
         // the profile's gains is stable and settles with its limits
         // (checked active whatever the starting mode: a command may switch

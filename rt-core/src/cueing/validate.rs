@@ -198,14 +198,26 @@ fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), Platfor
     }
 }
 
-/// Finite, > 0 and at most `hi` (file units).
-fn positive(key: &str, v: f64, hi: f64, unit: &str) -> Result<(), PlatformError> {
+/// Finite, > 0 and at most `hi`, which other keys set (file units).
+fn up_to(key: &str, v: f64, hi: f64, unit: &str) -> Result<(), PlatformError> {
     if v.is_finite() && v > 0.0 && v <= hi {
         Ok(())
     } else {
         Err(err(
             key,
             format!("must lie in (0, {}]{unit}, got {}{unit}", show(hi), show(v)),
+        ))
+    }
+}
+
+/// Finite and > 0 (file units).
+fn positive(key: &str, v: f64, unit: &str) -> Result<(), PlatformError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(err(
+            key,
+            format!("must be a finite number above 0, got {}{unit}", show(v)),
         ))
     }
 }
@@ -225,7 +237,13 @@ impl PlatformConfig {
         self.bounds(dt_s)
     }
 
-    /// Every key on its own: finite, within a range no platform exceeds.
+    /// What the gate's algorithms need of every number: finite, and the
+    /// right sign (a profile's own ranges, in its file's units, are its
+    /// key table's: `motion_profiles::platform_keys`, checked before this;
+    /// these guard configurations built in code), and what keys decide
+    /// together that the table cannot: the stroke against its margin, the
+    /// park pose inside the heave range, a prefilter the tick can
+    /// discretise, the tilt inside roll and pitch.
     fn ranges(&self, dt_s: f64) -> Result<(), PlatformError> {
         if !(dt_s.is_finite() && (1e-5..=0.05).contains(&dt_s)) {
             return Err(err(
@@ -236,26 +254,19 @@ impl PlatformConfig {
                 ),
             ));
         }
-        if self.name.trim().is_empty() || self.name.len() > 64 {
-            return Err(err("name", "must be 1 to 64 characters"));
-        }
         let g = &self.geometry;
         for (k, joints) in [("base", &g.base_m), ("top", &g.top_m)] {
-            if !joints
-                .iter()
-                .flatten()
-                .all(|v| v.is_finite() && v.abs() <= 10.0)
-            {
+            if !joints.iter().flatten().all(|v| v.is_finite()) {
                 return Err(err(
                     format!("geometry ({k} joints)"),
-                    "joint coordinates must be finite and within 10 m of the centre",
+                    "joint coordinates must be finite",
                 ));
             }
         }
-        positive("geometry.neutral_height_m", g.neutral_height_m, 10.0, " m")?;
+        positive("geometry.neutral_height_m", g.neutral_height_m, " m")?;
         let a = &self.actuators;
-        positive("actuators.min_length_m", a.min_length_m, 10.0, " m")?;
-        positive("actuators.max_length_m", a.max_length_m, 10.0, " m")?;
+        positive("actuators.min_length_m", a.min_length_m, " m")?;
+        positive("actuators.max_length_m", a.max_length_m, " m")?;
         if a.max_length_m <= a.min_length_m {
             return Err(err(
                 "actuators.max_length_m",
@@ -266,9 +277,9 @@ impl PlatformConfig {
                 ),
             ));
         }
-        positive("actuators.velocity_m_s", a.velocity, 100.0, " m/s")?;
-        positive("actuators.acceleration_m_s2", a.acceleration, 1e4, " m/s²")?;
-        positive("actuators.jerk_m_s3", a.jerk, 1e6, " m/s³")?;
+        positive("actuators.velocity_m_s", a.velocity, " m/s")?;
+        positive("actuators.acceleration_m_s2", a.acceleration, " m/s²")?;
+        positive("actuators.jerk_m_s3", a.jerk, " m/s³")?;
         let stroke = a.max_length_m - a.min_length_m;
         if !(self.stroke_margin_m.is_finite()
             && self.stroke_margin_m >= 0.0
@@ -286,21 +297,12 @@ impl PlatformConfig {
         for (i, l) in self.dof.iter().enumerate() {
             // File units: m or degrees.
             let u = |v: f64| if i < 3 { v } else { v.to_degrees() };
-            let (reach, least, unit) = if i < 3 {
-                (5.0, 1e-3, " m")
-            } else {
-                (80.0, 0.06, "°")
-            };
-            within(&Field::Min.key(i), u(l.min), -reach, -least, unit)?;
-            within(&Field::Max.key(i), u(l.max), least, reach, unit)?;
-            let (v, acc, jk) = if i < 3 {
-                ((20.0, " m/s"), (1e3, " m/s²"), (1e6, " m/s³"))
-            } else {
-                ((1e3, "°/s"), (1e5, "°/s²"), (1e7, "°/s³"))
-            };
-            positive(&Field::Velocity.key(i), u(l.velocity), v.0, v.1)?;
-            positive(&Field::Acceleration.key(i), u(l.acceleration), acc.0, acc.1)?;
-            positive(&Field::Jerk.key(i), u(l.jerk), jk.0, jk.1)?;
+            let unit = if i < 3 { " m" } else { "°" };
+            within(&Field::Min.key(i), u(l.min), f64::MIN, 0.0, unit)?;
+            within(&Field::Max.key(i), u(l.max), 0.0, f64::MAX, unit)?;
+            positive(&Field::Velocity.key(i), u(l.velocity), "")?;
+            positive(&Field::Acceleration.key(i), u(l.acceleration), "")?;
+            positive(&Field::Jerk.key(i), u(l.jerk), "")?;
         }
         within(
             "safety.park_heave_m",
@@ -318,39 +320,24 @@ impl PlatformConfig {
                 ),
             )
         })?;
-        positive("safety.park_time_s", self.park_time_s, 600.0, " s")?;
-        positive("safety.ramp_s", self.ramp_s, 60.0, " s")?;
-        positive("safety.watchdog_s", self.watchdog_s, 10.0, " s")?;
-        positive(
-            "gate.bandwidth_rad_s",
-            self.gate_bandwidth_rad_s,
-            1e3,
-            " rad/s",
-        )?;
+        positive("safety.park_time_s", self.park_time_s, " s")?;
+        positive("safety.ramp_s", self.ramp_s, " s")?;
+        positive("safety.watchdog_s", self.watchdog_s, " s")?;
+        positive("gate.bandwidth_rad_s", self.gate_bandwidth_rad_s, " rad/s")?;
         within("cueing.launcher_weight", self.launcher_weight, 0.0, 1.0, "")?;
         for (k, p) in [
             ("cueing.point_from_truck_m", &self.point_from_truck_m),
             ("cueing.point_from_launcher_m", &self.point_from_launcher_m),
         ] {
-            if !p.iter().all(|v| v.is_finite() && v.abs() <= 50.0) {
-                return Err(err(
-                    k,
-                    format!("each coordinate must lie in [-50, 50] m, got {p:?}"),
-                ));
+            if !p.iter().all(|v| v.is_finite()) {
+                return Err(err(k, format!("each coordinate must be finite, got {p:?}")));
             }
         }
-        within("cueing.onset_s", self.onset_s, 0.0, 10.0, " s")?;
-        // Capped so that no clipped input can overflow a filter state.
-        positive(
-            "cueing.input_limit_m_s2",
-            self.input_limit_m_s2,
-            1e4,
-            " m/s²",
-        )?;
+        within("cueing.onset_s", self.onset_s, 0.0, f64::MAX, " s")?;
+        positive("cueing.input_limit_m_s2", self.input_limit_m_s2, " m/s²")?;
         positive(
             "cueing.input_limit_deg_s2",
             self.input_limit_rad_s2.to_degrees(),
-            5e5,
             "°/s²",
         )?;
         if let Some(w) = self.prefilter_rad_s {
@@ -368,12 +355,12 @@ impl PlatformConfig {
             let key = |f: &str| format!("washout.{}.{f}", DOF_NAMES[i]);
             // A negative scale flips the cue (a platform mounted facing
             // backwards); the gate keeps any scale safe.
-            within(&key("scale"), scale, -1e4, 1e4, "")?;
-            positive(&key("omega_rad_s"), hp.omega, 1e3, " rad/s")?;
-            positive(&key("zeta"), hp.zeta, 10.0, "")?;
+            within(&key("scale"), scale, f64::MIN, f64::MAX, "")?;
+            positive(&key("omega_rad_s"), hp.omega, " rad/s")?;
+            positive(&key("zeta"), hp.zeta, "")?;
             match (hp.order, i >= 3) {
                 (2, _) => {}
-                (3, false) => positive(&key("omega_b_rad_s"), hp.omega_b, 1e3, " rad/s")?,
+                (3, false) => positive(&key("omega_b_rad_s"), hp.omega_b, " rad/s")?,
                 (o, true) => {
                     return Err(err(
                         key("order"),
@@ -386,11 +373,11 @@ impl PlatformConfig {
             }
         }
         let t = &self.tilt;
-        within("tilt.scale", t.scale, -100.0, 100.0, "")?;
-        positive("tilt.omega_rad_s", t.omega, 1e3, " rad/s")?;
-        positive("tilt.zeta", t.zeta, 10.0, "")?;
+        within("tilt.scale", t.scale, f64::MIN, f64::MAX, "")?;
+        positive("tilt.omega_rad_s", t.omega, " rad/s")?;
+        positive("tilt.zeta", t.zeta, "")?;
         let rp_velocity = self.dof[3].velocity.min(self.dof[4].velocity);
-        positive(
+        up_to(
             "tilt.rate_limit_deg_s",
             t.rate_limit_rad_s.to_degrees(),
             rp_velocity.to_degrees(),
@@ -408,7 +395,7 @@ impl PlatformConfig {
             .min(self.dof[4].max)
             .min(-self.dof[4].min)
             .min(1.2);
-        positive(
+        up_to(
             "tilt.max_deg",
             t.max_rad.to_degrees(),
             tilt_room.to_degrees(),
