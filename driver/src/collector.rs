@@ -89,6 +89,8 @@ pub struct Collector {
     pub rounds: Vec<(u64, rt_core::model::RoundExit)>,
     /// Every round that left its tube.
     pub rounds_total: u64,
+    /// Whether the motion settled after the last launch.
+    pub settling: rt_core::settle::Settling,
 }
 
 impl Collector {
@@ -110,6 +112,7 @@ impl Collector {
             dt_ns,
             rounds: Vec::new(),
             rounds_total: 0,
+            settling: rt_core::settle::Settling::new(dt_ns),
         })
     }
 }
@@ -117,6 +120,7 @@ impl Collector {
 impl Consumer for Collector {
     fn frame(&mut self, f: &MotionFrame) {
         self.peaks.note(f);
+        self.settling.note(f);
         if let (Some(w), None) = (self.csv.as_mut(), self.csv_error.as_ref())
             && let Err(e) = w.write(f)
         {
@@ -301,6 +305,40 @@ pub fn write_gun_rounds(out: &mut String, plan: &Plan, c: &Collector) {
     write_unlisted(out, c);
 }
 
+/// The summary's settling line (none without a launch): when the motion
+/// fell into the band after the last launch, or that it did not, and why
+/// (the linearised model's modes, [`rt_core::settle::explain`]).
+fn write_settling(out: &mut String, plan: &Plan, s: &rt_core::settle::Settling) {
+    use rt_core::settle::{BAND, SIGNALS, Verdict};
+    match s.verdict() {
+        None => {}
+        Some(Verdict::Settled { after_s }) => line!(
+            out,
+            "settling: inside {:.0} % of its peaks {after_s:.3} s after the last launch",
+            BAND * 100.0
+        ),
+        Some(Verdict::NotSettled {
+            signal,
+            share,
+            left_s,
+        }) => {
+            let why = motion_profiles::linearised(&plan.profile)
+                .ok()
+                .and_then(|l| rt_core::modal::modes(&l).ok())
+                .map_or_else(
+                    || "the model's modes could not be computed".to_string(),
+                    |m| rt_core::settle::explain(&m, left_s).to_string(),
+                );
+            line!(
+                out,
+                "settling: NOT settled at the end: {} is still at {:.0} % of its peak {left_s:.3} s after the last launch; why: {why}",
+                SIGNALS[signal],
+                share * 100.0
+            );
+        }
+    }
+}
+
 /// The run's report (profile, events, impacts, peaks, loop statistics),
 /// after closing the CSV file, and the error writing the CSV met, if any
 /// (the report is printed either way).
@@ -339,6 +377,7 @@ pub fn finish_report(
     }
     write_impacts(&mut out, plan, &c, flown);
     let _ = write!(out, "{}", c.peaks);
+    write_settling(&mut out, plan, &c.settling);
     line!(out, "loop:");
     for line in stats.to_string().lines() {
         line!(out, "  {line}");

@@ -337,24 +337,16 @@ pub fn number(v: &toml::Value) -> Option<f64> {
     v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
 }
 
-/// Checks every key of `keys` in `table` (the file's TOML, already parsed
-/// strictly), in the table's order; the first key out of its range is
+/// Checks every key of `keys` that `table` (the file's TOML) has, in the
+/// table's order; the first key of the wrong type or out of its range is
 /// refused naming the file, the key as written (`[i]` for an array's
-/// element), its value in the key's unit and the range.
+/// element), its value in the key's unit and the range. A key left out is
+/// the strict parse's to name (with its line), which comes after.
 pub fn validate(file: &str, table: &toml::Table, keys: &[Key]) -> Result<(), ProfileError> {
     for k in keys {
-        let Some(v) = k.value(table) else {
-            if k.optional {
-                continue;
-            }
-            return Err(ProfileError::Invalid {
-                file: file.to_string(),
-                key: k.path.to_string(),
-                value: "(missing)".into(),
-                why: format!("is required: {}", k.range_text()),
-            });
-        };
-        check(file, k, v)?;
+        if let Some(v) = k.value(table) {
+            check(file, k, v)?;
+        }
     }
     Ok(())
 }

@@ -4,6 +4,7 @@
 pub mod ags17;
 pub mod bm21;
 pub mod check;
+pub mod integrable;
 pub mod keys;
 pub mod mfu;
 pub mod output;

@@ -243,9 +243,11 @@ pub fn platform_from_text(
     text: &str,
     dt_ns: u64,
 ) -> Result<PlatformProfile, ProfileError> {
-    let f: File = parse_as(file, text)?;
+    // The keys' table first (a wrong type inside the tagged [geometry] is
+    // then named by its key), then the strict parse.
     let table: toml::Table = parse_as(file, text)?;
     crate::keys::validate(file, &table, crate::platform_keys::keys())?;
+    let f: File = parse_as(file, text)?;
     let bad = |key: &str, message: String| ProfileError::Platform {
         file: file.to_string(),
         key: key.to_string(),

@@ -259,22 +259,25 @@ pub fn load(spec: &str) -> Result<Profile, ProfileError> {
 
 /// Parses and validates a profile from its text; `file` names it in errors.
 pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
-    // The head is read leniently (only `model`), then the whole file
-    // strictly (types, unknown and missing keys), then every key against
-    // its model's table (`crate::keys`), then what keys decide together.
+    // The head is read leniently (only `model`); then every key against its
+    // model's table (`crate::keys`: a wrong type or a value out of range is
+    // named by its key, which serde's errors inside a tagged table lose);
+    // then the whole file strictly (unknown and missing keys); then what
+    // keys decide together.
     let table = toml::from_str::<toml::Table>(text).map_err(|e| parse_error(file, text, e))?;
     let head =
         Head::deserialize(toml::Value::Table(table.clone())).map_err(|e| ProfileError::Parse {
             file: file.to_string(),
             line: 1,
             column: 1,
-            message: e.message().trim().to_string(),
+            message: format!("`model`: {}", e.message().trim()),
         })?;
-    let keys = |k: &[crate::keys::Key]| crate::keys::validate(file, &table, k);
+    if let Some(k) = model_keys(&head.model) {
+        crate::keys::validate(file, &table, k)?;
+    }
     let (model, programs) = match head.model.as_str() {
         "mfu" => {
             let p: MfuProfile = parse_as(file, text)?;
-            keys(crate::mfu::KEYS)?;
             if let Some((i, (key, value))) = p
                 .programs
                 .iter()
@@ -294,7 +297,6 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
         }
         "bm21" => {
             let p: crate::bm21::profile::Bm21Profile = parse_as(file, text)?;
-            keys(crate::bm21::profile::KEYS)?;
             p.validate(file)?;
             let programs =
                 crate::program::resolve_all(file, &p.program_specs(), p.laying_deg(), &["salvo"])?;
@@ -302,7 +304,6 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
         }
         "ags17" => {
             let p: crate::ags17::profile::Ags17Profile = parse_as(file, text)?;
-            keys(crate::ags17::profile::KEYS)?;
             p.validate(file)?;
             let programs =
                 crate::program::resolve_all(file, &p.programs, (p.gun.elevation_deg, 0.0), &[])?;
@@ -310,7 +311,6 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
         }
         "ww4" => {
             let p: crate::ww4::profile::Ww4Profile = parse_as(file, text)?;
-            keys(crate::ww4::profile::KEYS)?;
             p.validate(file)?;
             let programs =
                 crate::program::resolve_all(file, &p.programs, (p.guide.elevation_deg, 0.0), &[])?;
@@ -323,14 +323,16 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
             });
         }
     };
-    Ok(Profile {
+    let profile = Profile {
         source: file.to_string(),
         text: text.to_string(),
         model,
         programs,
-    })
+    };
+    // What only the built model tells: its step resolves its modes.
+    crate::integrable::check(file, &profile)?;
+    Ok(profile)
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;

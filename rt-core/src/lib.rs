@@ -16,6 +16,7 @@ pub mod model;
 pub mod pacing;
 pub mod rt_alloc;
 pub mod rt_setup;
+pub mod settle;
 pub mod stats;
 pub mod summary;
 pub mod time;

@@ -42,7 +42,7 @@ use super::profile::{Ags17Profile, MAX_SUBSTEPS_PER_TICK};
 
 /// Exits one step can hold: a cycle lasts at least the firing delay, and a
 /// tick that could hold more rounds is refused at build.
-const MAX_EXITS: usize = 32;
+pub const MAX_EXITS: usize = 32;
 
 /// The model cannot be built.
 #[derive(Debug, thiserror::Error, PartialEq)]

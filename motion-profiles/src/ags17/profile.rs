@@ -377,7 +377,11 @@ pub const KEYS: &[Key] = &[
         &["steol-m", "ay", "petroleum"],
         "Table 2's oil",
     ),
-    Key::num("buffer.piston_area_m2", "m²", 1e-7, 1e-2, "A_t"),
+    // assumed: a 36 mm piston at most in a 30 mm gun's buffer; the force
+    // grows with A_t³ and past ~3e-3 m² the bolt's equation is too stiff
+    // for its sub-step (the profile fuzzer: a fault at 4e-3; 2e-3 already
+    // locks the bolt, a short recoil).
+    Key::num("buffer.piston_area_m2", "m²", 1e-7, 1e-3, "A_t"),
     Key::num(
         "buffer.groove_area_m2",
         "m²",
@@ -560,10 +564,12 @@ pub const KEYS: &[Key] = &[
         1e8,
         "along z",
     ),
+    // assumed: soil under a tripod's feet grips at 0.3-1; below 0.1 the
+    // tripod slides after every shot and never settles (the profile fuzzer).
     Key::num(
         "ground.friction_coefficient",
         "",
-        0.0,
+        0.1,
         5.0,
         "a unilateral foot's Coulomb friction",
     ),
@@ -771,6 +777,20 @@ impl Ags17Profile {
             why,
         };
         let dt_us = self.sim.dt_ns as f64 / 1e3;
+        // The shortest cycle is the firing delay: a tick must not hold more
+        // rounds than a step reports (the model refuses it at build too,
+        // for a tick other than the profile's).
+        let most = super::model::MAX_EXITS as f64;
+        if self.sim.dt_ns as f64 * 1e-9 > self.bolt.firing_delay_s * most {
+            return Err(invalid(
+                "bolt.firing_delay_s",
+                format!("{} s", self.bolt.firing_delay_s),
+                format!(
+                    "a tick (sim.dt_ns = {} ns) could hold more than {most} rounds: the delay must be at least a {most}th of the tick",
+                    self.sim.dt_ns
+                ),
+            ));
+        }
         for (key, v) in [
             ("integration.shot_step_us", self.integration.shot_step_us),
             ("integration.cycle_step_us", self.integration.cycle_step_us),

@@ -171,12 +171,14 @@ pub const KEYS: &[Key] = &[
         1e10,
         "k1, k2 (Table 1)",
     ),
+    // Dampers of 10⁶ N·s/m and more make the axles' modes too fast for the
+    // tick's integration (a fault at 10⁹: the profile fuzzer).
     Key::nums(
         "vehicle.suspension_damping_n_s_m",
         "N·s/m",
         2,
         0.0,
-        1e9,
+        1e6,
         "c1, c2",
     ),
     Key::nums(
@@ -192,7 +194,7 @@ pub const KEYS: &[Key] = &[
         "N·s/m",
         4,
         0.0,
-        1e9,
+        1e6,
         "c01..c04",
     ),
     Key::num("vehicle.front_axle_mass_kg", "kg", 10.0, 1e5, "m1"),
@@ -231,10 +233,12 @@ pub const KEYS: &[Key] = &[
     // assumed: truck tyres relax over 0.3-1.5 m; a decade around.
     Key::num("tyres.relaxation_length_long_m", "m", 0.05, 5.0, "σ_κ"),
     Key::num("tyres.relaxation_length_lat_m", "m", 0.05, 5.0, "σ_α"),
+    // assumed: a rubber carcass always damps; at 0 the tyres' relaxation
+    // mode never decays (the profile fuzzer).
     Key::num(
         "tyres.carcass_damping_ratio",
         "",
-        0.0,
+        0.01,
         2.0,
         "the carcass's damping ratio",
     ),

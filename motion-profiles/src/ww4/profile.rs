@@ -842,8 +842,15 @@ impl Ww4Profile {
         let sys = self
             .stability_system()
             .map_err(|e| invalid("mounts.x_m", format!("{:?}", m.x_m), &e))?;
-        stability::check_gains(&sys, self.gains(), self.pack.salvo_interval_s)
-            .map_err(|e| invalid("isolation.platform_gain", i.platform_gain.to_string(), &e))?;
+        stability::check_gains(&sys, self.gains(), self.pack.salvo_interval_s).map_err(|e| {
+            invalid(
+                "isolation.platform_gain",
+                i.platform_gain.to_string(),
+                &format!(
+                    "{e} (the loop of the mounts, mounts.stiffness_n_per_m, mounts.damping_n_s_per_m, mounts.travel_m, the servo, isolation.servo_time_constant_s, isolation.servo_rate_m_s, isolation.servo_stroke_m, and these gains)"
+                ),
+            )
+        })?;
         Ok(())
     }
 }

@@ -198,6 +198,13 @@ fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), Platfor
     }
 }
 
+/// The keys a pose's actuator lengths come from, for refusals that follow
+/// from them together.
+const GEOMETRY_KEYS: &str = "the geometry: geometry.base_radius_m, geometry.top_radius_m, geometry.base_pair_angle_rad, geometry.top_pair_angle_rad (or geometry.base_joints_m, geometry.top_joints_m), geometry.neutral_height_m";
+/// The keys of the usable stroke.
+const STROKE_KEYS: &str =
+    "the stroke: actuators.min_length_m, actuators.max_length_m, actuators.stroke_margin_m";
+
 /// Finite, > 0 and at most `hi`, which other keys set (file units).
 fn up_to(key: &str, v: f64, hi: f64, unit: &str) -> Result<(), PlatformError> {
     if v.is_finite() && v > 0.0 && v <= hi {
@@ -386,7 +393,10 @@ impl PlatformConfig {
         .map_err(|e| {
             err(
                 e.key,
-                format!("{} (at most the roll and pitch velocity limits)", e.message),
+                format!(
+                    "{} (at most the roll and pitch velocity limits, limits.roll.velocity_deg_s and limits.pitch.velocity_deg_s)",
+                    e.message
+                ),
             )
         })?;
         let tilt_room = self.dof[3]
@@ -445,7 +455,7 @@ impl PlatformConfig {
                     return Err(err(
                         key,
                         format!(
-                            "{what} is unreachable: actuator {} would be {li:.5} m, outside the usable stroke [{lo:.5}, {hi:.5}] m",
+                            "{what} is unreachable: actuator {} would be {li:.5} m, outside the usable stroke [{lo:.5}, {hi:.5}] m ({GEOMETRY_KEYS} and {STROKE_KEYS} do not meet)",
                             i + 1
                         ),
                     ));
@@ -469,7 +479,7 @@ impl PlatformConfig {
             return Err(err(
                 "geometry",
                 format!(
-                    "singular geometry: the actuator Jacobian at neutral has smallest singular value {sigma:.3e} (< 1e-3), the platform cannot hold every direction"
+                    "singular geometry: the actuator Jacobian at neutral has smallest singular value {sigma:.3e} (< 1e-3), the platform cannot hold every direction ({GEOMETRY_KEYS})"
                 ),
             ));
         }
@@ -490,7 +500,7 @@ impl PlatformConfig {
                 return Err(err(
                     key,
                     format!(
-                        "inconsistent limits: {} {unit} is below the {need:.3} {unit} the per-DOF limits can ask of one actuator inside the workspace; lower the DOF {what} limits or raise the actuator's",
+                        "inconsistent limits: {} {unit} is below the {need:.3} {unit} the per-DOF limits can ask of one actuator inside the workspace (the limits, {GEOMETRY_KEYS} and {STROKE_KEYS}); lower the DOF {what} limits or raise the actuator's",
                         show(have)
                     ),
                 ));
@@ -551,8 +561,10 @@ impl PlatformConfig {
                 return Err(err(
                     Field::Jerk.key(i),
                     format!(
-                        "the brake from full speed ({}) and full acceleration ({}) does not stop within {LONGEST_STOP_S} s at jerk {} and this tick ({} s)",
+                        "the brake from full speed ({} = {}) and full acceleration ({} = {}) does not stop within {LONGEST_STOP_S} s at jerk {} and this tick ({} s)",
+                        Field::Velocity.key(i),
                         Field::Velocity.show(i, dof[i].velocity),
+                        Field::Acceleration.key(i),
                         Field::Acceleration.show(i, dof[i].acceleration),
                         Field::Jerk.show(i, dof[i].jerk),
                         show(dt_s)
