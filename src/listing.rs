@@ -28,7 +28,7 @@ pub struct ProfilesArgs {
 /// `launchsim profiles`.
 pub fn profiles(a: ProfilesArgs) -> Result<()> {
     if a.keys {
-        print!("{}", motion_profiles::keys::reference());
+        print!("{}", motion_profiles::key_reference::reference());
         return Ok(());
     }
     list(

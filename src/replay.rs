@@ -40,7 +40,7 @@ pub struct ReplayArgs {
     #[command(flatten)]
     pub ros: RosArgs,
     #[command(flatten)]
-    pub foxglove: crate::run::FoxgloveArgs,
+    pub foxglove: crate::args::FoxgloveArgs,
     /// Republish only these topics (recorded names, comma-separated or
     /// repeated: /launchsim/truck/imu,/launchsim/motion_frame); default: all.
     #[arg(long, value_delimiter = ',', value_name = "TOPIC")]

@@ -16,6 +16,7 @@ pub struct ResimArgs {
 
 pub fn run(a: ResimArgs) -> Result<()> {
     let rec = driver::resim::with_earlier_parts(&a.file, recordings::reader::read_file(&a.file)?)?;
+    let rec = driver::resim::with_later_impacts(&a.file, rec)?;
     let bar = crate::progress::bar("resim", "ticks");
     let r = driver::resim::resim(
         &a.file.display().to_string(),

@@ -10,7 +10,7 @@ use driver::RtArgs;
 use driver::paced::{PacedOptions, RecordOptions};
 use rt_core::pacing::OverrunPolicy;
 
-use crate::args::{CommonArgs, RosArgs, print_report};
+use crate::args::{CommonArgs, FoxgloveArgs, RosArgs, print_report};
 
 /// What to do when ticks fall behind.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,50 +108,6 @@ pub struct BridgeArgs {
 
 fn parse_output(s: &str) -> std::result::Result<motion_profiles::output::OutputDecl, String> {
     motion_profiles::output::OutputDecl::from_cli(s).map_err(|e| e.message)
-}
-
-/// The live Foxglove view.
-#[derive(Args, Clone, Debug)]
-pub struct FoxgloveArgs {
-    /// Serve no live Foxglove view.
-    #[arg(long)]
-    pub no_foxglove: bool,
-    /// Port of the Foxglove WebSocket server (0: any free one, printed).
-    #[arg(long, default_value_t = 8765)]
-    pub foxglove_port: u16,
-    /// Address it binds (only this host by default).
-    #[arg(long, default_value = "127.0.0.1")]
-    pub foxglove_bind: String,
-    /// Frames per second it sends (decimated from the loop's rate).
-    #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
-    pub foxglove_rate: f64,
-}
-
-impl FoxgloveArgs {
-    /// The view's options, checked against the loop's rate.
-    pub fn options(&self, dt_ns: u64) -> Result<Option<driver::view::ViewOptions>> {
-        if self.no_foxglove {
-            return Ok(None);
-        }
-        let loop_hz = 1e9 / dt_ns as f64;
-        if !(self.foxglove_rate.is_finite()
-            && self.foxglove_rate > 0.0
-            && self.foxglove_rate <= loop_hz)
-        {
-            anyhow::bail!(
-                "--foxglove-rate {}: must lie in (0, {loop_hz}] Hz (the loop's rate)",
-                self.foxglove_rate
-            );
-        }
-        if self.foxglove_bind.parse::<std::net::IpAddr>().is_err() {
-            anyhow::bail!("--foxglove-bind {}: not an IP address", self.foxglove_bind);
-        }
-        Ok(Some(driver::view::ViewOptions {
-            bind: self.foxglove_bind.clone(),
-            port: self.foxglove_port,
-            rate_hz: self.foxglove_rate,
-        }))
-    }
 }
 
 impl BridgeArgs {

@@ -107,18 +107,8 @@ fn stalled_run(s: Stall) -> (String, PathBuf) {
     let dir = common::temp_dir(&format!("stall-{}", s.name));
     let rec = dir.join("rec");
     std::fs::create_dir_all(&rec).expect("rec dir");
-    let sink = std::net::UdpSocket::bind("127.0.0.1:0").expect("a UDP sink");
-    let port = sink.local_addr().expect("addr").port();
-    sink.set_read_timeout(Some(Duration::from_millis(100)))
-        .expect("timeout");
-    let draining = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
-    let d = draining.clone();
-    let drain = std::thread::spawn(move || {
-        let mut b = [0u8; 256];
-        while d.load(std::sync::atomic::Ordering::Relaxed) {
-            let _ = sink.recv(&mut b);
-        }
-    });
+    let sink = common::UdpSink::start();
+    let port = sink.port;
     let mut c = common::launchsim();
     c.args(["run", "--no-ros", "--no-foxglove", "--duration", "5s"])
         .args(["--engage-at", "0s", "--record-dir"])
@@ -164,8 +154,7 @@ fn stalled_run(s: Stall) -> (String, PathBuf) {
     std::io::Read::read_to_string(&mut out, &mut rest).expect("reads");
     text.push_str(&rest);
     let (_, _, err) = common::output(g.take());
-    draining.store(false, std::sync::atomic::Ordering::Relaxed);
-    drain.join().expect("drains");
+    drop(sink);
     assert!(text.contains("platform:"), "{text}{err}");
     (text, rec)
 }
@@ -284,11 +273,8 @@ const WW4: &str = include_str!("../motion-profiles/profiles/ww4.toml");
 fn ww4_gains_that_cycle_once_the_servos_saturate_are_refused_naming_the_gain_and_the_cycle() {
     // Issue 29: k_s2 = −3 (and −5) passed the eigenvalue check and left the
     // platform swinging ±51 mm at 10 s; the servo's 0.5 m/s rate limit.
-    for (spec, gain) in [
-        ("active:-1,-3@0.09s", "k_s2 -3/-3"),
-        ("active:-1,-5@0.2s", "k_s2 -5/-5"),
-    ] {
-        let (ok, out, err) = common::run_cli(&[
+    let launch_and_switch = |spec: &str| {
+        common::run_cli(&[
             "sim",
             "--profile",
             "ww4",
@@ -298,7 +284,13 @@ fn ww4_gains_that_cycle_once_the_servos_saturate_are_refused_naming_the_gain_and
             "0.05s",
             "--isolation-at",
             spec,
-        ]);
+        ])
+    };
+    for (spec, gain) in [
+        ("active:-1,-3@0.09s", "k_s2 -3/-3"),
+        ("active:-1,-5@0.2s", "k_s2 -5/-5"),
+    ] {
+        let (ok, out, err) = launch_and_switch(spec);
         assert!(!ok, "accepted: {out}");
         assert!(
             err.contains(&format!("--isolation-at {spec}: {gain} cycles: from "))
@@ -307,17 +299,7 @@ fn ww4_gains_that_cycle_once_the_servos_saturate_are_refused_naming_the_gain_and
         );
     }
     // The bundled gain settles after the same launch.
-    let (ok, out, err) = common::run_cli(&[
-        "sim",
-        "--profile",
-        "ww4",
-        "--duration",
-        "10s",
-        "--fire-at",
-        "0.05s",
-        "--isolation-at",
-        "active:-1,-0.5@0.09s",
-    ]);
+    let (ok, out, err) = launch_and_switch("active:-1,-0.5@0.09s");
     assert!(ok, "{err}");
     assert!(!out.contains("END STOP"), "{out}");
     // Gains given with `passive` are checked for the later switch, and the
@@ -399,4 +381,138 @@ fn a_ww4_mount_that_reaches_its_travel_strikes_its_stop_an_event_recorded_and_re
             && e.text.contains(" m/s")
     }));
     common::resim_ok(&file);
+}
+
+/// Runs `launchsim ARGS` and kills it after `limit`: `None` if it had to.
+fn bounded(args: &[&str], limit: std::time::Duration) -> Option<std::process::Output> {
+    let mut child = common::launchsim()
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawns");
+    let t0 = std::time::Instant::now();
+    while t0.elapsed() < limit {
+        if child.try_wait().expect("waits").is_some() {
+            return Some(child.wait_with_output().expect("output"));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    None
+}
+
+#[test]
+fn a_nan_mount_position_is_refused_by_name_and_no_verb_spins_on_it() {
+    // Issue 29: NaN in the WW-4's `mounts.on_carrier_m` made `modes` and
+    // `sim` spin at 90 % CPU for over 10 minutes (nalgebra's unbounded
+    // Schur decomposition); NaN in `platform.pivot_m` was reported as an
+    // unstable gain; 100 m of rocket travel and a mount 100 m or 1e300 m
+    // from its carrier's centre were accepted.
+    for (name, from, to, key) in [
+        (
+            "nan_mount.toml",
+            "on_carrier_m = [-1.0, -2.0]",
+            "on_carrier_m = [nan, -2.0]",
+            "`mounts.on_carrier_m[0]` = NaN m",
+        ),
+        (
+            "far_mount.toml",
+            "on_carrier_m = [-1.0, -2.0]",
+            "on_carrier_m = [-100.0, -2.0]",
+            "`mounts.on_carrier_m[0]` = -100 m",
+        ),
+        (
+            "huge_mount.toml",
+            "on_carrier_m = [-1.0, -2.0]",
+            "on_carrier_m = [1e300, -2.0]",
+            "`mounts.on_carrier_m[0]` = 1e300 m",
+        ),
+        (
+            "nan_pivot.toml",
+            "pivot_m = [0.0, 0.4]",
+            "pivot_m = [nan, 0.4]",
+            "`platform.pivot_m[0]` = NaN m",
+        ),
+        (
+            "travel.toml",
+            "travel_m = 1.5 ",
+            "travel_m = 100.0 ",
+            "`rocket.travel_m` = 100 m",
+        ),
+    ] {
+        let p = common::edited_profile(WW4, "nanmount", name, from, to);
+        let p = p.to_str().expect("utf8");
+        for verb in [
+            &["modes", "--profile", p][..],
+            &["sim", "--profile", p, "--duration", "1s"][..],
+        ] {
+            let o = bounded(verb, std::time::Duration::from_secs(30))
+                .unwrap_or_else(|| panic!("{verb:?} did not end within 30 s"));
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(1), "{verb:?}: {err}");
+            assert!(err.contains(name) && err.contains(key), "{verb:?}: {err}");
+        }
+    }
+}
+
+#[test]
+fn a_rate_the_platform_cannot_keep_its_bounds_at_is_named_as_the_cause() {
+    // Issue 29: `sim --profile ags17 --rate-hz 100` failed on the
+    // platform's park time with no word that the rate was the cause.
+    let (ok, _, err) = common::run_cli(&["sim", "--profile", "ags17", "--rate-hz", "100"]);
+    assert!(!ok);
+    assert!(
+        err.contains("`safety.park_time_s`")
+            && err.contains("at this tick: --rate-hz 100 (ticks of 0.01s)")
+            && err.contains("at the profile's own tick (0.001s) it loads"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_command_line_refuses_what_would_mislead_with_the_real_reason() {
+    // Issue 29: negative values met clap's "unexpected argument '-5'", a
+    // bare `5` was taken as seconds, a fire inside the last tick was
+    // accepted and then rejected, and `--platform none` was a missing file.
+    for (args, want) in [
+        (
+            &["sim", "--duration", "-5s"][..],
+            "negative durations are not allowed",
+        ),
+        (
+            &["sim", "--fire-at", "-1s"][..],
+            "negative durations are not allowed",
+        ),
+        (
+            &["sim", "--duration", "5"][..],
+            "`5` is not a duration: no unit",
+        ),
+        (
+            &["sim", "--duration", "5s", "--fire-at", "4.9995s"][..],
+            "after the run's last tick (4999 at 4.999s; --duration 5s)",
+        ),
+        (
+            &["sim", "--platform", "none"][..],
+            "`none`: no bundled platform of that name and no such file (bundled: hexapod-6dof",
+        ),
+        (
+            &["sim", "--profile", "mfuu"][..],
+            "`mfuu`: no bundled profile of that name and no such file (bundled: mfu, bm21, ags17, ww4)",
+        ),
+        (
+            &["sim", "--rate-hz", "-5"][..],
+            "-5 Hz: the rate must be positive",
+        ),
+    ] {
+        let (ok, _, err) = common::run_cli(args);
+        assert!(!ok, "{args:?} accepted");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    // `fire --elevation -5` reaches the driver's own check (no driver
+    // here: the client says so, not clap).
+    let (ok, _, err) = common::run_cli(&["fire", "--elevation", "-5", "--timeout", "200ms"]);
+    assert!(!ok);
+    assert!(!err.contains("unexpected argument"), "{err}");
 }

@@ -280,7 +280,24 @@ pub fn plan(a: &RunRequest) -> Result<Plan> {
         ));
     }
     commands.sort_by_key(|c| c.0);
-    let platform = motion_profiles::load_platform(profile.platform_named(&a.platform), dt_ns)?;
+    let spec = profile.platform_named(&a.platform);
+    let platform = match motion_profiles::load_platform(spec, dt_ns) {
+        Ok(p) => p,
+        // The platform's bounds depend on the tick: say so when another
+        // rate than the profile's is what makes it fail.
+        Err(e)
+            if dt_ns != profile.dt_ns()
+                && motion_profiles::load_platform(spec, profile.dt_ns()).is_ok() =>
+        {
+            invalid!(
+                "{e} — at this tick: --rate-hz {} (ticks of {}); at the profile's own tick ({}) it loads",
+                a.rate_hz.unwrap_or(0),
+                format_ns_as_s(dt_ns),
+                format_ns_as_s(profile.dt_ns())
+            )
+        }
+        Err(e) => return Err(e.into()),
+    };
     Ok(Plan {
         profile,
         platform,

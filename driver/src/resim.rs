@@ -305,6 +305,46 @@ pub fn with_earlier_parts(path: &std::path::Path, mut rec: Recording) -> Result<
     Ok(rec)
 }
 
+/// A part before the last of a split recording, with the impacts of its
+/// rounds that the parts after it hold (a round that leaves near a part's
+/// end lands, off the loop, after the recorder has moved on; the impact
+/// is filed where it arrives). Only impacts of rounds that left within
+/// this part's frames are taken; any other recording comes back unchanged.
+pub fn with_later_impacts(path: &std::path::Path, mut rec: Recording) -> Result<Recording> {
+    let meta = rec.metadata.get("launchsim");
+    let part: u32 = meta
+        .and_then(|m| m.get("part"))
+        .and_then(|p| p.parse().ok())
+        .unwrap_or(1);
+    let first = match meta.and_then(|m| m.get("run")) {
+        Some(run) if part > 1 => path.with_file_name(run),
+        _ => path.to_path_buf(),
+    };
+    let Some(last) = rec.frames.last().map(|f| f.tick) else {
+        return Ok(rec);
+    };
+    for k in part + 1.. {
+        let p = recordings::recorder::part_path(&first, k);
+        if !p.exists() {
+            break;
+        }
+        let later = recordings::reader::read_file(&p).map_err(|e| {
+            Error::Invalid(format!(
+                "{} continues in {}, which holds its late impacts: {e}",
+                path.display(),
+                p.display()
+            ))
+        })?;
+        rec.events.extend(
+            later
+                .events
+                .into_iter()
+                .filter(|e| e.kind as u32 == event_kind::ROUND_IMPACT && e.tick <= last),
+        );
+    }
+    Ok(rec)
+}
+
 /// Re-simulates the recording `rec` (read from `name`) offline from its
 /// attached profiles and its commands as they took effect, and compares
 /// every recorded frame, and every recorded impact flown again, bit for

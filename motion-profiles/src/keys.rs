@@ -3,7 +3,7 @@
 //! its properties). From the table come the loader's range checks and
 //! their refusals (the file, the key as written, the value in the file's
 //! units and the range), the profile-key tables of `docs/profile-keys.md`
-//! (`launchsim profiles --keys MODEL`) and the cases of the profile fuzzer
+//! ([`crate::key_reference`]) and the cases of the profile fuzzer
 //! (`motion-profiles/tests/profile_fuzz.rs`).
 //!
 //! The table checks each key alone, on the file's TOML after the strict
@@ -21,6 +21,18 @@
 use rt_core::cueing::validate::show;
 
 use crate::check::ProfileError;
+
+/// `description`: every profile's.
+pub const DESCRIPTION: Key = Key::text("description", 200, "what the profile is");
+
+/// `sim.dt_ns`: every model's tick.
+pub const DT_NS: Key = Key::int(
+    "sim.dt_ns",
+    "ns",
+    crate::check::MIN_DT_NS as i64,
+    crate::check::MAX_DT_NS as i64,
+    "tick length",
+);
 
 /// What a key holds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -495,23 +507,6 @@ fn check(file: &str, k: &Key, v: &toml::Value) -> Result<(), ProfileError> {
     Ok(())
 }
 
-/// Every profile's keys as one Markdown document (`docs/profile-keys.md`,
-/// `launchsim profiles --keys`): a table a model, then the platforms'.
-pub fn reference() -> String {
-    let mut s = String::from(
-        "# Profile keys\n\nEvery key of the profiles `launchsim` loads, with its unit and the values the loader admits; a value outside them is refused at load, naming the file, the key and the value. What keys decide together (a propellant lighter than its rocket, a park time long enough) is checked after these and named the same way. Generated from the tables beside each profile's struct (`motion-profiles/src/keys.rs`): `launchsim profiles --keys > docs/profile-keys.md`.\n",
-    );
-    for model in ["mfu", "bm21", "ags17", "ww4"] {
-        if let Some(keys) = crate::profile::model_keys(model) {
-            s.push_str(&format!("\n## `model = \"{model}\"`\n\n"));
-            s.push_str(&markdown(keys));
-        }
-    }
-    s.push_str("\n## Platform profiles (`--platform`)\n\n");
-    s.push_str(&markdown(crate::platform_keys::keys()));
-    s
-}
-
 /// The keys as a Markdown table: key, unit, admissible values, what.
 pub fn markdown(keys: &[Key]) -> String {
     let mut s = String::from("| key | unit | admissible | what |\n| --- | --- | --- | --- |\n");
@@ -552,52 +547,33 @@ mod tests {
         assert!(validate("f.toml", &table(GOOD), KEYS).is_ok());
     }
 
+    /// The refusal of GOOD with `from` replaced by `to`.
+    fn refusal(from: &str, to: &str) -> String {
+        validate("f.toml", &table(&GOOD.replace(from, to)), KEYS)
+            .expect_err(to)
+            .to_string()
+    }
+
     #[test]
     fn a_value_outside_its_range_is_named_with_the_file_the_key_its_unit_and_the_range() {
-        let e = validate(
-            "f.toml",
-            &table(&GOOD.replace("mass_kg = 10", "mass_kg = 0")),
-            KEYS,
-        )
-        .expect_err("zero")
-        .to_string();
-        assert_eq!(e, "f.toml: `a.mass_kg` = 0 kg: must lie in (0, 100000] kg");
-        let e = validate(
-            "f.toml",
-            &table(&GOOD.replace("[1e5, 2e5]", "[1e5, nan]")),
-            KEYS,
-        )
-        .expect_err("nan")
-        .to_string();
         assert_eq!(
-            e,
+            refusal("mass_kg = 10", "mass_kg = 0"),
+            "f.toml: `a.mass_kg` = 0 kg: must lie in (0, 100000] kg"
+        );
+        assert_eq!(
+            refusal("[1e5, 2e5]", "[1e5, nan]"),
             "f.toml: `a.k_n_per_m[1]` = NaN N/m: must lie in (0, 1000000000] N/m"
         );
-        let e = validate(
-            "f.toml",
-            &table(&GOOD.replace("x_m = -1.5", "x_m = inf")),
-            KEYS,
-        )
-        .expect_err("inf")
-        .to_string();
         assert_eq!(
-            e,
+            refusal("x_m = -1.5", "x_m = inf"),
             "f.toml: `a.x_m` = inf m: must be a finite number in [-5, 5] m"
         );
-        let e = validate(
-            "f.toml",
-            &table(&GOOD.replace("\"active\"", "\"hybrid\"")),
-            KEYS,
-        )
-        .expect_err("choice")
-        .to_string();
+        let e = refusal("\"active\"", "\"hybrid\"");
         assert!(
             e.contains("`b.mode` = \"hybrid\": must be one of \"passive\", \"active\" (the mode)"),
             "{e}"
         );
-        let e = validate("f.toml", &table(&format!("{GOOD}n = 9\n")), KEYS)
-            .expect_err("int")
-            .to_string();
+        let e = refusal("mode = \"active\"\n", "mode = \"active\"\nn = 9\n");
         assert!(e.contains("`b.n` = 9: must lie in 1 to 8"), "{e}");
     }
 

@@ -5,6 +5,7 @@ pub mod ags17;
 pub mod bm21;
 pub mod check;
 pub mod integrable;
+pub mod key_reference;
 pub mod keys;
 pub mod mfu;
 pub mod output;

@@ -73,7 +73,7 @@ use rt_core::frame::BodyKinematics;
 use rt_core::model::{LinearisedModel, Model, ModelOutput, ModelRefusal};
 use rt_core::time::dt_s;
 
-use crate::check::{MAX_DT_NS, MIN_DT_NS, SimSettings};
+use crate::check::SimSettings;
 use crate::keys::Key;
 use crate::pulse::LaunchPulse;
 
@@ -171,14 +171,8 @@ pub struct MfuProfile {
 /// discretise.
 pub const KEYS: &[Key] = &[
     Key::choice("model", &["mfu"], "the model"),
-    Key::text("description", 200, "what the profile is"),
-    Key::int(
-        "sim.dt_ns",
-        "ns",
-        MIN_DT_NS as i64,
-        MAX_DT_NS as i64,
-        "tick length",
-    ),
+    crate::keys::DESCRIPTION,
+    crate::keys::DT_NS,
     Key::num(
         "vehicle.front_unsprung_mass_kg",
         "kg",

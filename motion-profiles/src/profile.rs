@@ -330,7 +330,21 @@ pub fn from_text(file: &str, text: &str) -> Result<Profile, ProfileError> {
         programs,
     };
     // What only the built model tells: its step resolves its modes.
-    crate::integrable::check(file, &profile)?;
+    let step = match &profile.model {
+        ModelProfile::Mfu(_) => None, // exact discretisation
+        ModelProfile::Bm21(p) => Some(p.rk4_step()),
+        ModelProfile::Ags17(p) => Some(p.rk4_step()),
+        ModelProfile::Ww4(p) => Some(p.rk4_step()),
+    };
+    if let Some(step) = step {
+        let lin = crate::linearised(&profile).map_err(|e| ProfileError::Invalid {
+            file: file.to_string(),
+            key: step.key.into(),
+            value: step.shown.clone(),
+            why: format!("the model cannot be linearised to check its step: {e}"),
+        })?;
+        crate::integrable::check(file, &step, &lin)?;
+    }
     Ok(profile)
 }
 #[cfg(test)]

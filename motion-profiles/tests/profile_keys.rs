@@ -83,7 +83,7 @@ fn the_key_reference_in_docs_is_the_tables() {
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/profile-keys.md");
     let have = std::fs::read_to_string(file).expect("docs/profile-keys.md");
     assert!(
-        have == keys::reference(),
+        have == motion_profiles::key_reference::reference(),
         "docs/profile-keys.md is not the tables: regenerate it with `launchsim profiles --keys > docs/profile-keys.md`"
     );
 }

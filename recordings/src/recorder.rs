@@ -678,6 +678,24 @@ impl State {
     }
 }
 
+/// Most events held for a later part (beyond, they are written into the
+/// present one: a recorder that far behind is already losing frames).
+const LATER_EVENTS: usize = 65_536;
+
+/// Writes `e` into the present part, or keeps it for the part that will
+/// hold its tick (at or after `next_split`).
+fn file_event(
+    state: &mut State,
+    later: &mut Vec<EventRecord>,
+    next_split: Option<u64>,
+    e: EventRecord,
+) {
+    match next_split {
+        Some(at) if e.tick >= at && later.len() < LATER_EVENTS => later.push(e),
+        _ => state.event(&e),
+    }
+}
+
 /// Starts the recorder: the file, its schemas, channels, metadata and
 /// attachment are written before this returns (so a bad directory is an
 /// error at start, not a silent loss).
@@ -699,11 +717,15 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
             // The first frame of the next part, while the split waits for
             // the events of the ticks before it, and since when.
             let mut held: Option<(MotionFrame, Instant)> = None;
+            // Events of ticks the present part does not hold (the recorder
+            // behind the loop), for the part that will: each part holds
+            // the events of its own ticks, which its re-simulation checks.
+            let mut later: Vec<EventRecord> = Vec::new();
             loop {
                 let stopping = stop_in.load(Ordering::Acquire);
                 let mut any = false;
                 while let Some(e) = ports.events.pop() {
-                    state.event(&e);
+                    file_event(&mut state, &mut later, next_split, e);
                     any = true;
                 }
                 loop {
@@ -732,7 +754,7 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                             state.report.early_splits += 1;
                         }
                         while let Some(e) = ports.events.pop() {
-                            state.event(&e);
+                            file_event(&mut state, &mut later, next_split, e);
                         }
                         let closed = part_path(&cfg.path, state.report.parts);
                         state.next_part(&cfg, f.tick);
@@ -740,6 +762,9 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
                             ix.start(&closed);
                         }
                         next_split = split.map(|n| f.tick - f.tick % n + n);
+                        for e in std::mem::take(&mut later) {
+                            file_event(&mut state, &mut later, next_split, e);
+                        }
                     }
                     state.frame(&f);
                     any = true;
@@ -783,6 +808,10 @@ pub fn spawn(cfg: RecorderConfig, ports: RecorderPorts) -> Result<Recorder, Reco
             };
             if state.report.stopped.is_some() {
                 return finish(state.report, indexer);
+            }
+            // Events of ticks no part reached (the run's last): the last part.
+            for e in later.drain(..) {
+                state.event(&e);
             }
             let mut end = end_in.lock().map(|m| m.clone()).unwrap_or_default();
             end.insert("frames".into(), state.report.frames.to_string());

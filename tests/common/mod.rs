@@ -388,3 +388,45 @@ pub fn iox_driver(prefix: &str, duration: &str, extra: &[&str]) -> Command {
     .env("LAUNCHSIM_IOX_PREFIX", prefix);
     c
 }
+
+/// A UDP sink on 127.0.0.1 that reads and drops every datagram until it is
+/// dropped: a controller that takes packets and never answers.
+pub struct UdpSink {
+    /// Its port.
+    pub port: u16,
+    draining: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl UdpSink {
+    /// Binds an ephemeral port and starts draining it.
+    pub fn start() -> Self {
+        let sink = std::net::UdpSocket::bind("127.0.0.1:0").expect("a UDP sink");
+        let port = sink.local_addr().expect("addr").port();
+        sink.set_read_timeout(Some(Duration::from_millis(100)))
+            .expect("timeout");
+        let draining = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+        let d = draining.clone();
+        let thread = std::thread::spawn(move || {
+            let mut b = [0u8; 256];
+            while d.load(std::sync::atomic::Ordering::Relaxed) {
+                let _ = sink.recv(&mut b);
+            }
+        });
+        Self {
+            port,
+            draining,
+            thread: Some(thread),
+        }
+    }
+}
+
+impl Drop for UdpSink {
+    fn drop(&mut self) {
+        self.draining
+            .store(false, std::sync::atomic::Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}

@@ -40,9 +40,7 @@ use super::gun::{Gun, GunState, Seat};
 use super::mount::MountError;
 use super::profile::{Ags17Profile, MAX_SUBSTEPS_PER_TICK};
 
-/// Exits one step can hold: a cycle lasts at least the firing delay, and a
-/// tick that could hold more rounds is refused at build.
-pub const MAX_EXITS: usize = 32;
+use super::profile::MAX_EXITS;
 
 /// The model cannot be built.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -10,12 +10,17 @@ use super::check::Refused;
 use super::cycle::{BoltParams, CycleParams};
 use super::gun::{Gun, GunGeometry};
 use super::mount::{Contact, Joint, Mount, MountParams};
-use crate::check::{MAX_DT_NS, MIN_DT_NS, ProfileError, SimSettings};
+use crate::check::{ProfileError, SimSettings};
 use crate::keys::{Key, Kind};
 
 /// Most rounds the box may hold (the executive's fire table and the
 /// programs' limit: [`crate::program::MAX_PROGRAM_SHOTS`]).
 pub const MAX_BOX_ROUNDS: u32 = 40;
+
+/// Exits one step can hold: a cycle lasts at least the firing delay, and a
+/// tick that could hold more rounds is refused at load (and at build, for
+/// another tick).
+pub const MAX_EXITS: usize = 32;
 
 /// Most sub-steps of one phase in a tick (the tick's cost bound: ~1000
 /// RK4 steps are a few hundred µs).
@@ -248,14 +253,8 @@ pub struct Ags17Profile {
 /// bolt), are [`Ags17Profile::validate`]'s.
 pub const KEYS: &[Key] = &[
     Key::choice("model", &["ags17"], "the model"),
-    Key::text("description", 200, "what the profile is"),
-    Key::int(
-        "sim.dt_ns",
-        "ns",
-        MIN_DT_NS as i64,
-        MAX_DT_NS as i64,
-        "tick length",
-    ),
+    crate::keys::DESCRIPTION,
+    crate::keys::DT_NS,
     Key::num(
         "integration.shot_step_us",
         "µs",
@@ -765,6 +764,24 @@ impl Ags17Profile {
         ))
     }
 
+    /// The model's longest RK4 sub-step (the gun at rest on its tripod).
+    pub fn rk4_step(&self) -> crate::integrable::Rk4Step {
+        let i = &self.integration;
+        let (us, key) = [
+            (i.rest_step_us, "integration.rest_step_us"),
+            (i.cycle_step_us, "integration.cycle_step_us"),
+            (i.shot_step_us, "integration.shot_step_us"),
+        ]
+        .into_iter()
+        .fold((0.0, ""), |a, b| if b.0 > a.0 { b } else { a });
+        crate::integrable::Rk4Step {
+            h_s: us * 1e-6,
+            key,
+            shown: format!("{us} µs"),
+            makers: "ground.horizontal_stiffness_n_per_m, ground.vertical_stiffness_n_per_m, ground.horizontal_damping_n_s_per_m, ground.vertical_damping_n_s_per_m, gunner.stiffness_n_per_m, gunner.damping_n_s_per_m, gun.mass_kg, gun.inertia_kg_m2",
+        }
+    }
+
     /// What the loader can prove before a gun is built beyond each key's
     /// range ([`KEYS`]): the sub-steps against the tick, the parts' own
     /// refusals mapped to their keys, the statics of the tripod, the
@@ -780,7 +797,7 @@ impl Ags17Profile {
         // The shortest cycle is the firing delay: a tick must not hold more
         // rounds than a step reports (the model refuses it at build too,
         // for a tick other than the profile's).
-        let most = super::model::MAX_EXITS as f64;
+        let most = MAX_EXITS as f64;
         if self.sim.dt_ns as f64 * 1e-9 > self.bolt.firing_delay_s * most {
             return Err(invalid(
                 "bolt.firing_delay_s",

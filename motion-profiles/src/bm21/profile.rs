@@ -9,7 +9,7 @@ use super::horizontal::HorizontalParams;
 use super::model::{Bm21Params, TUBES};
 use super::tyre::TyreParams;
 use super::vertical::VerticalParams;
-use crate::check::{Check, MAX_DT_NS, MIN_DT_NS, ProfileError, SimSettings};
+use crate::check::{Check, ProfileError, SimSettings};
 use crate::keys::{Key, Kind};
 use rt_core::frame::STANDARD_GRAVITY_M_PER_S2;
 
@@ -155,14 +155,8 @@ pub const TRAVERSE_DEG: (f64, f64) = (-102.0, 70.0);
 /// fed 1e-9 m of relaxation length published 1e292 m/s² before it faulted).
 pub const KEYS: &[Key] = &[
     Key::choice("model", &["bm21"], "the model"),
-    Key::text("description", 200, "what the profile is"),
-    Key::int(
-        "sim.dt_ns",
-        "ns",
-        MIN_DT_NS as i64,
-        MAX_DT_NS as i64,
-        "tick length",
-    ),
+    crate::keys::DESCRIPTION,
+    crate::keys::DT_NS,
     Key::nums(
         "vehicle.suspension_stiffness_n_m",
         "N/m",
@@ -311,6 +305,17 @@ pub const KEYS: &[Key] = &[
 ];
 
 impl Bm21Profile {
+    /// The model's RK4 sub-step (0.5 ms at a 1 ms tick).
+    pub fn rk4_step(&self) -> crate::integrable::Rk4Step {
+        let substeps = (self.sim.dt_ns as f64 / 5e5).round().max(1.0);
+        crate::integrable::Rk4Step {
+            h_s: self.sim.dt_ns as f64 * 1e-9 / substeps,
+            key: "sim.dt_ns",
+            shown: format!("{} ns", self.sim.dt_ns),
+            makers: "vehicle.suspension_stiffness_n_m, vehicle.suspension_damping_n_s_m, vehicle.tyre_stiffness_n_m, vehicle.tyre_damping_n_s_m, tyres.relaxation_length_long_m, tyres.relaxation_length_lat_m, tyres.carcass_damping_ratio, vehicle.front_axle_mass_kg, vehicle.front_axle_roll_inertia_kg_m2",
+        }
+    }
+
     /// What the keys decide together (each key alone: [`KEYS`]); every
     /// error names the file and the key.
     pub fn validate(&self, file: &str) -> Result<(), ProfileError> {

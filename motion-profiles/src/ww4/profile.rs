@@ -11,7 +11,7 @@ use super::model::Ww4Model;
 use super::rocket::RocketParams;
 use super::stability;
 use super::system::{MAX_TUBES, System, Ww4Params};
-use crate::check::{MAX_DT_NS, MIN_DT_NS, ProfileError, SimSettings};
+use crate::check::{ProfileError, SimSettings};
 use crate::keys::{Key, Kind};
 
 /// `[integration]`.
@@ -41,14 +41,8 @@ pub struct PlatformToml {
 /// stability, are [`Ww4Profile::validate`]'s.
 pub const KEYS: &[Key] = &[
     Key::choice("model", &["ww4"], "the model"),
-    Key::text("description", 200, "what the profile is"),
-    Key::int(
-        "sim.dt_ns",
-        "ns",
-        MIN_DT_NS as i64,
-        MAX_DT_NS as i64,
-        "tick length",
-    ),
+    crate::keys::DESCRIPTION,
+    crate::keys::DT_NS,
     Key::num(
         "integration.step_us",
         "µs",
@@ -770,6 +764,16 @@ impl Ww4Profile {
         ))
     }
 
+    /// The model's RK4 sub-step.
+    pub fn rk4_step(&self) -> crate::integrable::Rk4Step {
+        crate::integrable::Rk4Step {
+            h_s: (self.integration.step_us * 1e-6).min(self.sim.dt_ns as f64 * 1e-9),
+            key: "integration.step_us",
+            shown: format!("{} µs", self.integration.step_us),
+            makers: "mounts.stiffness_n_per_m, mounts.damping_n_s_per_m, guide.joint_stiffness_n_m_per_rad, guide.joint_damping_n_m_s_per_rad, platform.mass_kg, platform.pitch_inertia_kg_m2, guide.mass_kg, guide.pitch_inertia_kg_m2, isolation.platform_gain",
+        }
+    }
+
     /// Refuses, naming the file and the key, what the model cannot run
     /// beyond each key's range ([`KEYS`]): what keys decide together, and
     /// what only the built system can tell.
@@ -824,6 +828,27 @@ impl Ww4Profile {
                 &format!(
                     "a stroke beyond the mounts' travel (mounts.travel_m = {} m) would bottom the element",
                     m.travel_m
+                ),
+            ));
+        }
+        // A mount on its end stop (not in the linearisation, which the
+        // step's check uses: `crate::integrable`) carries about half the
+        // platform and the guide.
+        let stops = m.stops();
+        let lambda = crate::integrable::contact_rate(
+            stops.stiffness_n_per_m + m.stiffness_n_per_m[0].max(m.stiffness_n_per_m[1]),
+            stops.damping_n_s_per_m,
+            0.5 * (self.platform.mass_kg + self.guide.mass_kg),
+        );
+        let h = self.rk4_step().h_s;
+        if lambda * h > crate::integrable::RK4_LIMIT {
+            return Err(invalid(
+                "integration.step_us",
+                format!("{} µs", self.integration.step_us),
+                &format!(
+                    "a mount on its end stop (mounts.stop_stiffness_n_per_m, mounts.stop_damping_n_s_per_m, on about half of platform.mass_kg and guide.mass_kg) moves at |λ| ≈ {lambda:.0} 1/s: RK4 needs a step of at most {:.1} µs (|λ|·h ≤ {})",
+                    crate::integrable::RK4_LIMIT / lambda * 1e6,
+                    crate::integrable::RK4_LIMIT
                 ),
             ));
         }

@@ -239,12 +239,12 @@ fn fmt(t: f64) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::ww4::launcher::ThrustReaction;
     use crate::ww4::system::tests::params;
 
-    fn lagging(k2: f64) -> (System, [Gains; 2]) {
+    pub(crate) fn lagging(k2: f64) -> (System, [Gains; 2]) {
         let mut p = params(ThrustReaction::Guide, IsolationMode::Active);
         p.servo.time_constant_s = 0.002;
         p.servo.rate_m_s = 0.5;
@@ -259,22 +259,17 @@ mod tests {
     fn the_bundled_gain_settles_and_stronger_ones_cycle_on_the_servo_s_rate_limit() {
         let (sys, g) = lagging(-0.5);
         assert_eq!(check(&sys, g, 0.5), Ok(()));
-        // −2 (the bundled gain before issue 29) passes the linearisation
-        // and cycles once a disturbance saturates the servos.
-        let (sys, g) = lagging(-2.0);
-        assert!(super::super::stability::check(&sys, IsolationMode::Active, g).is_ok());
-        let e = check(&sys, g, 0.5).expect_err("a limit cycle");
-        assert!(e.contains("servo rate-limited"), "{e}");
-        let (sys, g) = lagging(-3.0);
-        // The linearisation passes it…
-        assert!(super::super::stability::check(&sys, IsolationMode::Active, g).is_ok());
-        // …the limits do not.
-        let e = check(&sys, g, 0.5).expect_err("a limit cycle");
-        assert!(e.starts_with("cycles: from "), "{e}");
-        // The whole verdict names the gain and fits an event's 95 bytes.
-        let full = super::super::stability::check_gains(&sys, g, 0.5).expect_err("refused");
-        assert!(full.starts_with("k_s2 -3/-3 cycles: from "), "{full}");
-        assert!(full.len() <= 95, "{} bytes: {full}", full.len());
+        // −2 (the bundled gain before issue 29) cycles once a disturbance
+        // saturates the servos, as −3 does (both pass the linearisation:
+        // `stability`'s tests).
+        for k2 in [-2.0, -3.0] {
+            let (sys, g) = lagging(k2);
+            let e = check(&sys, g, 0.5).expect_err("a limit cycle");
+            assert!(
+                e.starts_with("cycles: from ") && e.contains("servo rate-limited"),
+                "{e}"
+            );
+        }
     }
 
     #[test]

@@ -240,6 +240,19 @@ mod tests {
     }
 
     #[test]
+    fn gains_the_linearisation_passes_are_refused_once_they_cycle_naming_k_s2_in_95_bytes() {
+        // k_s2 = −3 with the bundled servo (2 ms, 0.5 m/s): the linearised
+        // loop is stable, the loop with its rate limit cycles.
+        let (sys, g) = crate::ww4::settle::tests::lagging(-3.0);
+        assert!(check(&sys, IsolationMode::Active, g).is_ok());
+        let full = check_gains(&sys, g, 0.5).expect_err("refused");
+        assert!(full.starts_with("k_s2 -3/-3 cycles: from "), "{full}");
+        assert!(full.len() <= 95, "{} bytes: {full}", full.len());
+        let (sys, g) = crate::ww4::settle::tests::lagging(-0.5);
+        assert_eq!(check_gains(&sys, g, 0.5), Ok(()));
+    }
+
+    #[test]
     fn a_lagging_servo_lowers_the_bound() {
         let mut p = params(ThrustReaction::Guide, IsolationMode::Active);
         p.servo.time_constant_s = 0.02;
