@@ -14,7 +14,7 @@
 //! it, so a late, larger swing only makes the verdict later, never earlier.
 //!
 //! Why not: the linearised model's slowest-decaying mode ([`explain`]) —
-//! either it takes longer than the run had left to decay into the band (a
+//! either it takes too long for the run's time left to decay into the band (a
 //! lightly damped or unstable mode: the numbers say which), or it decays
 //! in time and the motion is not the linear modes' (a stop, a limit cycle,
 //! a carrier that keeps moving the vehicle).
@@ -139,11 +139,21 @@ impl Settling {
     }
 }
 
+/// How much longer than a mode's own decay into [`BAND`] the run must have
+/// had before the motion's not settling is not put down to that mode. The
+/// decay time counts from an amplitude equal to the signal's peak; a mode's
+/// own amplitude may start larger (other modes cancelling it at the peak)
+/// and the launch excites it over a while, not at once: 1.5× the decay
+/// time covers a mode starting at up to 7× the peak (50^0.5). Found by the
+/// profile fuzzer: an MFU with its rear axle 0.22 m behind the body's CG
+/// settled 5.99 s after the launch, its slowest mode's estimate 5.94 s.
+pub const DECAY_MARGIN: f64 = 1.5;
+
 /// Why a motion did not settle ([`explain`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Why {
     /// The slowest linearised mode takes `decay_s` to decay into [`BAND`],
-    /// longer than the `left_s` the run had.
+    /// too long for the `left_s` the run had ([`DECAY_MARGIN`]).
     SlowMode {
         /// The mode's natural frequency, Hz.
         hz: f64,
@@ -181,7 +191,8 @@ impl std::fmt::Display for Why {
                 left_s,
             } => write!(
                 f,
-                "its slowest linearised mode, {hz:.2} Hz at ζ {zeta:.4}, takes {decay_s:.1} s to decay to {band:.0} %, longer than the {left_s:.1} s the run had left"
+                "its slowest linearised mode, {hz:.2} Hz at ζ {zeta:.4}, takes {decay_s:.1} s to decay to {band:.0} %: the run had {left_s:.1} s left, and {:.1} s are needed to tell",
+                decay_s * DECAY_MARGIN
             ),
             Self::Undamped { hz, zeta } => write!(
                 f,
@@ -197,8 +208,9 @@ impl std::fmt::Display for Why {
 }
 
 /// Why a motion did not settle in `left_s`, from the linearised model's
-/// modes: the slowest to decay into [`BAND`], or, if every mode decays in
-/// time, that the motion is not the linear modes'.
+/// modes: the slowest to decay into [`BAND`] (too slow when its decay time
+/// times [`DECAY_MARGIN`] exceeds `left_s`), or, if every mode decays well
+/// in time, that the motion is not the linear modes'.
 pub fn explain(modes: &[Mode], left_s: f64) -> Why {
     let decay = |m: &Mode| {
         let re = m.eigenvalue.re;
@@ -218,7 +230,7 @@ pub fn explain(modes: &[Mode], left_s: f64) -> Why {
     );
     if !t.is_finite() {
         Why::Undamped { hz, zeta }
-    } else if t > left_s {
+    } else if t * DECAY_MARGIN > left_s {
         Why::SlowMode {
             hz,
             zeta,
@@ -296,6 +308,11 @@ mod tests {
         let why = explain(&modes, 3.0).to_string();
         assert!(why.contains("takes 39.1 s to decay to 2 %"), "{why}");
         let why = explain(&modes[..1], 3.0).to_string();
+        assert!(why.starts_with("not the linear modes'"), "{why}");
+        // ln 50 / 2 = 1.96 s: within 3 s, but not with the margin.
+        let why = explain(&[mode(-2.0, 20.0)], 2.5).to_string();
+        assert!(why.contains("takes 2.0 s to decay to 2 %"), "{why}");
+        let why = explain(&[mode(-2.0, 20.0)], 3.0).to_string();
         assert!(why.starts_with("not the linear modes'"), "{why}");
         assert!(matches!(
             explain(&[mode(0.5, 3.0)], 3.0),
