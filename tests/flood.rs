@@ -56,7 +56,9 @@ fn flood_client(prefix: &str, extra: &[&str]) -> std::process::Command {
 
 #[test]
 fn a_command_flood_is_rejected_counted_and_does_not_lock_out_the_operator() {
-    let _turn = ONE_FLOOD_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = ONE_FLOOD_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let prefix = iox_prefix("flood");
     let mut drv = start_driver(&prefix, &[]);
     let mut flood = spawn(flood_client(&prefix, &[]));
@@ -102,7 +104,9 @@ fn a_command_flood_is_rejected_counted_and_does_not_lock_out_the_operator() {
 /// not grow without bound (driver::collector::Notes).
 #[test]
 fn a_flood_of_well_formed_commands_leaves_a_bounded_summary() {
-    let _turn = ONE_FLOOD_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _turn = ONE_FLOOD_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let prefix = iox_prefix("flood_valid");
     let mut drv = start_driver(&prefix, &["--no-record", "--no-foxglove"]);
     let flood = flood_client(&prefix, &["--valid"]);
