@@ -63,7 +63,7 @@ pub fn run(a: EventsArgs) -> Result<()> {
                 e.seq,
                 e.kind_name(),
                 e.tick,
-                bridges::wire::command_kind_name(e.command_kind),
+                e.subject(),
                 e.text()
             );
             if e.kind == event_kind::STATE && e.reason == bridges::wire::state::STOPPING {

@@ -42,17 +42,21 @@ fn a_burst_of_five_prints_its_rounds_with_the_rate_of_fire_from_the_bolt() {
             (peak - 108.6).abs() < 1.0 && (v - 183.1).abs() < 2.0,
             "{row:?}"
         );
-        if k < 4 {
-            let cycle: f64 = row[5].parse().expect("cycle");
-            // 0.1092 s (the calibration's first cycle); later cycles move
-            // with the gun's bounce by a few per cent.
-            assert!((cycle - 0.1092).abs() < 0.006, "{row:?}");
-        } else {
-            assert_eq!(row[5], "-");
-        }
+        // 0.1092 s (the calibration's first cycle); later cycles move with
+        // the gun's bounce by a few per cent. The last round's is its
+        // closing's: ignition to the moment the next could fire.
+        let cycle: f64 = row[5].parse().expect("cycle");
+        assert!((cycle - 0.1092).abs() < 0.006, "{row:?}");
     }
     assert!(
         out.contains("launches 5") && out.contains("fault frames 0"),
+        "{out}"
+    );
+    assert!(out.contains("  bolt: 5 closings, 5 rounds fed, "), "{out}");
+    // Offline, the loop's clock measured nothing, and says so.
+    assert!(
+        out.contains("wake-up latency  not measured (no samples)")
+            && out.contains("tick compute     not measured (no samples)"),
         "{out}"
     );
 
@@ -67,7 +71,38 @@ fn a_burst_of_five_prints_its_rounds_with_the_rate_of_fire_from_the_bolt() {
         "1s",
     ]);
     assert!(ok, "{err}");
-    assert_eq!(rows(&out).len(), 1, "{out}");
+    let r = rows(&out);
+    assert_eq!(r.len(), 1, "{out}");
+    let cycle: f64 = r[0][5].parse().expect("a single shot's cycle");
+    assert!((cycle - 0.1092).abs() < 1e-3, "{out}");
+}
+
+#[test]
+fn a_paced_run_prints_the_guns_rounds_table() {
+    // The table was an empty header in `run`: the flight thread's (empty)
+    // impacts were taken for a rocket's table.
+    let (ok, out, err) = run_cli(&[
+        "run",
+        "--profile",
+        "ags17",
+        "--fire-at",
+        "100ms",
+        "--duration",
+        "600ms",
+        "--no-rt",
+        "--no-ros",
+        "--no-iceoryx",
+        "--no-record",
+        "--no-foxglove",
+    ]);
+    assert!(ok, "{err}");
+    let r = rows(&out);
+    assert_eq!(r.len(), 1, "{out}");
+    assert!(
+        (r[0][2].parse::<f64>().expect("peak") - 108.6).abs() < 1.0,
+        "{out}"
+    );
+    assert!(out.contains("  bolt: 1 closing, 1 round fed, "), "{out}");
 }
 
 #[test]

@@ -94,8 +94,16 @@ fn a_paced_run_and_its_offline_replay_give_identical_frames() {
     }
     assert_eq!(log.commands.len(), 5, "{log:?}");
     assert_eq!(log.commands[0].kind, CommandKind::Engage);
-    assert_eq!(log.commands[1].tick, 100);
-    assert!(log.commands[2].tick > 100);
+    // The fire scheduled at tick 100 applies there, or — when this shared
+    // machine stalled the loop across it and skip dropped the ticks — at
+    // the first tick run after it (seen in CI: 114).
+    let at = log.commands[1].tick;
+    assert!(at >= 100, "{log:?}");
+    assert!(
+        !paced.iter().any(|f| (100..at).contains(&f.tick)),
+        "the fire at {at} skipped a tick that ran"
+    );
+    assert!(log.commands[2].tick > at);
     assert!(log.commands.iter().any(|c| c.kind == CommandKind::EStop));
 
     let mut again = Executive::new(model(), last, None, Handoff::new(256))

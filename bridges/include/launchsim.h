@@ -94,6 +94,11 @@
 /* EventRecord.reason (STOP_STRUCK) */
 #define LAUNCHSIM_STOP_MOUNT_FRONT 1u
 #define LAUNCHSIM_STOP_MOUNT_REAR 2u
+#define LAUNCHSIM_STOP_BOLT_REAR 3u
+#define LAUNCHSIM_EVENT_MECHANISM 15u  /* a step of the weapon's cycle: reason = mechanism, shot = round, time_in_bore_s = a closing's cycle */
+/* EventRecord.reason (MECHANISM) */
+#define LAUNCHSIM_MECHANISM_BOLT_CLOSED 1u
+#define LAUNCHSIM_MECHANISM_ROUND_FED 2u
 /* EventRecord.reason (rejections) */
 #define LAUNCHSIM_REASON_NONE 0u
 #define LAUNCHSIM_REASON_MALFORMED 1u

@@ -181,6 +181,19 @@ pub mod event_kind {
     /// start: [`reason`] is a [`super::stop`] value, the text names it
     /// with the closing speed.
     pub const STOP_STRUCK: u32 = 14;
+    /// A step of an automatic weapon's cycle during `tick`, `offset_ns`
+    /// after its start: [`reason`] is a [`super::mechanism`] value, `shot`
+    /// the round; `time_in_bore_s` holds a closing's cycle (ignition to the
+    /// next round's readiness, s).
+    pub const MECHANISM: u32 = 15;
+}
+
+/// Values of [`EventRecord::reason`] for `MECHANISM` events.
+pub mod mechanism {
+    /// The bolt closed: the round's cycle is over.
+    pub const BOLT_CLOSED: u32 = 1;
+    /// The returning bolt fed the next round.
+    pub const ROUND_FED: u32 = 2;
 }
 
 /// Values of [`EventRecord::reason`] for `STOP_STRUCK` events.
@@ -189,6 +202,8 @@ pub mod stop {
     pub const MOUNT_FRONT: u32 = 1;
     /// The rear isolation mount's travel (WW-4).
     pub const MOUNT_REAR: u32 = 2;
+    /// The bolt's rear stop (AGS-17).
+    pub const BOLT_REAR: u32 = 3;
 }
 
 /// Values of [`EventRecord::reason`] for `STOPPAGE` events.
@@ -445,7 +460,39 @@ impl EventRecord {
             event_kind::PARKED => "parked",
             event_kind::STOPPAGE => "stoppage",
             event_kind::STOP_STRUCK => "stop-struck",
+            event_kind::MECHANISM => "mechanism",
             _ => "unknown",
+        }
+    }
+}
+
+impl EventRecord {
+    /// What the event is about, for a listing beside [`Self::kind_name`]:
+    /// the command of a command's event, and for the others the value of
+    /// their `reason` (the state, the stoppage, the stop, the mechanism's
+    /// step, the park's cause, the fault) or what `count` counts.
+    pub fn subject(&self) -> String {
+        let r = self.reason;
+        let named = |names: &[&'static str]| {
+            r.checked_sub(1)
+                .and_then(|i| names.get(i as usize))
+                .map_or_else(|| format!("reason-{r}"), |n| n.to_string())
+        };
+        match self.kind {
+            event_kind::ACCEPTED
+            | event_kind::APPLIED
+            | event_kind::REJECTED
+            | event_kind::CANCELLED => command_kind_name(self.command_kind).to_string(),
+            event_kind::STATE => named(&["running", "stopping"]),
+            event_kind::FAULT => named(&["non-finite-output", "non-finite-state"]),
+            event_kind::PARKED => named(&["park", "estop", "watchdog", "engage-refused"]),
+            event_kind::STOPPAGE => named(&["projectile-stuck", "bolt-stalled", "short-recoil"]),
+            event_kind::STOP_STRUCK => named(&["mount-front", "mount-rear", "bolt-rear"]),
+            event_kind::MECHANISM => named(&["bolt-closed", "round-fed"]),
+            event_kind::DROPPED => format!("{}-ticks", self.count),
+            event_kind::FLOOD | event_kind::OVERFLOW => format!("{}-items", self.count),
+            event_kind::ROUND_EXIT | event_kind::ROUND_IMPACT => format!("round-{}", self.shot),
+            _ => "-".to_string(),
         }
     }
 }
@@ -617,6 +664,66 @@ mod tests {
             assert_eq!(CommandRecord::type_name(), COMMAND_RECORD_TYPE_NAME);
             assert_eq!(EventRecord::type_name(), EVENT_RECORD_TYPE_NAME);
         }
+    }
+
+    #[test]
+    fn every_event_kind_and_reason_has_a_name() {
+        let ev = |kind: u32, reason: u32| EventRecord {
+            kind,
+            reason,
+            command_kind: command_kind::FIRE,
+            ..EventRecord::default()
+        };
+        for kind in 1..=event_kind::MECHANISM {
+            let e = ev(kind, 1);
+            assert_ne!(e.kind_name(), "unknown", "kind {kind}");
+            let subject = e.subject();
+            assert!(
+                !subject.contains("unknown") && !subject.starts_with("reason-"),
+                "kind {kind}: {subject}"
+            );
+        }
+        for (kind, reasons) in [
+            (event_kind::STATE, &[state::RUNNING, state::STOPPING][..]),
+            (
+                event_kind::STOPPAGE,
+                &[
+                    stoppage::PROJECTILE_STUCK,
+                    stoppage::BOLT_STALLED,
+                    stoppage::SHORT_RECOIL,
+                ],
+            ),
+            (
+                event_kind::STOP_STRUCK,
+                &[stop::MOUNT_FRONT, stop::MOUNT_REAR, stop::BOLT_REAR],
+            ),
+            (
+                event_kind::MECHANISM,
+                &[mechanism::BOLT_CLOSED, mechanism::ROUND_FED],
+            ),
+            (
+                event_kind::PARKED,
+                &[
+                    parked::PARK,
+                    parked::ESTOP,
+                    parked::WATCHDOG,
+                    parked::ENGAGE_REFUSED,
+                ],
+            ),
+            (
+                event_kind::FAULT,
+                &[fault::NON_FINITE_OUTPUT, fault::NON_FINITE_STATE],
+            ),
+        ] {
+            let names: Vec<String> = reasons.iter().map(|&r| ev(kind, r).subject()).collect();
+            assert!(names.iter().all(|n| !n.starts_with("reason-")), "{names:?}");
+            let mut unique = names.clone();
+            unique.dedup();
+            assert_eq!(unique.len(), names.len(), "{names:?}");
+        }
+        assert_eq!(ev(event_kind::STOPPAGE, 3).subject(), "short-recoil");
+        assert_eq!(ev(event_kind::STOPPAGE, 9).subject(), "reason-9");
+        assert_eq!(ev(event_kind::APPLIED, 0).subject(), "fire");
     }
 
     #[test]

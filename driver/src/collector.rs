@@ -10,7 +10,7 @@ use std::path::Path;
 use bridges::drain::Consumer;
 use recordings::csv::CsvWriter;
 use rt_core::command::Event;
-use rt_core::model::RoundImpact;
+use rt_core::model::{MechanismKind, RoundImpact, StopKind};
 use rt_core::summary::Peaks;
 use rt_core::time::format_ns_as_s;
 use rt_core::{LoopStats, MotionFrame};
@@ -89,8 +89,26 @@ pub struct Collector {
     pub rounds: Vec<(u64, rt_core::model::RoundExit)>,
     /// Every round that left its tube.
     pub rounds_total: u64,
+    /// An automatic weapon's bolt: each closing's round and cycle, for the
+    /// first [`MAX_LISTED_ROUNDS`] rounds.
+    pub closings: Vec<(u32, f64)>,
+    /// The bolt's steps counted: closings, rounds fed, rear-stop strikes.
+    pub bolt: BoltCounts,
     /// Whether the motion settled after the last launch.
     pub settling: rt_core::settle::Settling,
+}
+
+/// An automatic weapon's bolt over a run ([`Collector::bolt`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BoltCounts {
+    /// Times it closed.
+    pub closed: u64,
+    /// Rounds it fed.
+    pub fed: u64,
+    /// Times it struck the rear stop.
+    pub rear_strikes: u64,
+    /// The fastest of those strikes, m/s.
+    pub rear_fastest_m_s: f64,
 }
 
 impl Collector {
@@ -112,6 +130,8 @@ impl Collector {
             dt_ns,
             rounds: Vec::new(),
             rounds_total: 0,
+            closings: Vec::new(),
+            bolt: BoltCounts::default(),
             settling: rt_core::settle::Settling::new(dt_ns),
         })
     }
@@ -183,6 +203,21 @@ impl Consumer for Collector {
                 stoppage.round,
                 stoppage.kind
             )),
+            // The bolt's rear stop is part of its cycle: counted for the
+            // rounds table, not a line each.
+            Event::StopStruck { strike, .. } if strike.stop == StopKind::BoltRear => {
+                self.bolt.rear_strikes += 1;
+                self.bolt.rear_fastest_m_s = self.bolt.rear_fastest_m_s.max(strike.speed_m_s);
+            }
+            Event::Mechanism { mechanism: m, .. } => match m.kind {
+                MechanismKind::BoltClosed => {
+                    self.bolt.closed += 1;
+                    if self.closings.len() < MAX_LISTED_ROUNDS {
+                        self.closings.push((m.round, m.cycle_s));
+                    }
+                }
+                MechanismKind::RoundFed => self.bolt.fed += 1,
+            },
             Event::StopStruck { tick, strike } => self.notes.push(format!(
                 "{} END STOP struck: {} at {:.3} m/s",
                 format_ns_as_s(tick * self.dt_ns + strike.offset_ns),
@@ -202,7 +237,8 @@ impl Consumer for Collector {
 
 /// The impacts of a run's rounds: those the flight thread flew
 /// (`flown`), or — offline, where there is none — the collector's rounds
-/// flown now with the profile's flight model.
+/// flown now with the profile's flight model. A model without a flight
+/// model (the AGS-17's grenades) gets the gun's table, paced or offline.
 fn write_impacts(
     out: &mut String,
     plan: &Plan,
@@ -210,14 +246,17 @@ fn write_impacts(
     flown: Option<&[(u64, RoundImpact)]>,
 ) {
     let computed: Vec<(u64, RoundImpact)>;
-    let fly = motion_profiles::flight_of(&plan.profile).filter(|_| plan.flights);
+    let Some(fly) = motion_profiles::flight_of(&plan.profile) else {
+        return write_gun_rounds(out, plan, c);
+    };
+    let fly = Some(fly).filter(|_| plan.flights);
     let impacts = match (flown, fly) {
         (Some(f), _) => f,
         (None, Some(fly)) => {
             computed = c.rounds.iter().map(|(t, e)| (*t, fly(e))).collect();
             &computed
         }
-        (None, None) => return write_gun_rounds(out, plan, c),
+        (None, None) => return,
     };
     if c.rounds.is_empty() && impacts.is_empty() {
         return;
@@ -263,9 +302,11 @@ fn write_unlisted(out: &mut String, c: &Collector) {
 }
 
 /// The rounds table of a gun whose rounds have a chamber (AGS-17): each
-/// round's ignition, peak pressure, muzzle velocity, time in the bore, the
-/// cycle to the next round and the barrel's bounce at exit (the angles
-/// from the laying, vertical + = muzzle up, horizontal + = right).
+/// round's ignition, peak pressure, muzzle velocity, time in the bore, its
+/// cycle (ignition to the next ignition; for the last round, to the
+/// moment its closed bolt would let the next one fire: the model's
+/// closing) and the barrel's bounce at exit (the angles from the laying,
+/// vertical + = muzzle up, horizontal + = right); then the bolt's count.
 pub fn write_gun_rounds(out: &mut String, plan: &Plan, c: &Collector) {
     let gun: Vec<_> = c
         .rounds
@@ -286,9 +327,17 @@ pub fn write_gun_rounds(out: &mut String, plan: &Plan, c: &Collector) {
     );
     for (i, r) in gun.iter().enumerate() {
         let e = &r.1;
-        let cycle = gun.get(i + 1).map_or("-".to_string(), |n| {
-            format!("{:.4}", ignition(n) - ignition(r))
-        });
+        let closing = c
+            .closings
+            .iter()
+            .find(|(round, _)| *round == e.round)
+            .map(|(_, cycle)| *cycle);
+        let cycle = match (gun.get(i + 1), closing) {
+            (Some(n), _) => format!("{:.4}", ignition(n) - ignition(r)),
+            (None, Some(cycle)) => format!("{cycle:.4}"),
+            // Still open at the run's end.
+            (None, None) => "open".to_string(),
+        };
         line!(
             out,
             "  {:>5} {:>13.4} {:>11.2} {:>13.2} {:>13.3} {:>10} {:>16.3} {:>16.3}",
@@ -303,6 +352,20 @@ pub fn write_gun_rounds(out: &mut String, plan: &Plan, c: &Collector) {
         );
     }
     write_unlisted(out, c);
+    let b = &c.bolt;
+    let n = |n: u64, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+    line!(
+        out,
+        "  bolt: {}, {} fed, {}{}",
+        n(b.closed, "closing"),
+        n(b.fed, "round"),
+        n(b.rear_strikes, "rear-stop strike"),
+        if b.rear_strikes > 0 {
+            format!(" (fastest at {:.2} m/s)", b.rear_fastest_m_s)
+        } else {
+            String::new()
+        }
+    );
 }
 
 /// The summary's settling line (none without a launch): when the motion

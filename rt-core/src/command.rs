@@ -259,6 +259,13 @@ pub enum Event {
         /// Which, and how hard.
         strike: crate::model::StopStrike,
     },
+    /// A step of an automatic weapon's cycle during `tick`.
+    Mechanism {
+        /// The tick whose step it happened in.
+        tick: u64,
+        /// What, for which round.
+        mechanism: crate::model::Mechanism,
+    },
 }
 
 /// Sending side of the command queue; cheap to clone, usable from any thread.

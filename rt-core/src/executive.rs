@@ -508,6 +508,9 @@ impl<M: Model> Executive<M> {
         while let Some(strike) = self.model.take_stop_strike() {
             self.emit(Event::StopStruck { tick, strike });
         }
+        while let Some(mechanism) = self.model.take_mechanism() {
+            self.emit(Event::Mechanism { tick, mechanism });
+        }
         let mut frame_flags = pacing_flags;
         let out_ok = self.out.is_finite();
         let valid = out_ok && self.model.state_is_finite();

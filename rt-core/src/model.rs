@@ -188,6 +188,9 @@ pub enum StopKind {
         /// The mount.
         mount: u8,
     },
+    /// An automatic weapon's bolt at the rear stop of its stroke (the
+    /// AGS-17's buffer did not stop it first).
+    BoltRear,
 }
 
 impl std::fmt::Display for StopKind {
@@ -198,6 +201,7 @@ impl std::fmt::Display for StopKind {
                 "the {} mount's travel",
                 if *mount == 0 { "front" } else { "rear" }
             ),
+            Self::BoltRear => write!(f, "the bolt's rear stop"),
         }
     }
 }
@@ -210,6 +214,43 @@ pub struct StopStrike {
     pub stop: StopKind,
     /// The closing speed at contact, m/s.
     pub speed_m_s: f64,
+    /// When in the step that reports it, ns after the step's start.
+    pub offset_ns: u64,
+}
+
+/// A step of an automatic weapon's cycle ([`Mechanism`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MechanismKind {
+    /// The bolt closed (back in battery, at rest): the round's cycle is
+    /// over.
+    BoltClosed,
+    /// The returning bolt fed the next round from the belt.
+    RoundFed,
+}
+
+impl std::fmt::Display for MechanismKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::BoltClosed => "bolt closed",
+            Self::RoundFed => "round fed",
+        })
+    }
+}
+
+/// A step of an automatic weapon's cycle (the AGS-17's free bolt).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mechanism {
+    /// What happened.
+    pub kind: MechanismKind,
+    /// The round whose cycle it belongs to, from 1.
+    pub round: u32,
+    /// The bolt's speed just before, m/s.
+    pub speed_m_s: f64,
+    /// `BoltClosed`: the round's cycle, from its ignition to the moment
+    /// the closed bolt lets the next round fire (the firing delay
+    /// included): the interval of a burst, known after a single shot
+    /// too; 0 otherwise.
+    pub cycle_s: f64,
     /// When in the step that reports it, ns after the step's start.
     pub offset_ns: u64,
 }
@@ -336,6 +377,13 @@ pub trait Model: Send {
     /// until `None` (as [`Model::take_round_exit`]); models without stops
     /// keep the default.
     fn take_stop_strike(&mut self) -> Option<StopStrike> {
+        None
+    }
+
+    /// A step of the weapon's cycle during the last [`Model::step`], one a
+    /// call until `None`, oldest first; models without a mechanism keep
+    /// the default.
+    fn take_mechanism(&mut self) -> Option<Mechanism> {
         None
     }
 }

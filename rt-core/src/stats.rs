@@ -159,8 +159,14 @@ impl Histogram {
         )
     }
 
-    /// `p50 … p99 … p99.9 … max` in µs.
+    /// `p50 … p99 … p99.9 … max` in µs, or "not measured" without samples.
     pub fn summary(&self) -> String {
+        if self.total == 0 {
+            // An offline run has no clock to measure against (and a paced
+            // one whose every tick was late has no wake-up on time): say
+            // so rather than print a distribution of nothing as zeros.
+            return "not measured (no samples)".to_string();
+        }
         format!(
             "n={} p50={:.1}µs p99={:.1}µs p99.9={:.1}µs max={:.1}µs",
             self.total,
@@ -324,6 +330,14 @@ impl fmt::Display for LoopStats {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_histogram_without_samples_says_it_measured_nothing() {
+        let mut h = Histogram::new();
+        assert_eq!(h.summary(), "not measured (no samples)");
+        h.record(2_000);
+        assert!(h.summary().starts_with("n=1 p50="), "{}", h.summary());
+    }
 
     #[test]
     fn merged_runs_are_one_sample_and_their_counters_add() {

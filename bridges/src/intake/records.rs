@@ -166,6 +166,7 @@ impl Intake {
                 r.reason = match strike.stop {
                     StopKind::MountTravel { mount: 0 } => crate::wire::stop::MOUNT_FRONT,
                     StopKind::MountTravel { .. } => crate::wire::stop::MOUNT_REAR,
+                    StopKind::BoltRear => crate::wire::stop::BOLT_REAR,
                 };
                 r.set_text(&format!(
                     "end stop struck at {}: {} at {:.3} m/s",
@@ -173,6 +174,32 @@ impl Intake {
                     strike.stop,
                     strike.speed_m_s
                 ));
+            }
+            Event::Mechanism { tick, mechanism: m } => {
+                use rt_core::model::MechanismKind;
+                r.kind = event_kind::MECHANISM;
+                r.tick = tick;
+                r.offset_ns = m.offset_ns.min(u32::MAX as u64) as u32;
+                r.shot = m.round;
+                r.shots = 1;
+                let when = format_ns_as_s(tick * dt + m.offset_ns);
+                match m.kind {
+                    MechanismKind::BoltClosed => {
+                        r.reason = crate::wire::mechanism::BOLT_CLOSED;
+                        r.time_in_bore_s = m.cycle_s;
+                        r.set_text(&format!(
+                            "round {}: bolt closed at {when} from {:.3} m/s, cycle {:.4} s",
+                            m.round, m.speed_m_s, m.cycle_s
+                        ));
+                    }
+                    MechanismKind::RoundFed => {
+                        r.reason = crate::wire::mechanism::ROUND_FED;
+                        r.set_text(&format!(
+                            "round {}: next round fed at {when}, bolt at {:.3} m/s",
+                            m.round, m.speed_m_s
+                        ));
+                    }
+                }
             }
             Event::Stoppage { tick, stoppage: st } => {
                 use rt_core::model::StoppageKind;

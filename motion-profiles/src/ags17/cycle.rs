@@ -92,6 +92,23 @@ pub struct CycleState {
     /// The bolt's longest travel since the last ignition, m (a recoil
     /// short of the feed feeds no round).
     pub travel_m: f64,
+    /// The bolt's last steps, for the model's events.
+    pub log: BoltLog,
+}
+
+/// When the bolt last struck the rear stop, closed and fed a round, and
+/// how fast it was (the speeds before the impact), s and m/s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BoltLog {
+    /// The last rear-stop strike: time, speed.
+    pub rear: (f64, f64),
+    /// The last closing: time, speed.
+    pub closed: (f64, f64),
+    /// The last closing's cycle: its round's ignition to the moment the
+    /// next may fire (the firing delay after the closing), s.
+    pub cycle_s: f64,
+    /// The last round fed: time, speed.
+    pub fed: (f64, f64),
 }
 
 /// What happened in a step (bits).
@@ -121,6 +138,9 @@ pub mod event {
     pub const SHORT_RECOIL: u32 = 1 << 9;
     /// The chamber pressure peaked.
     pub const PEAK: u32 = 1 << 10;
+    /// The returning bolt left the feed's segment having travelled past
+    /// it: the next round is fed.
+    pub const FED: u32 = 1 << 11;
 }
 
 /// How many event functions [`CycleParams::guards`] gives.

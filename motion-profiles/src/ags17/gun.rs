@@ -580,6 +580,7 @@ impl Gun {
                 }
                 4 => {
                     at.cycle.x = bolt.stroke_m;
+                    at.cycle.log.rear = (at.cycle.t, at.cycle.xd.abs());
                     self.impact(&mut at, bolt.rear_restitution);
                     at.cycle.returning = true;
                     events |= event::REAR_STOP;
@@ -587,6 +588,7 @@ impl Gun {
                 }
                 5 => {
                     at.cycle.x = 0.0;
+                    let closing = (at.cycle.t, at.cycle.xd.abs());
                     self.impact(&mut at, bolt.front_restitution);
                     if at.cycle.xd.abs() < bolt.closed_speed_m_s {
                         // Plastic: the bolt joins the body (its remaining
@@ -597,6 +599,9 @@ impl Gun {
                         at.cycle.closed_s = 0.0;
                         at.cycle.gas = Default::default();
                         at.cycle.gas_on = false;
+                        at.cycle.log.closed = closing;
+                        at.cycle.log.cycle_s =
+                            closing.0 - at.cycle.ignited_at + bolt.firing_delay_s;
                         events |= event::CLOSED;
                         if at.cycle.travel_m < bolt.feed_m.1 {
                             // A short recoil: the bolt did not travel past
@@ -642,7 +647,13 @@ impl Gun {
                     at.cycle.gas.peaked = true;
                     events |= event::PEAK;
                 }
-                // The feed's ends: only land on them.
+                // The returning bolt leaves the feed's segment: a round is
+                // fed if the recoil went past the segment.
+                7 if at.cycle.returning && at.cycle.travel_m >= bolt.feed_m.1 => {
+                    at.cycle.log.fed = (at.cycle.t, at.cycle.xd.abs());
+                    events |= event::FED;
+                }
+                // The feed's other crossings: only land on them.
                 _ => {}
             }
             *s = at;

@@ -32,7 +32,8 @@ use nalgebra::DMatrix;
 use rt_core::cueing::geometry::{quaternion, specific_force};
 use rt_core::frame::BodyKinematics;
 use rt_core::model::{
-    LinearisedModel, Model, ModelOutput, ModelRefusal, RoundExit, Stoppage, StoppageKind,
+    LinearisedModel, Mechanism, MechanismKind, Model, ModelOutput, ModelRefusal, RoundExit,
+    StopKind, StopStrike, Stoppage, StoppageKind,
 };
 
 use super::cycle::event;
@@ -106,7 +107,21 @@ pub struct Ags17Model {
     s: Ags17State,
     exits: [Option<RoundExit>; MAX_EXITS],
     stoppage: Option<Stoppage>,
+    /// The bolt's closings and feeds in the last tick, oldest first: one
+    /// of each a round, and a tick holds at most [`MAX_EXITS`] rounds.
+    mechanisms: [Option<Mechanism>; 2 * MAX_EXITS],
+    /// Its rear-stop strikes in the last tick (one a round unless it
+    /// rebounds from closing into a second recoil; beyond these, still
+    /// counted in [`Ags17State::rear_strikes`]).
+    strikes: [Option<StopStrike>; MAX_EXITS],
     names: [&'static str; 6],
+}
+
+/// The first free slot of a per-tick queue.
+fn queue<T>(slots: &mut [Option<T>], item: T) {
+    if let Some(slot) = slots.iter_mut().find(|x| x.is_none()) {
+        *slot = Some(item);
+    }
 }
 
 impl Ags17Model {
@@ -144,6 +159,8 @@ impl Ags17Model {
             ],
             exits: [None; MAX_EXITS],
             stoppage: None,
+            mechanisms: [None; 2 * MAX_EXITS],
+            strikes: [None; MAX_EXITS],
             names: [
                 "x gun body surge [m]",
                 "y gun body sway [m]",
@@ -287,6 +304,10 @@ impl Model for Ags17Model {
     fn step(&mut self, out: &mut ModelOutput) {
         self.exits = [None; MAX_EXITS];
         self.stoppage = None;
+        self.mechanisms = [None; 2 * MAX_EXITS];
+        self.strikes = [None; MAX_EXITS];
+        let (t0, dt_ns) = (self.s.gun.cycle.t, self.dt_ns as f64);
+        let offset = |t: f64| ((t - t0) * 1e9).round().clamp(1.0, dt_ns) as u64;
         let body = self.body();
         self.s.last_qd = self.s.gun.mount.qd;
         *out = ModelOutput {
@@ -321,8 +342,42 @@ impl Model for Ags17Model {
                 self.s.peak_buffer_n = self.s.peak_buffer_n.max(f);
                 self.s.max_travel_m = self.s.max_travel_m.max(c.x);
             }
+            let log = self.s.gun.cycle.log;
+            // A closing and the next ignition in one sub-step: the closing
+            // is the round before's.
+            let round = self.s.fired - u32::from(ev & event::IGNITION != 0);
             if ev & event::REAR_STOP != 0 {
                 self.s.rear_strikes += 1;
+                queue(
+                    &mut self.strikes,
+                    StopStrike {
+                        stop: StopKind::BoltRear,
+                        speed_m_s: log.rear.1,
+                        offset_ns: offset(log.rear.0),
+                    },
+                );
+            }
+            for (bit, kind, (at, speed), cycle_s) in [
+                (event::FED, MechanismKind::RoundFed, log.fed, 0.0),
+                (
+                    event::CLOSED,
+                    MechanismKind::BoltClosed,
+                    log.closed,
+                    log.cycle_s,
+                ),
+            ] {
+                if ev & bit != 0 {
+                    queue(
+                        &mut self.mechanisms,
+                        Mechanism {
+                            kind,
+                            round,
+                            speed_m_s: speed,
+                            cycle_s,
+                            offset_ns: offset(at),
+                        },
+                    );
+                }
             }
             if ev & event::MUZZLE_EXIT != 0 {
                 let e = self.exit(self.dt_s - left);
@@ -372,6 +427,8 @@ impl Model for Ags17Model {
         };
         self.exits = [None; MAX_EXITS];
         self.stoppage = None;
+        self.mechanisms = [None; 2 * MAX_EXITS];
+        self.strikes = [None; MAX_EXITS];
     }
 
     fn take_round_exit(&mut self) -> Option<RoundExit> {
@@ -380,6 +437,14 @@ impl Model for Ags17Model {
 
     fn take_stoppage(&mut self) -> Option<Stoppage> {
         self.stoppage.take()
+    }
+
+    fn take_stop_strike(&mut self) -> Option<StopStrike> {
+        self.strikes.iter_mut().find_map(Option::take)
+    }
+
+    fn take_mechanism(&mut self) -> Option<Mechanism> {
+        self.mechanisms.iter_mut().find_map(Option::take)
     }
 
     fn state(&self) -> Ags17State {
@@ -447,6 +512,66 @@ mod tests {
             }
         }
         rounds
+    }
+
+    /// Each round's ignition tick and offset, and the bolt's steps, over
+    /// `ticks` after `fires` fires.
+    fn burst(fires: u32, ticks: u64) -> (Vec<f64>, Vec<(u64, Mechanism)>, Vec<StopStrike>) {
+        let mut m = model();
+        for _ in 0..fires {
+            m.fire().expect("room in the box");
+        }
+        let (mut out, mut ignitions, mut steps, mut strikes) =
+            (ModelOutput::default(), Vec::new(), Vec::new(), Vec::new());
+        for t in 0..ticks {
+            m.step(&mut out);
+            while let Some(e) = m.take_round_exit() {
+                ignitions.push((t * 1_000_000 + e.offset_ns) as f64 * 1e-9 - e.time_in_bore_s);
+            }
+            while let Some(x) = m.take_mechanism() {
+                steps.push((t, x));
+            }
+            while let Some(x) = m.take_stop_strike() {
+                strikes.push(x);
+            }
+        }
+        (ignitions, steps, strikes)
+    }
+
+    #[test]
+    fn each_round_feeds_then_closes_and_a_single_shot_knows_its_cycle() {
+        let (ign, steps, strikes) = burst(3, 600);
+        assert_eq!(ign.len(), 3);
+        let kinds: Vec<(MechanismKind, u32)> =
+            steps.iter().map(|(_, x)| (x.kind, x.round)).collect();
+        use MechanismKind::{BoltClosed as C, RoundFed as F};
+        assert_eq!(kinds, vec![(F, 1), (C, 1), (F, 2), (C, 2), (F, 3), (C, 3)]);
+        // A closing's cycle is the burst's interval: the next ignition
+        // follows it by the firing delay (to the tick's nanosecond).
+        for (i, (_, x)) in steps
+            .iter()
+            .filter(|(_, x)| x.kind == C)
+            .enumerate()
+            .take(2)
+        {
+            assert!(
+                (x.cycle_s - (ign[i + 1] - ign[i])).abs() < 2e-9,
+                "{x:?} {ign:?}"
+            );
+        }
+        // A single shot's cycle: the same number as a burst's first.
+        let (one, steps1, _) = burst(1, 300);
+        assert_eq!(one.len(), 1);
+        let closed: Vec<_> = steps1.iter().filter(|(_, x)| x.kind == C).collect();
+        assert_eq!(closed.len(), 1);
+        assert!((closed[0].1.cycle_s - (ign[1] - ign[0])).abs() < 1e-9);
+        assert!(closed[0].1.cycle_s.is_finite() && closed[0].1.speed_m_s > 0.0);
+        // Every strike of the rear stop is the bolt's, one per counted strike.
+        assert!(
+            strikes
+                .iter()
+                .all(|s| s.stop == StopKind::BoltRear && s.speed_m_s > 0.0)
+        );
     }
 
     #[test]

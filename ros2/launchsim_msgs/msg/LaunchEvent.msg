@@ -14,6 +14,7 @@ uint8 ROUND_IMPACT=11
 uint8 PARKED=12
 uint8 STOPPAGE=13
 uint8 STOP_STRUCK=14
+uint8 MECHANISM=15
 
 # Reasons of REJECTED.
 uint32 REASON_NONE=0
@@ -48,6 +49,12 @@ uint32 STOPPAGE_SHORT_RECOIL=3
 # the closing speed).
 uint32 STOP_MOUNT_FRONT=1
 uint32 STOP_MOUNT_REAR=2
+uint32 STOP_BOLT_REAR=3
+
+# Steps of MECHANISM (an automatic weapon's cycle; shot = the round; the
+# text gives the bolt's speed and, for a closing, the round's cycle).
+uint32 MECHANISM_BOLT_CLOSED=1
+uint32 MECHANISM_ROUND_FED=2
 
 # Stamp: system clock when the driver published the event.
 std_msgs/Header header
