@@ -381,6 +381,19 @@ fn check(file: &str, k: &Key, v: &toml::Value) -> Result<(), ProfileError> {
         x.is_finite() && (x > min || (!above && x == min)) && x <= max
     };
     let must = || format!("must lie in {}", k.range_text());
+    // An array of `len.0..=len.1` elements (anything else: none).
+    let elements = |len: (usize, usize)| {
+        let a = v.as_array().map(Vec::as_slice).unwrap_or(&[]);
+        if (len.0..=len.1).contains(&a.len()) {
+            Ok(a)
+        } else {
+            Err(refuse(
+                k.path.into(),
+                format!("{} elements", a.len()),
+                must(),
+            ))
+        }
+    };
     match k.kind {
         Kind::Number {
             min,
@@ -409,14 +422,7 @@ fn check(file: &str, k: &Key, v: &toml::Value) -> Result<(), ProfileError> {
             max,
             above_min,
         } => {
-            let a = v.as_array().map(Vec::as_slice).unwrap_or(&[]);
-            if !(len.0..=len.1).contains(&a.len()) {
-                return Err(refuse(
-                    k.path.into(),
-                    format!("{} elements", a.len()),
-                    must(),
-                ));
-            }
+            let a = elements(len)?;
             for (i, e) in a.iter().enumerate() {
                 let x = number(e).unwrap_or(f64::NAN);
                 if !in_range(x, min, max, above_min) {
@@ -440,14 +446,7 @@ fn check(file: &str, k: &Key, v: &toml::Value) -> Result<(), ProfileError> {
             }
         }
         Kind::Integers { len, min, max } => {
-            let a = v.as_array().map(Vec::as_slice).unwrap_or(&[]);
-            if !(len.0..=len.1).contains(&a.len()) {
-                return Err(refuse(
-                    k.path.into(),
-                    format!("{} elements", a.len()),
-                    must(),
-                ));
-            }
+            let a = elements(len)?;
             for (i, e) in a.iter().enumerate() {
                 if !e.as_integer().is_some_and(|x| (min..=max).contains(&x)) {
                     return Err(refuse(
